@@ -1,0 +1,97 @@
+"""Load and check config/study.toml (one config, checked at start-up)."""
+import hashlib
+import os
+import tomllib
+from pathlib import Path
+
+from studylib.schema import SPEC, ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG_DIR = ROOT / "config"
+CONFIG_PATH = CONFIG_DIR / "study.toml"
+PROFILES = ("smoke", "quick", "paper")
+
+
+def load(path=None):
+    """Return the checked config as a dict; raise ConfigError naming the bad key.
+
+    path: default $STUDY_CONFIG, else config/study.toml. Relative data files
+    named in it (lab.bucket_profile_csv) are looked up next to it.
+    """
+    path = Path(path or os.environ.get("STUDY_CONFIG") or CONFIG_PATH).resolve()
+    if not path.is_file():
+        raise ConfigError("--config", str(path), "an existing TOML file")
+    try:
+        cfg = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(str(path), "<file>", f"valid TOML ({e})") from None
+    cfg["_dir"] = str(path.parent)
+    check(cfg)
+    cfg["_path"] = str(path)
+    cfg["_hash"] = hashlib.sha256(path.read_bytes()).hexdigest()[:12]
+    return cfg
+
+
+def check(cfg):
+    """Schema check plus the rules that relate several fields."""
+    SPEC("", {k: v for k, v in cfg.items() if not k.startswith("_")})
+    an = cfg["analysis"]
+    if an["p_enter"] > an["p_leave"]:
+        raise ConfigError("analysis.p_enter", an["p_enter"], f"<= analysis.p_leave ({an['p_leave']})")
+    for k, (lo, hi) in cfg["doe"]["bounds"].items():
+        if lo >= hi:
+            raise ConfigError(f"doe.bounds.{k}", [lo, hi], "[low, high] with low < high, both in [0, 1]")
+    for name in PROFILES:
+        if name not in cfg["profiles"]:
+            raise ConfigError(f"profiles.{name}", None, "a table: smoke, quick and paper are required")
+    for name, prof in cfg["profiles"].items():
+        for s in prof["shapes"]:
+            if str(s) not in cfg["clumps"]:
+                raise ConfigError(f"profiles.{name}.shapes", s, f"one of the clump templates {sorted(cfg['clumps'], key=int)}")
+        for rig in ("bucket", "anchor", "auger"):
+            _check_rig(f"profiles.{name}.{rig}", rig_values(cfg, rig, name))
+    for rpm_key, table in (("lab.pile_aor_deg", cfg["lab"]["pile_aor_deg"]),
+                           ("paper_dem.pile_aor_deg", cfg["paper_dem"]["pile_aor_deg"])):
+        n = len(cfg["rigs"]["auger"]["pile_masses_kg"])
+        for rpm, angles in table.items():
+            if len(angles) != n:
+                raise ConfigError(f"{rpm_key}.{rpm}", angles, f"{n} angles, one per rigs.auger.pile_masses_kg")
+    if not data_path(cfg, cfg["lab"]["bucket_profile_csv"]).is_file():
+        raise ConfigError("lab.bucket_profile_csv", cfg["lab"]["bucket_profile_csv"],
+                          f"a CSV file relative to {cfg.get('_dir', CONFIG_DIR)}")
+
+
+def data_path(cfg, name):
+    """A data file named in the config, relative to the config's folder."""
+    return Path(cfg.get("_dir", CONFIG_DIR)) / name
+
+
+def _check_rig(key, r):
+    """Geometric consistency of one rig after profile overrides."""
+    if "fill_height_mm" in r:
+        h = r.get("height_mm", r.get("cylinder_height_mm"))
+        if r["fill_height_mm"] > h:
+            raise ConfigError(f"{key}.fill_height_mm", r["fill_height_mm"], f"<= the rig height ({h} mm)")
+    if "flight_diameter_mm" in r:
+        if not r["shaft_diameter_mm"] < r["flight_diameter_mm"] < r["tube_inner_diameter_mm"]:
+            raise ConfigError(f"{key}.flight_diameter_mm", r["flight_diameter_mm"],
+                              "shaft_diameter_mm < flight_diameter_mm < tube_inner_diameter_mm")
+        if r["intake_length_mm"] >= r["length_mm"]:
+            raise ConfigError(f"{key}.intake_length_mm", r["intake_length_mm"], f"< length_mm ({r['length_mm']})")
+    if "anchor_side_mm" in r and r["anchor_side_mm"] * 2 ** 0.5 >= r["cylinder_diameter_mm"]:
+        raise ConfigError(f"{key}.anchor_side_mm", r["anchor_side_mm"],
+                          f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")
+
+
+def rig_values(cfg, rig, profile):
+    """The rig's config values with the profile's overrides applied (no 'source')."""
+    values = {k: v for k, v in cfg["rigs"][rig].items() if k != "source"}
+    values.update(cfg["profiles"][profile].get(rig, {}))
+    return values
+
+
+def scale_notes(cfg, rig, profile):
+    """What the profile changed from the full-size rig: {key: [paper value, used value]}."""
+    base = cfg["rigs"].get(rig, {})
+    over = cfg["profiles"][profile].get(rig, {})
+    return {k: [base[k], v] for k, v in over.items() if base.get(k) != v}

@@ -1,0 +1,90 @@
+"""Run parameters: the flat key namespace shared by `run-one --set`, yade-batch
+table columns and params.json.
+
+Pair keys follow the paper's names: cc = corn-corn, ca = corn-acrylic,
+cs = corn-smooth steel, cp = corn-steel plate; suffix _stat = static friction,
+_roll = rolling friction, _rest = restitution.
+"""
+from studylib.config import PROFILES, rig_values
+from studylib.schema import FRACTION, POS, RIGS, ConfigError, Num, Str
+
+PAIRS = {"cc": "corn-corn", "ca": "corn-acrylic", "cs": "corn-smooth_steel", "cp": "corn-steel_plate"}
+SUFFIX = {"stat": "static", "roll": "rolling", "rest": "restitution"}
+SURFACE_PAIR = {"acrylic": "ca", "smooth_steel": "cs", "steel_plate": "cp", "bed": "cc"}
+RIG_NAMES = tuple(RIGS)
+NOT_COMPARED = ("out",)  # run location, not physics: ignored when a run is matched to its table row
+
+COMMON = {
+    "shape": Num(1, None, integer=True),
+    "seed": Num(0, 2**31 - 1, integer=True),
+    "profile": Str(PROFILES),
+    "density_kg_m3": POS,
+    "dt_rayleigh_fraction": Num(0.01, 0.5),
+    **{f"{p}_{s}": (Num(0.0, 1.0, lo_open=True) if s == "rest" else FRACTION) for p in PAIRS for s in SUFFIX},
+}
+
+
+def spec(rig):
+    """{key: checker} of every parameter the rig accepts."""
+    if rig not in RIGS:
+        raise ConfigError("rig", rig, f"one of {list(RIG_NAMES)}")
+    return {**COMMON, **{k: v for k, v in RIGS[rig].fields.items() if k != "source"}}
+
+
+def defaults(cfg, rig, profile):
+    """Every parameter of `rig` at its config value for `profile`."""
+    d = {"shape": 2, "seed": 1, "profile": profile,
+         "density_kg_m3": cfg["materials"]["corn"]["density_kg_m3"],
+         "dt_rayleigh_fraction": cfg["numerics"]["dt_rayleigh_fraction"]}
+    for p, pair in PAIRS.items():
+        for s, field in SUFFIX.items():
+            d[f"{p}_{s}"] = cfg["pairs"][pair][field]
+    d.update(rig_values(cfg, rig, profile) if rig in ("bucket", "anchor", "auger")
+             else {k: v for k, v in cfg["rigs"][rig].items() if k != "source"})
+    return d
+
+
+def parse_value(text):
+    """'3' -> 3, '0.2' -> 0.2, '[1, 2]' -> [1.0, 2.0], anything else stays a string."""
+    text = text.strip()
+    if text.startswith("[") and text.endswith("]"):
+        return [parse_value(t) for t in text[1:-1].split(",") if t.strip()]
+    for conv in (int, float):
+        try:
+            return conv(text)
+        except ValueError:
+            pass
+    return text
+
+
+def resolve(cfg, rig, explicit):
+    """Defaults for the profile, then `explicit` on top; every value checked."""
+    checkers = spec(rig)
+    for k in explicit:
+        if k not in checkers and k not in NOT_COMPARED:
+            raise ConfigError(k, explicit[k], f"a parameter of rig '{rig}': {', '.join(sorted(checkers))}")
+    profile = explicit.get("profile", "quick")
+    checkers["profile"]("profile", profile)
+    params = defaults(cfg, rig, profile)
+    for k, v in explicit.items():
+        if k in NOT_COMPARED:
+            continue
+        if isinstance(checkers[k], Num) and not checkers[k].integer and isinstance(v, int) and not isinstance(v, bool):
+            v = float(v)
+        checkers[k](k, v)
+        params[k] = v
+    if str(params["shape"]) not in cfg["clumps"]:
+        raise ConfigError("shape", params["shape"], f"one of the clump templates {sorted(cfg['clumps'], key=int)}")
+    return params
+
+
+def pair_properties(params):
+    """{pair name: {static, rolling, restitution}} from flat run parameters."""
+    return {pair: {field: params[f"{p}_{s}"] for s, field in SUFFIX.items()} for p, pair in PAIRS.items()}
+
+
+def steel_from_acrylic(cfg, ca_stat, ca_roll):
+    """cs_/cp_ friction of the auger pairs derived from a calibrated corn-acrylic set (T2 notes a, b)."""
+    f = cfg["steel_from_acrylic"]
+    return {"cs_stat": min(1.0, ca_stat * f["smooth_steel_static"]), "cs_roll": min(1.0, ca_roll * f["smooth_steel_rolling"]),
+            "cp_stat": min(1.0, ca_stat * f["steel_plate_static"]), "cp_roll": min(1.0, ca_roll * f["steel_plate_rolling"])}

@@ -1,0 +1,42 @@
+"""Run one YADE simulation in its own folder, the same way yade-batch runs a table row."""
+import os
+import subprocess
+from pathlib import Path
+
+from doe.tables import write_table
+from studylib import params as P
+from studylib.config import ROOT
+
+STALE = ("result.json", "result.nan.json", "params.json")
+
+
+def yade_command(rig):
+    """Command line of a rig script: no GUI, one thread."""
+    return ["yade", "-j1", "-n", "-x", str(ROOT / "yade_scripts" / f"{rig}.py")]
+
+
+def yade_env(table, line):
+    """Environment for a run: the table row to read, one OpenMP thread, the config in use."""
+    return dict(os.environ, YADE_BATCH=f"{table}:{line}", OMP_NUM_THREADS="1")
+
+
+def run_one(cfg, rig, explicit, out, timeout=None):
+    """Check the parameters, then run `rig` with them into folder `out`.
+
+    Returns the process exit code (124 = timed out). Nothing is written when a
+    parameter is bad (ConfigError is raised first). Old results in `out` are
+    removed first so a failed re-run can never leave a stale result behind.
+    """
+    P.resolve(cfg, rig, explicit)
+    out = Path(out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    for name in STALE:
+        (out / name).unlink(missing_ok=True)
+    table = write_table(out / "run.table", [{"description": out.name, **explicit, "out": str(out)}])
+    with open(out / "log.txt", "w") as log:
+        try:
+            return subprocess.run(yade_command(rig), env=yade_env(table, 2), stdout=log, stderr=subprocess.STDOUT,
+                                  cwd=out, timeout=timeout).returncode
+        except subprocess.TimeoutExpired:
+            log.write(f"\nKILLED: exceeded {timeout} s\n")
+            return 124
