@@ -47,7 +47,7 @@ def check(cfg):
     for name, prof in cfg["profiles"].items():
         for s in prof["shapes"]:
             if str(s) not in cfg["clumps"]:
-                raise ConfigError(f"profiles.{name}.shapes", s, f"one of the clump templates {sorted(cfg['clumps'], key=int)}")
+                raise ConfigError(f"profiles.{name}.shapes", s, f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
         for rig in ("bucket", "anchor", "auger"):
             _check_rig(f"profiles.{name}.{rig}", rig_values(cfg, rig, name))
     for rpm_key, table in (("lab.pile_aor_deg", cfg["lab"]["pile_aor_deg"]),

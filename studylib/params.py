@@ -74,7 +74,7 @@ def resolve(cfg, rig, explicit):
         checkers[k](k, v)
         params[k] = v
     if str(params["shape"]) not in cfg["clumps"]:
-        raise ConfigError("shape", params["shape"], f"one of the clump templates {sorted(cfg['clumps'], key=int)}")
+        raise ConfigError("shape", params["shape"], f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
     return params
 
 

@@ -84,6 +84,9 @@ class Table:
         if not isinstance(v, dict):
             raise ConfigError(key, v, self.describe())
         prefix = f"{key}." if key else ""
+        for k in self.fields:
+            if k not in v and k not in self.optional:
+                raise ConfigError(prefix + k, None, f"a value: the key is required ({self.fields[k].describe()})")
         for k, x in v.items():
             if k in self.fields:
                 self.fields[k](prefix + k, x)
@@ -93,9 +96,6 @@ class Table:
                 self.each(prefix + k, x)
             else:
                 raise ConfigError(prefix + k, x, f"no such key (known: {', '.join(sorted(self.fields))})")
-        for k in self.fields:
-            if k not in v and k not in self.optional:
-                raise ConfigError(prefix + k, None, f"a value: the key is required ({self.fields[k].describe()})")
 
 
 class Sphere(Vec):

@@ -29,7 +29,7 @@ RUN.add_mesh(*meshes.plate((0.3, 0, 0), 1.0), p["target"])
 kid = RUN.add_clump((0, 0, R))
 RUN.start()
 
-O.run(int(p["settle_s"] / O.dt), True)                # come to rest on the plate
+RUN.advance(int(p["settle_s"] / O.dt))                # come to rest on the plate
 s = O.bodies[kid].state
 v0 = p["launch_speed_m_s"]
 x0, t0 = s.pos[0], O.time
@@ -37,25 +37,24 @@ s.vel, s.angVel = (v0, 0, 0), (0, v0 / R, 0)
 t, v, slip = [], [], []
 chunk = max(1, int(2e-3 / O.dt))
 while O.time - t0 < p["duration_cap_s"]:
-    O.run(chunk, True)
+    RUN.advance(chunk)
     t.append(O.time - t0)
     v.append(s.vel[0])
     slip.append(s.vel[0] - s.angVel[1] * R)
     if s.vel[0] < 1e-4:
         break
-else:
-    raise RuntimeError(f"still rolling after duration_cap_s = {p['duration_cap_s']} s")
 
 mu_r = p[f"{SURFACE_PAIR[p['target']]}_roll"]
 g = RUN.cfg["numerics"]["gravity_m_s2"]
 a_pred = 5.0 / 7.0 * mu_r * g
 t, v = np.array(t), np.array(v)
-rolling = (v > 0.1 * v0) & (v < 0.9 * v0)             # leave out launch and stop transients
-a_fit = -np.polyfit(t[rolling], v[rolling], 1)[0] if rolling.sum() >= 3 else float("nan")
+rolling = (v > 0.1 * v0) & (v < 0.99 * v0) if v[-1] < 1e-4 else v > 0.1 * v0   # leave out the stop transient
+a_fit = -np.polyfit(t[rolling], v[rolling], 1)[0]
 d = s.pos[0] - x0
-d_pred = v0 ** 2 / (2 * a_pred) if a_pred > 0 else float("inf")
+d_pred = v0 ** 2 / (2 * a_pred) if a_pred > 0 else None   # mu_r = 0: never stops
 RUN.finish({"target": p["target"], "mu_r": mu_r, "launch_speed_m_s": v0,
-            "distance_mm": d * 1e3, "distance_predicted_mm": d_pred * 1e3,
-            "distance_ratio": d / d_pred, "decel_m_s2": a_fit, "decel_predicted_m_s2": a_pred,
-            "decel_ratio": a_fit / a_pred, "max_slip_m_s": float(np.abs(slip).max()),
+            "distance_mm": d * 1e3, "distance_predicted_mm": d_pred and d_pred * 1e3,
+            "distance_ratio": d_pred and d / d_pred, "stopped": bool(v[-1] < 1e-4),
+            "decel_m_s2": a_fit, "decel_predicted_m_s2": a_pred,
+            "decel_ratio": a_fit / a_pred if a_pred > 0 else None, "max_slip_m_s": float(np.abs(slip).max()),
             "stop_time_s": float(t[-1])})

@@ -7,7 +7,7 @@ A rig script does::
     RUN.setup_contacts()               # materials, dt, rolling stiffness
     ... build walls with RUN.add_mesh(...), clumps with RUN.add_clump(...)
     RUN.start(extra_engines)           # engines; writes params.json
-    ... O.run(...) in chunks, RUN.check_time()
+    ... RUN.advance(n) in chunks, RUN.check_time()
     RUN.finish({...})                  # writes result.json
 """
 import time
@@ -124,6 +124,12 @@ class Run:
         return config.scale_notes(self.cfg, self.rig, self.p["profile"])
 
     # ------------------------------------------------------------ running
+    @staticmethod
+    def advance(steps):
+        """Run `steps` time steps in this thread (O.run(n, True) idles ~40 ms per call)."""
+        for _ in range(int(steps)):
+            O.step()
+
     def check_time(self):
         """Abort with exit code 124 when the run exceeds runner.run_timeout_s of wall time."""
         if time.time() - self.wall0 > self.timeout_s:

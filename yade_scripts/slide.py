@@ -27,7 +27,7 @@ flat = Quaternion((1, 0, 0), math.pi / 2)             # depth axis (template y) 
 kid = RUN.add_clump((0, 0, RUN.template[:, 3].max() + 2e-4), flat)
 RUN.start()
 
-O.run(int(p["settle_s"] / O.dt), True)
+RUN.advance(int(p["settle_s"] / O.dt))
 s = O.bodies[kid].state
 g = RUN.cfg["numerics"]["gravity_m_s2"]
 theta = math.radians(p["incline_deg"])
@@ -37,7 +37,7 @@ x0, t0 = s.pos[0], O.time
 t, x = [], []
 chunk = max(1, int(5e-3 / O.dt))
 while O.time - t0 < p["observe_s"]:
-    O.run(chunk, True)
+    RUN.advance(chunk)
     t.append(O.time - t0)
     x.append(s.pos[0] - x0)
 

@@ -1,0 +1,57 @@
+"""Config validation and bad-input handling of the CLI."""
+import pytest
+
+from conftest import study
+
+
+def test_shipped_config_is_valid():
+    for profile in ("smoke", "quick", "paper"):
+        p = study("check-config", "--profile", profile)
+        assert p.returncode == 0, p.stderr
+        assert "config OK" in p.stdout
+
+
+BAD = {
+    "unknown key": (("gravity_m_s2 = 9.81", "gravity_m_s2 = 9.81\ngravty = 1.0"), "numerics.gravty", "no such key"),
+    "friction above 1": (("[pairs.corn-acrylic]\nsource = \"T2 (calibrated); measured e from §Corn physical properties\"\nstatic = 0.145",
+                          "[pairs.corn-acrylic]\nsource = \"x\"\nstatic = 1.45"), "pairs.corn-acrylic.static", "[0, 1]"),
+    "negative radius": (("[[0.0, 0.0, 0.0, 4.0]]", "[[0.0, 0.0, 0.0, -4.0]]"), "clumps.1.spheres_mm[0][3] (radius_mm)", "(0, inf]"),
+    "missing pair": (("[pairs.corn-steel_plate]", "[pairs.corn-steel_platx]"), "pairs.corn-steel_plate", "required"),
+    "wrong type": (("doe_points = 8", "doe_points = \"eight\""), "profiles.quick.doe_points", "integer"),
+    "p_enter above p_leave": (("p_enter = 0.05", "p_enter = 0.5"), "analysis.p_enter", "p_leave"),
+    "fill above rig": (("fill_height_mm = 100.0, time_cap_s = 3.0", "fill_height_mm = 300.0, time_cap_s = 3.0"),
+                       "profiles.quick.bucket.fill_height_mm", "rig height"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_config_is_named(case, config_copy):
+    replacement, key, allowed = BAD[case]
+    path = config_copy(replacement)
+    p = study("--config", path, "check-config")
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert key in p.stderr and allowed in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("sets, key", [
+    (["cc_stat=1.5"], "cc_stat"),
+    (["cc_roll=-0.1"], "cc_roll"),
+    (["cc_stat=abc"], "cc_stat"),
+    (["no_such_knob=1"], "no_such_knob"),
+    (["target=glass"], "target"),
+    (["broken"], "--set"),
+])
+def test_bad_run_parameters_write_nothing(tmp_path, sets, key):
+    out = tmp_path / "run"
+    args = ["run-one", "drop", "--out", out]
+    for s in sets:
+        args += ["--set", s]
+    p = study(*args)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert key in p.stderr
+    assert not out.exists()
+
+
+def test_unknown_shape_is_rejected(tmp_path):
+    p = study("run-one", "drop", "--shape", "3", "--out", tmp_path / "r")
+    assert p.returncode == 2 and "shape" in p.stderr and "[1, 2, 5, 13]" in p.stderr

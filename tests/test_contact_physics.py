@@ -1,0 +1,80 @@
+"""The contact model against physics: restitution from a drop, the
+constant-torque rolling law, Coulomb sliding on an incline (real YADE runs)."""
+import json
+import math
+import os
+import subprocess
+
+import pytest
+
+from conftest import ROOT, run_rig
+from studylib import config
+from yade_scripts import clumps
+
+CFG = config.load()
+
+
+def test_yade_clump_mass_counts_overlaps_once(tmp_path):
+    p = subprocess.run(["yade", "-j1", "-n", "-x", str(ROOT / "tests" / "yade" / "clump_props.py")], cwd=tmp_path,
+                       capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"), timeout=300)
+    line = [ln for ln in p.stdout.splitlines() if ln.startswith("JSON")]
+    assert line, p.stdout + p.stderr
+    got = json.loads(line[-1][4:])
+    rho = CFG["materials"]["corn"]["density_kg_m3"]
+    for shape, g in got.items():
+        mp = clumps.mass_properties(clumps.template(CFG, int(shape)), rho)
+        assert g["mass_kg"] == pytest.approx(mp["mass_kg"], rel=0.01)
+        assert g["inertia_kg_m2"] == pytest.approx(mp["principal_inertia_kg_m2"], rel=0.02)
+        # members carry the clump mass so that contact damping uses the particle mass
+        assert g["member_masses_kg"] == pytest.approx([g["mass_kg"]] * len(g["member_masses_kg"]))
+
+
+@pytest.mark.parametrize("shape", [1, 2, 5])
+def test_drop_on_acrylic_gives_back_restitution(tmp_path, shape):
+    r = run_rig(tmp_path / "d", "drop", shape=shape)
+    assert r["restitution_expected"] == CFG["pairs"]["corn-acrylic"]["restitution"]
+    assert r["restitution"] == pytest.approx(r["restitution_expected"], rel=0.10)
+    assert r["drop_height_mm"] == pytest.approx(200.0, abs=1.0)
+
+
+def test_drop_on_corn_bed_gives_back_corn_restitution(tmp_path):
+    r = run_rig(tmp_path / "d", "drop", "target=bed")
+    assert r["pair"] == "cc"
+    assert r["restitution"] == pytest.approx(CFG["pairs"]["corn-corn"]["restitution"], rel=0.10)
+
+
+def test_drop_restitution_is_per_pair(tmp_path):
+    """Changing one pair's restitution changes only that surface's rebound."""
+    steel = run_rig(tmp_path / "s", "drop", "target=steel_plate", "cp_rest=0.4")
+    acrylic = run_rig(tmp_path / "a", "drop", "target=acrylic", "cp_rest=0.4")
+    assert steel["restitution"] == pytest.approx(0.4, rel=0.10)
+    assert acrylic["restitution"] == pytest.approx(CFG["pairs"]["corn-acrylic"]["restitution"], rel=0.10)
+
+
+def test_rolling_follows_constant_torque_for_two_pairs(tmp_path):
+    a = run_rig(tmp_path / "a", "roll", "target=acrylic", "ca_roll=0.1")
+    b = run_rig(tmp_path / "b", "roll", "target=steel_plate", "cp_roll=0.03")
+    for r in (a, b):
+        assert r["stopped"]
+        assert r["decel_ratio"] == pytest.approx(1.0, abs=0.10)
+        assert r["distance_ratio"] == pytest.approx(1.0, abs=0.10)
+        assert r["max_slip_m_s"] < 0.01 * r["launch_speed_m_s"]      # rolling, not sliding
+    assert b["distance_mm"] > 2.5 * a["distance_mm"]
+
+
+def test_zero_rolling_friction_means_free_rolling(tmp_path):
+    """mu_r = 0 must switch the moment off (YADE reads a zero cap as 'no cap')."""
+    r = run_rig(tmp_path / "z", "roll", "ca_roll=0", "duration_cap_s=0.5")
+    assert not r["stopped"]
+    assert abs(r["decel_m_s2"]) < 0.01
+
+
+@pytest.mark.parametrize("target, key", [("acrylic", "ca_stat"), ("steel_plate", "cp_stat")])
+def test_incline_stays_below_and_slides_above_friction_angle(tmp_path, target, key):
+    mu = CFG["pairs"][{"ca_stat": "corn-acrylic", "cp_stat": "corn-steel_plate"}[key]]["static"]
+    phi = math.degrees(math.atan(mu))
+    below = run_rig(tmp_path / "b", "slide", f"target={target}", f"incline_deg={phi - 2:.3f}")
+    above = run_rig(tmp_path / "a", "slide", f"target={target}", f"incline_deg={phi + 2:.3f}")
+    assert not below["slid"] and below["displacement_mm"] < 0.5
+    assert above["slid"] and above["displacement_mm"] > 10
+    assert above["accel_m_s2"] == pytest.approx(above["accel_predicted_m_s2"], rel=0.10)
