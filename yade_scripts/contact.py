@@ -100,6 +100,11 @@ class WallRolling:
         """Register wall bodies `ids` with rolling friction `mu_r`."""
         self.walls.update({i: mu_r for i in ids})
 
+    def remove(self, ids):
+        """Forget wall bodies that were erased."""
+        for i in ids:
+            self.walls.pop(i, None)
+
     def apply(self):
         """Set the cap of every real contact of the registered walls."""
         for wid, mu in self.walls.items():

@@ -136,18 +136,6 @@ class Run:
             print(f"TIMEOUT after {time.time() - self.wall0:.0f} s (runner.run_timeout_s = {self.timeout_s})")
             raise SystemExit(EXIT_TIMEOUT)
 
-    def kinetic_energy_per_kg(self):
-        """(translational + rotational kinetic energy) / mass over dynamic particles [J/kg]."""
-        ke, mass = 0.0, 0.0
-        for b in O.bodies:
-            if b.isClumpMember or not b.dynamic:
-                continue
-            s = b.state
-            w = s.ori.conjugate() * s.angVel
-            ke += 0.5 * s.mass * s.vel.squaredNorm() + 0.5 * sum(s.inertia[k] * w[k] ** 2 for k in range(3))
-            mass += s.mass
-        return ke / mass if mass else 0.0
-
     def finish(self, result):
         """result.json (atomic) with clocks added; exit code 3 if any value is NaN."""
         result = dict(result, sim_time_s=O.time, steps=O.iter, cpu_s=time.process_time() - self.cpu0,

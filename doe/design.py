@@ -1,0 +1,58 @@
+"""Seeded Latin hypercube over the four friction parameters and the yade-batch
+tables of a profile (§DEM material properties initialization: 27 points,
+the same for every shape and both tests).
+"""
+from pathlib import Path
+
+import pandas as pd
+from scipy.stats import qmc
+
+from doe.tables import write_table
+
+FACTORS = ("cc_stat", "cc_roll", "ca_stat", "ca_roll")
+TESTS = ("bucket", "anchor")
+DECIMALS = 6
+
+
+def sample(bounds, n, seed):
+    """n x 4 Latin hypercube (scipy.stats.qmc, seeded) scaled to bounds {factor: (lo, hi)}.
+
+    Values are rounded to 6 decimals so the design and the tables hold the same numbers.
+    """
+    unit = qmc.LatinHypercube(d=len(FACTORS), seed=seed).random(n)
+    lo = [bounds[f][0] for f in FACTORS]
+    hi = [bounds[f][1] for f in FACTORS]
+    pts = qmc.scale(unit, lo, hi).round(DECIMALS)
+    df = pd.DataFrame(pts, columns=FACTORS)
+    df.insert(0, "point", [f"p{i + 1:02d}" for i in range(n)])
+    return df
+
+
+def run_id(test, shape, point):
+    """Name of one run, e.g. bucket_s2_p07."""
+    return f"{test}_s{shape}_{point}"
+
+
+def table_rows(design, test, shape, profile, seed):
+    """yade-batch rows of one (test, shape) table."""
+    rows = []
+    for rec in design.to_dict("records"):
+        rid = run_id(test, shape, rec["point"])
+        rows.append({"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
+                     **{f: float(rec[f]) for f in FACTORS}, "out": f"runs/{rid}"})
+    return rows
+
+
+def write(cfg, profile, root):
+    """design.csv and batch/<test>_s<shape>.table under `root`; returns {table path: rows}."""
+    prof = cfg["profiles"][profile]
+    design = sample(cfg["doe"]["bounds"], prof["doe_points"], cfg["doe"]["seed"])
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    design.to_csv(root / "design.csv", index=False)
+    tables = {}
+    for test in TESTS:
+        for shape in prof["shapes"]:
+            rows = table_rows(design, test, shape, profile, cfg["doe"]["seed"])
+            tables[write_table(root / "batch" / f"{test}_s{shape}.table", rows)] = rows
+    return design, tables

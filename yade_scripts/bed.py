@@ -1,0 +1,81 @@
+"""Granular bed operations in a YADE scene: pour, settle, strike off, remove,
+and read back the particles for measuring (numpy arrays for postproc)."""
+import numpy as np
+from yade import O, Quaternion
+
+from yade_scripts import fill
+
+
+def pour(run, inside, lo, hi, n):
+    """Place `n` kernels by random sequential addition (yade_scripts.fill) and
+    append them; returns their body ids."""
+    pos, quats = fill.place(run.template, inside, lo, hi, n, run.rng)
+    return [run.add_clump(tuple(p), Quaternion(*map(float, q))) for p, q in zip(pos, quats)]
+
+
+def settle(run, ids, ke_stop, cap_s, check_s=0.01, min_s=0.0):
+    """Advance until the kinetic energy of `ids` per kg drops below `ke_stop`
+    [J/kg] (after at least `min_s`), or `cap_s` of simulated time has passed.
+    Returns 'ke' or 'time_cap'."""
+    t0, chunk = O.time, max(1, int(check_s / O.dt))
+    while O.time - t0 < cap_s:
+        run.advance(chunk)
+        run.check_time()
+        if O.time - t0 >= min_s and kinetic_energy_per_kg(ids) < ke_stop:
+            return "ke"
+    return "time_cap"
+
+
+def kinetic_energy_per_kg(ids):
+    """(translational + rotational kinetic energy) / mass of bodies `ids` [J/kg]."""
+    ke, mass = 0.0, 0.0
+    for i in ids:
+        s = O.bodies[i].state
+        w = s.ori.conjugate() * s.angVel
+        ke += 0.5 * s.mass * s.vel.squaredNorm() + 0.5 * (s.inertia[0] * w[0] ** 2 + s.inertia[1] * w[1] ** 2
+                                                            + s.inertia[2] * w[2] ** 2)
+        mass += s.mass
+    return ke / mass if mass else 0.0
+
+
+def remove(ids):
+    """Erase kernels (with their member spheres); returns their total mass [kg]."""
+    mass = 0.0
+    for i in ids:
+        mass += O.bodies[i].state.mass
+        O.bodies.erase(i, True)
+    return mass
+
+
+def split(ids, keep):
+    """(kept, others): ids whose centre of mass satisfies keep(x, y, z)."""
+    kept, others = [], []
+    for i in ids:
+        (kept if keep(*O.bodies[i].state.pos) else others).append(i)
+    return kept, others
+
+
+def total_mass(ids):
+    return sum(O.bodies[i].state.mass for i in ids)
+
+
+def spheres(ids):
+    """Member sphere centres (n, 3) [m] and radii (n,) [m] of kernels `ids`."""
+    members = []
+    for i in ids:
+        b = O.bodies[i]
+        members.extend(b.shape.members if b.isClump else [i])
+    c = np.array([tuple(O.bodies[j].state.pos) for j in members]).reshape(-1, 3)
+    r = np.array([O.bodies[j].shape.radius for j in members])
+    return c, r
+
+
+def snapshot(path, ids):
+    """Particles of `ids` as a VTK point cloud with radius and kernel id (ParaView: Glyph by radius)."""
+    from geometry.export import write_spheres
+    c, r = spheres(ids)
+    owner = []
+    for i in ids:
+        b = O.bodies[i]
+        owner.extend([i] * (len(b.shape.members) if b.isClump else 1))
+    write_spheres(path, c, r, kernel=np.array(owner, float))
