@@ -5,6 +5,9 @@
   toe (h <= exclude_toe) are left out; angle = atan(|slope|). Both margins
   default to one kernel diameter (8 mm); for a small pile (a scaled-down rig)
   they shrink to a quarter of its height, so a few cells remain to fit.
+  Fewer than 3 cells left: all non-empty cells are fitted (method
+  'all_cells'); fewer than 2 non-empty cells (the grain has all run off):
+  angle 0 (method 'flat'). A drained rig is a result, not an error.
 - Flank (bucket, heap, pile): the cells from the crest (highest cell) in the
   direction of increasing s up to the first cell at or below the toe height;
   other cells count as empty. This drops grain on the far side of a crest
@@ -33,19 +36,21 @@ SIDES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
 
 
 def slope_angle(s, h, exclude_top=KERNEL_DIAMETER_M, exclude_toe=KERNEL_DIAMETER_M):
-    """Fit the sloping part of h(s) [m]; return dict(angle_deg, slope, intercept, r2, used).
+    """Fit the sloping part of h(s) [m]; return dict(angle_deg, slope, intercept, r2, used, method).
 
-    used: bool mask of the fitted cells. Raises ValueError if fewer than 3 remain.
+    used: bool mask of the fitted cells; method: 'flank', 'all_cells' or 'flat' (module doc).
     """
     s, h = np.asarray(s, float), np.asarray(h, float)
-    used = (h < h.max() - exclude_top) & (h > exclude_toe)
+    used, method = (h < h.max() - exclude_top) & (h > exclude_toe), "flank"
     if used.sum() < 3:
-        raise ValueError(f"only {used.sum()} sloping cells (need 3): the profile has no slope to fit")
+        used, method = h > 0, "all_cells"
+    if used.sum() < 2:
+        return dict(angle_deg=0.0, slope=0.0, intercept=float(h.mean()), r2=0.0, used=used, method="flat")
     slope, intercept = np.polyfit(s[used], h[used], 1)
     resid = h[used] - (slope * s[used] + intercept)
     r2 = 1.0 - np.sum(resid ** 2) / np.sum((h[used] - h[used].mean()) ** 2)
     return dict(angle_deg=float(np.degrees(np.arctan(abs(slope)))), slope=float(slope),
-                intercept=float(intercept), r2=float(r2), used=used)
+                intercept=float(intercept), r2=float(r2), used=used, method=method)
 
 
 def _flank_fit(s, h):

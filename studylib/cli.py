@@ -81,9 +81,76 @@ def cmd_run_one(cfg, args):
     return 0
 
 
+def cmd_design(cfg, args):
+    from doe import cost, design
+    root = config.results_dir(args.profile)
+    dsg, tables = design.write(cfg, args.profile, root)
+    prof = cfg["profiles"][args.profile]
+    print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
+    print(f"tables: {len(tables)} x {len(dsg)} runs -> {root / 'batch'}")
+    per_run, total = cost.design_core_hours(cfg, args.profile)
+    print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core):")
+    for (test, shape), h in per_run.items():
+        print(f"  {test:6s} {shape:>2}-sphere: {h:6.3f} core-h per run x {prof['doe_points']}")
+    cores = os.cpu_count() or 1
+    print(f"  total {total:.2f} core-h: {total / cores:.2f} h on this machine ({cores} cores), "
+          f"{total / 64:.2f} h on 64 cores")
+    return 0
+
+
+def cmd_run(cfg, args):
+    from doe import runners
+    root = config.results_dir(args.profile)
+    try:
+        jobs = runners.load_jobs(root)
+    except ValueError as e:
+        raise ConfigError("table", str(e), "a well-formed yade-batch table (./study design writes them)") from None
+    if not jobs:
+        raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
+    timeout = cfg["runner"]["run_timeout_s"]
+    runner = (runners.DaskRunner(args.jobs, timeout, args.scheduler) if args.backend == "dask"
+              else runners.LocalRunner(args.jobs, timeout))
+    try:
+        failed = runners.run_design(jobs, runner, cfg["runner"]["retries"])
+    except KeyboardInterrupt:
+        print("[run] interrupted: the runs in flight are lost; ./study run continues from here", file=sys.stderr)
+        return 130
+    if failed:
+        print(f"[run] {len(failed)} runs FAILED after {cfg['runner']['retries']} retries (logs kept):", file=sys.stderr)
+        for j in failed:
+            print(f"  {j.name}: {j.run_dir / 'log.txt'}", file=sys.stderr)
+        return 1
+    print("[run] all runs done")
+    return 0
+
+
+def cmd_collect(cfg, args):
+    from doe import collect, runners
+    root = config.results_dir(args.profile)
+    try:
+        jobs = runners.load_jobs(root)
+    except ValueError as e:
+        raise ConfigError("table", str(e), "a well-formed yade-batch table (./study design writes them)") from None
+    runs, missing = collect.collect(jobs)
+    if missing and not args.allow_missing:
+        print(f"collect: {len(missing)} of {len(jobs)} runs are not finished: " + ", ".join(missing[:10])
+              + (" ..." if len(missing) > 10 else "") + "\n  run ./study run first (or --allow-missing)",
+              file=sys.stderr)
+        return 1
+    tmp = root / "runs.csv.tmp"
+    runs.to_csv(tmp, index=False)
+    tmp.replace(root / "runs.csv")
+    costs = collect.cost_table(runs)
+    costs.to_csv(root / "cost.csv", index=False)
+    print(f"collect: {len(runs)} runs -> {root / 'runs.csv'}")
+    print(costs.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+    return 0
+
+
 def build_parser():
     ap = argparse.ArgumentParser(prog="study", description=__doc__)
     ap.add_argument("--config", help="config file (default: config/study.toml or $STUDY_CONFIG)")
+    ap.add_argument("--results", help="results root (default: results/ or $STUDY_RESULTS)")
     sub = ap.add_subparsers(dest="cmd", required=True)
 
     s = sub.add_parser("check-config", help="validate the whole config")
@@ -103,6 +170,22 @@ def build_parser():
     s.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one parameter (repeatable)")
     s.add_argument("--out", required=True, help="run folder")
     s.set_defaults(func=cmd_run_one)
+
+    s = sub.add_parser("design", help="seeded Latin hypercube -> design.csv and yade-batch tables")
+    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s.set_defaults(func=cmd_design)
+
+    s = sub.add_parser("run", help="run the design (skips finished runs)")
+    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s.add_argument("--backend", default="local", choices=("local", "dask"))
+    s.add_argument("--jobs", type=int, help="parallel runs (default: cores; Dask: local workers)")
+    s.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster)")
+    s.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("collect", help="finished runs -> runs.csv, cost.csv")
+    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s.add_argument("--allow-missing", action="store_true", help="write runs.csv even if runs are missing")
+    s.set_defaults(func=cmd_collect)
     return ap
 
 
@@ -110,6 +193,8 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     if args.config:
         os.environ["STUDY_CONFIG"] = str(Path(args.config).resolve())
+    if args.results:
+        os.environ["STUDY_RESULTS"] = str(Path(args.results).resolve())
     try:
         cfg = config.load()
         return args.func(cfg, args)

@@ -83,6 +83,11 @@ def _check_rig(key, r):
                           f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")
 
 
+def results_dir(profile):
+    """results/<profile>, or $STUDY_RESULTS/<profile> (tests and users who keep results elsewhere)."""
+    return Path(os.environ.get("STUDY_RESULTS") or ROOT / "results") / profile
+
+
 def rig_values(cfg, rig, profile):
     """The rig's config values with the profile's overrides applied (no 'source')."""
     values = {k: v for k, v in cfg["rigs"][rig].items() if k != "source"}

@@ -124,15 +124,19 @@ def test_bucket_angle_ignores_cells_past_the_gate():
     assert fit["s"].size == x.size
 
 
-def test_slope_angle_exclusions_and_errors():
+def test_slope_angle_exclusions_and_fallbacks():
     s = np.arange(10) * 0.01
     h = np.array([0.10, 0.10, 0.095, 0.07, 0.05, 0.03, 0.01, 0.005, 0.0, 0.0])
     fit = angles.slope_angle(s, h)
     assert fit["used"].tolist() == [False, False, False, True, True, True, True, False, False, False]
     assert fit["angle_deg"] == pytest.approx(math.degrees(math.atan(2.0)))
     assert fit["slope"] == pytest.approx(-2.0) and fit["r2"] == pytest.approx(1.0)
-    with pytest.raises(ValueError):
-        angles.slope_angle(s[:4], h[:4])
+    assert fit["method"] == "flank"
+    short = angles.slope_angle(s[:4], h[:4])          # too short to exclude top and toe: fit every cell
+    assert short["method"] == "all_cells" and short["used"].all()
+    assert short["slope"] == pytest.approx(np.polyfit(s[:4], h[:4], 1)[0])
+    drained = angles.slope_angle(s, np.zeros_like(s))  # all grain ran off: a result, angle 0
+    assert drained["method"] == "flat" and drained["angle_deg"] == 0.0
 
 
 def test_heap_angles_of_a_pyramid_around_the_tube():

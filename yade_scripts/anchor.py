@@ -79,7 +79,7 @@ def on_anchor(x, y, z):
 
 heap, rest = bed.split(kernels, on_anchor)
 bed.remove(rest)
-stopped_by = bed.settle(RUN, heap, p["ke_stop_j_per_kg"], p["time_cap_s"])
+stopped_by = bed.settle(RUN, heap, p["ke_stop_j_per_kg"], p["time_cap_s"], min_s=0.1)
 heap, fallen = bed.split(heap, on_anchor)              # kernels that rolled off the plate since
 bed.remove(fallen)
 
@@ -92,6 +92,7 @@ fit = angles.heap_angles(c, r, (0.0, 0.0), half, floor=plate_z + rim, tube_radiu
 lab = RUN.cfg["lab"]
 RUN.finish({
     "aor_deg": fit["mean_deg"], "aor_positions_deg": fit["angles_deg"],
+    "aor_fit_methods": [f["method"] for f in fit["fits"]],
     "mse_deg2": mse.anchor_mse(fit["angles_deg"], lab["anchor_aor_deg"]),
     "heap_mass_kg": bed.total_mass(heap), "n_clumps": len(heap), "n_clumps_filled": n_filled,
     "fill_mass_kg": fill_mass, "fill_height_mm": fill_height * 1e3,

@@ -26,6 +26,7 @@ from studylib.config import data_path  # noqa: E402
 from yade_scripts import bed, fill, scene  # noqa: E402
 
 COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enough for random addition)
+MIN_FLOW_S = 0.2             # [s] after the gate is clear, before the flow may count as stopped
 
 RUN = scene.Run("bucket")
 p = RUN.p
@@ -64,20 +65,21 @@ n_filled = len(kernels)
 # ---- lift the gate and let the grain discharge
 lift.velocity = p["gate_speed_m_s"]
 discharged, t_open = 0.0, O.time
+t_clear = (H_fill + 0.02) / p["gate_speed_m_s"]        # gate bottom 20 mm above the fill
 gate_open = False
 chunk = max(1, int(0.01 / O.dt))
 stopped_by = "time_cap"
 while O.time - t_open < p["time_cap_s"]:
     RUN.advance(chunk)
     RUN.check_time()
-    if not gate_open and O.time - t_open > (H_fill + 0.02) / p["gate_speed_m_s"]:
+    if not gate_open and O.time - t_open > t_clear:
         for i in gate:                              # clear of the grain: drop the gate from the scene
             O.bodies.erase(i)
         RUN.walls.remove(gate)
         lift.dead, gate_open = True, True
     kernels, gone = bed.split(kernels, lambda x, y, z: x < L + 0.01 and z > -0.02)
     discharged += bed.remove(gone)
-    if gate_open and bed.kinetic_energy_per_kg(kernels) < p["ke_stop_j_per_kg"]:
+    if O.time - t_open > t_clear + MIN_FLOW_S and bed.kinetic_energy_per_kg(kernels) < p["ke_stop_j_per_kg"]:
         stopped_by = "ke"
         break
 
@@ -96,7 +98,7 @@ bed.snapshot(RUN.out / "particles.vtk", kernels)
 for name, mesh in parts.items():
     export.write_mesh(RUN.out / f"geometry_{name}.vtk", *mesh)
 RUN.finish({
-    "aor_deg": fit["angle_deg"], "aor_fit_r2": fit["r2"], "aor_plateau_cells": fit["plateau_cells"],
+    "aor_deg": fit["angle_deg"], "aor_fit_r2": fit["r2"], "aor_fit_method": fit["method"], "aor_plateau_cells": fit["plateau_cells"],
     "mse_mm2": mse.bucket_mse(h_mm, h_ref), "profile_x_mm": x_mm, "profile_h_mm": h_mm, "profile_lab_mm": h_ref,
     "fill_mass_kg": fill_mass, "fill_height_mm": fill_height * 1e3,
     "fill_bulk_density_kg_m3": fill_mass / (L * W * fill_height), "fill_stopped_by": fill_stop,

@@ -4,61 +4,60 @@ restitution (YADE 2023.02a).
 Law: `Law2_ScGeom_MindlinPhys_Mindlin(includeMoment=True)`; normal force
 kno * delta^1.5, Mindlin tangential spring, Coulomb cap mu_s Fn, viscous
 damping whose ratio Ip2 derives from the pair's restitution (`en`, `es`).
+Friction and restitution are MatchMakers keyed by material pair.
 
 Rolling resistance: YADE's moment is an elastic-plastic spring (stiffness
-krot) capped at maxBendPl * Fn. It acts as the constant-torque model
-|M| = mu_r R Fn once rolling (the spring saturates within ~1e-3 rad, see
+krot) capped at maxBendPl * Fn, maxBendPl = eta * (refR1 + refR2) / 2 set once
+per contact by the Ip2 functor. It acts as the constant-torque model
+|M| = mu_r R Fn once rolling (the stiff spring saturates within ~1e-4 rad, see
 `rolling_stiffness`). Which R: the radius of the member sphere that touches
 (its local curvature), not the distance from the clump's centre of mass. A
 clump's shape already resists rolling through its geometry; using the
 centre-of-mass distance would count that twice. For two spheres of radii
-R1, R2, YADE takes R = (R1 + R2) / 2.
+R1, R2 the cap uses R = (R1 + R2) / 2, as YADE does.
 
-* corn-corn: Ip2 `eta` = mu_r gives maxBendPl = mu_r (R1 + R2) / 2 natively.
-* corn-wall: Ip2 has one `eta` for all pairs, and with
-  `Ig2_Facet_Sphere_ScGeom6D(hertzian=True)` (needed for the correct
-  sphere-plane Hertz radius) the facet's reference radius is 1e8 R, so the cap
-  is effectively off. `WallRolling` sets maxBendPl = mu_r(pair) R on every
-  wall contact after each step; a new contact therefore carries an uncapped
-  moment for one step only (at most krot |w| dt, negligible).
+One Ip2 has one `eta`, so per-pair rolling friction uses two functors that
+YADE dispatches by material class:
+
+* corn-corn: corn is a `PartialSatMat` (a FrictMat subclass with nothing
+  else used here) so its pairs go to `Ip2_PartialSatMat_PartialSatMat_MindlinPhys`,
+  the same Hertz-Mindlin Ip2 (identical kno, kso, damping, friction), with
+  eta = mu_r(corn-corn).
+* corn-wall: walls are plain FrictMat, so corn-wall pairs go to
+  `Ip2_FrictMat_FrictMat_MindlinPhys`. With `Ig2_Facet_Sphere_ScGeom6D(hertzian=True)`
+  (the correct sphere-plane Hertz radius) YADE gives the facet a reference
+  radius of 1e8 R, so eta = mu_r * FACET_ETA_SCALE makes the cap mu_r R.
+* A scene whose walls need different mu_r (e.g. a user's auger with screw and
+  plate apart) gets the first surface's value natively; the others are set
+  per contact after each step by `WallRolling` (a PyRunner: costly, used only then).
 * mu_r = 0: YADE treats a cap of 0 as "no cap", so a zero rolling friction is
-  imposed as a zero rolling stiffness (kr = 0, moment reset) instead.
+  imposed as a zero rolling stiffness (krot = 0) instead.
 """
 import math
 
 from yade import (FrictMat, Ig2_Facet_Sphere_ScGeom6D, Ig2_Sphere_Sphere_ScGeom6D, InteractionLoop,
-                  Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin, MatchMaker, O, Vector3)
+                  Ip2_FrictMat_FrictMat_MindlinPhys, Ip2_PartialSatMat_PartialSatMat_MindlinPhys,
+                  Law2_ScGeom_MindlinPhys_Mindlin, MatchMaker, O, PartialSatMat, Vector3)
+
+from yade_scripts.elastic import young
 
 SURFACES = {"acrylic": "ca", "smooth_steel": "cs", "steel_plate": "cp"}
 ZERO = Vector3(0, 0, 0)
-
-
-def young(shear_modulus, poisson):
-    """Young's modulus [Pa] from shear modulus [Pa] and Poisson's ratio."""
-    return 2.0 * shear_modulus * (1.0 + poisson)
-
-
-def rayleigh_time(radius, density, shear_modulus, poisson):
-    """Rayleigh time step [s] of a sphere of `radius` [m]."""
-    return math.pi * radius * math.sqrt(density / shear_modulus) / (0.1631 * poisson + 0.8766)
-
-
-def rolling_stiffness(factor, inertia_min, dt):
-    """Rolling spring krot [N m/rad] = factor * I_min / dt^2; the rotational
-    oscillation of the lightest clump then takes 2 pi / sqrt(factor) steps."""
-    return factor * inertia_min / dt ** 2
+FACET_REF_RADIUS = 1e8                   # Ig2_Facet_Sphere_ScGeom6D(hertzian=True): facet refR = 1e8 x sphere R
+FACET_ETA_SCALE = 2.0 / (1.0 + FACET_REF_RADIUS)
 
 
 def materials(cfg, params):
-    """{name: FrictMat} for corn and the three wall materials (not yet in O.materials).
+    """{name: material} for corn (PartialSatMat, see module doc) and the wall
+    materials (FrictMat), not yet in O.materials.
 
     frictionAngle is irrelevant: every pair's friction comes from the MatchMaker.
     """
     out = {}
     for name, m in cfg["materials"].items():
-        rho = params["density_kg_m3"] if name == "corn" else m["density_kg_m3"]
-        out[name] = FrictMat(young=young(m["shear_modulus_pa"], m["poisson"]), poisson=m["poisson"],
-                             density=rho, frictionAngle=0.0, label=name)
+        cls, rho = (PartialSatMat, params["density_kg_m3"]) if name == "corn" else (FrictMat, m["density_kg_m3"])
+        out[name] = cls(young=young(m["shear_modulus_pa"], m["poisson"]), poisson=m["poisson"],
+                        density=rho, frictionAngle=0.0, label=name)
     return out
 
 
@@ -75,22 +74,30 @@ def pair_values(params, mat_ids, field):
     return tuple(rows)
 
 
-def interaction_loop(params, mat_ids, krot):
-    """InteractionLoop with Hertz-Mindlin, per-pair friction/restitution and rolling."""
+def interaction_loop(params, mat_ids, krot, wall_mu_r):
+    """InteractionLoop with Hertz-Mindlin, per-pair friction/restitution and rolling.
+
+    wall_mu_r: rolling friction of the corn-wall contacts handled natively.
+    """
     rest = pair_values(params, mat_ids, "rest")
-    ip2 = Ip2_FrictMat_FrictMat_MindlinPhys(
-        frictAngle=MatchMaker(matches=pair_values(params, mat_ids, "stat")),
-        en=MatchMaker(matches=rest), es=MatchMaker(matches=rest),
-        eta=params["cc_roll"], krot=krot if params["cc_roll"] > 0 else 0.0, ktwist=0.0)
-    return InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(), Ig2_Facet_Sphere_ScGeom6D(hertzian=True)], [ip2],
-                           [Law2_ScGeom_MindlinPhys_Mindlin(includeMoment=True)], label="contacts")
+    common = dict(frictAngle=MatchMaker(matches=pair_values(params, mat_ids, "stat")),
+                  en=MatchMaker(matches=rest), es=MatchMaker(matches=rest), ktwist=0.0)
+    mu_cc = params["cc_roll"]
+    corn_corn = Ip2_PartialSatMat_PartialSatMat_MindlinPhys(eta=mu_cc, krot=krot if mu_cc > 0 else 0.0,
+                                                            label="ip2_corn_corn", **common)
+    corn_wall = Ip2_FrictMat_FrictMat_MindlinPhys(eta=wall_mu_r * FACET_ETA_SCALE,
+                                                  krot=krot if wall_mu_r > 0 else 0.0, label="ip2_corn_wall", **common)
+    return InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D(), Ig2_Facet_Sphere_ScGeom6D(hertzian=True)],
+                           [corn_wall, corn_corn], [Law2_ScGeom_MindlinPhys_Mindlin(includeMoment=True)],
+                           label="contacts")
 
 
 class WallRolling:
-    """Per-pair rolling cap on wall contacts: maxBendPl = mu_r R, kr = 0 if mu_r = 0.
+    """Rolling cap of the walls whose mu_r differs from the native one:
+    maxBendPl = mu_r R, kr = 0 if mu_r = 0.
 
-    walls: {body id: mu_r}; call apply() once per step (a PyRunner after
-    NewtonIntegrator) so each new wall contact is fixed after its first step.
+    walls: {body id: mu_r}; apply() runs once per step (a PyRunner after
+    NewtonIntegrator) so each new contact is fixed after its first step.
     """
 
     def __init__(self, krot):

@@ -19,7 +19,7 @@ from yade import (Bo1_Facet_Aabb, Bo1_Sphere_Aabb, ForceResetter, InsertionSortC
 
 from studylib import config, runio
 from studylib import params as P
-from yade_scripts import clumps, contact
+from yade_scripts import clumps, contact, elastic
 
 EXIT_TIMEOUT = 124
 EXIT_NAN = 3
@@ -41,7 +41,7 @@ class Run:
         self.p = P.resolve(self.cfg, rig, explicit)
         self.rng = np.random.default_rng(self.p["seed"])
         self.template = clumps.template(self.cfg, self.p["shape"])
-        self.derived, self.mat = {}, {}
+        self.derived, self.mat, self.surfaces = {}, {}, {}
         self.walls = None
         self.timeout_s = self.cfg["runner"]["run_timeout_s"]
 
@@ -56,13 +56,12 @@ class Run:
         for name, mat in contact.materials(self.cfg, self.p).items():
             self.mat[name] = O.materials.append(mat)
         rmin = min([self.template[:, 3].min(), *extra_radii])
-        t_r = contact.rayleigh_time(rmin, self.p["density_kg_m3"], corn["shear_modulus_pa"], corn["poisson"])
+        t_r = elastic.rayleigh_time(rmin, self.p["density_kg_m3"], corn["shear_modulus_pa"], corn["poisson"])
         O.dt = self.p["dt_rayleigh_fraction"] * t_r
         mp = clumps.mass_properties(self.template, self.p["density_kg_m3"], cell=self.template[:, 3].min() / 25)
         self.clump_mass = mp["mass_kg"]
-        krot = contact.rolling_stiffness(self.cfg["numerics"]["rolling_stiffness_factor"],
+        krot = elastic.rolling_stiffness(self.cfg["numerics"]["rolling_stiffness_factor"],
                                          mp["principal_inertia_kg_m2"][0], O.dt)
-        self.walls = contact.WallRolling(krot)
         self.derived.update(dt_s=O.dt, rayleigh_time_s=t_r, min_radius_m=rmin, krot_n_m_per_rad=krot,
                             clump_mass_kg=mp["mass_kg"], clump_volume_m3=mp["volume_m3"],
                             clump_principal_inertia_kg_m2=mp["principal_inertia_kg_m2"])
@@ -71,7 +70,7 @@ class Run:
         """Append a triangle mesh (points [m], index triples) as fixed facets of `surface`."""
         ids = O.bodies.append([utils.facet([tuple(points[j]) for j in tri], material=self.mat[surface],
                                            fixed=True, **kw) for tri in triangles])
-        self.walls.add(ids, self.p[f"{contact.SURFACES[surface]}_roll"])
+        self.surfaces.setdefault(surface, []).extend(ids)
         return ids
 
     def add_clump(self, pos, ori=None, template=None):
@@ -97,17 +96,29 @@ class Run:
         return Quaternion(float(q[0]), float(q[1]), float(q[2]), float(q[3]))
 
     def start(self, before_newton=(), after_newton=()):
-        """Install the engine chain and write params.json."""
+        """Install the engine chain and write params.json.
+
+        Corn-wall rolling friction is native for the first wall surface added;
+        surfaces with another mu_r get the per-step WallRolling hook.
+        """
         import __main__
+        krot = self.derived["krot_n_m_per_rad"]
+        mu = {s: self.p[f"{contact.SURFACES[s]}_roll"] for s in self.surfaces}
+        native = next(iter(mu.values()), 0.0)
+        self.walls = contact.WallRolling(krot)
+        for s, ids in self.surfaces.items():
+            if mu[s] != native:
+                self.walls.add(ids, mu[s])
+        hook = [PyRunner(command="STUDY_WALLS.apply()", iterPeriod=1, label="wall_rolling")] if self.walls.walls else []
         __main__.STUDY_WALLS = self.walls
         g = self.cfg["numerics"]["gravity_m_s2"]
         O.engines = ([ForceResetter(),
                       InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()], label="collider"),
-                      contact.interaction_loop(self.p, self.mat, self.derived["krot_n_m_per_rad"])]
+                      contact.interaction_loop(self.p, self.mat, krot, native)]
                      + list(before_newton)
-                     + [NewtonIntegrator(gravity=(0, 0, -g), damping=0.0, label="newton"),
-                        PyRunner(command="STUDY_WALLS.apply()", iterPeriod=1, label="wall_rolling")]
-                     + list(after_newton))
+                     + [NewtonIntegrator(gravity=(0, 0, -g), damping=0.0, label="newton")]
+                     + hook + list(after_newton))
+        self.derived.update(wall_mu_r_native=native, wall_mu_r_hooked={s: m for s, m in mu.items() if m != native})
         self.write_params()
 
     def write_params(self):

@@ -1,0 +1,54 @@
+"""Cost estimate of a design before it runs [core-hours].
+
+cost = spheres x steps / throughput, with
+  spheres = kernels in the fill (fill volume x packing 0.6 x 1.1 / kernel volume) x spheres per kernel,
+  steps   = simulated time / dt (dt = dt_rayleigh_fraction x Rayleigh time of the smallest sphere),
+  simulated time = pour + settle (0.3 s) + the test: bucket 2.5 s of discharge (seen at 100 mm
+  fill height, scaled with sqrt(height)), anchor lift (fill + clearance) / speed + 0.5 s settling,
+  throughput = YADE sphere-steps per second per core (results/bench/bench.json when it exists).
+Spheres leave the bucket during discharge, so the bucket estimate is an upper bound.
+"""
+import json
+import math
+
+from studylib.config import ROOT, rig_values
+from yade_scripts import clumps, elastic
+
+DEFAULT_THROUGHPUT = 6e5          # sphere-steps / s / core, DESIGN.md measurement on a 2-core machine
+FILL_S = 0.3
+
+
+def throughput():
+    """Measured sphere-steps per second per core if `./study bench` ran, else the default."""
+    bench = ROOT / "results" / "bench" / "bench.json"
+    if bench.is_file():
+        value = json.loads(bench.read_text()).get("sphere_steps_per_s_core", {}).get("settled")
+        if value:
+            return float(value)
+    return DEFAULT_THROUGHPUT
+
+
+def run_core_hours(cfg, profile, test, shape, rate=None):
+    """Estimated core-hours of one run."""
+    r = rig_values(cfg, test, profile)
+    tpl = clumps.template(cfg, shape)
+    corn = cfg["materials"]["corn"]
+    dt = cfg["numerics"]["dt_rayleigh_fraction"] * elastic.rayleigh_time(tpl[:, 3].min(), corn["density_kg_m3"],
+                                                                 corn["shear_modulus_pa"], corn["poisson"])
+    vol = clumps.mass_properties(tpl, 1.0, cell=tpl[:, 3].min() / 12)["volume_m3"]
+    if test == "bucket":
+        fill = r["length_mm"] * r["width_mm"] * r["fill_height_mm"] * 1e-9
+        t = FILL_S + 2.5 * math.sqrt(r["fill_height_mm"] / 100.0)
+    else:
+        fill = math.pi * (r["cylinder_diameter_mm"] / 2) ** 2 * r["fill_height_mm"] * 1e-9
+        t = FILL_S + (r["fill_height_mm"] + r["lift_clearance_mm"]) * 1e-3 / r["lift_speed_m_s"] + 0.5
+    spheres = fill * 0.6 * 1.1 / vol * len(tpl)
+    return spheres * t / dt / (rate or throughput()) / 3600.0
+
+
+def design_core_hours(cfg, profile):
+    """{(test, shape): core-hours per run} and the total over the design."""
+    prof = cfg["profiles"][profile]
+    rate = throughput()
+    per_run = {(t, s): run_core_hours(cfg, profile, t, s, rate) for t in ("bucket", "anchor") for s in prof["shapes"]}
+    return per_run, sum(per_run.values()) * prof["doe_points"]

@@ -1,0 +1,190 @@
+"""Run the design: one interface, two engines.
+
+* LocalRunner: yade-batch on this machine, one thread per job, -j cores.
+* DaskRunner: a Dask distributed client; each task runs one YADE simulation as
+  a subprocess in its run folder (a LocalCluster when no scheduler is given).
+
+Shared rules: a run whose result.json exists (free of NaN) and whose
+params.json matches its table row is skipped; any other run is (re)run. A
+crashed, timed-out or NaN run is retried `retries` times with its log kept
+(log.attempt<k>.txt), then reported as failed: never counted. Ctrl-C loses
+only the runs in flight; the next `./study run` picks up where it stopped.
+"""
+import os
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from doe.tables import read_table, write_table
+from studylib import runio
+from studylib.params import NOT_COMPARED
+from studylib.runone import yade_command, yade_env
+
+TESTS = ("bucket", "anchor")
+
+
+@dataclass
+class Job:
+    """One table row: the run it describes and where it lives."""
+    test: str
+    table: Path
+    line: int
+    row: dict
+    root: Path
+
+    @property
+    def name(self):
+        return self.row["description"]
+
+    @property
+    def run_dir(self):
+        return self.root / self.row["out"]
+
+
+def load_jobs(root):
+    """Every row of every table in root/batch (a malformed row raises ValueError naming file:line)."""
+    jobs = []
+    for table in sorted((Path(root) / "batch").glob("*_s*.table")):
+        test = table.name.split("_s")[0]
+        if test not in TESTS:
+            raise ValueError(f"{table}: table name must start with one of {TESTS}")
+        for line, row in read_table(table):
+            missing = {"description", "out", "shape", "profile"} - set(row)
+            if missing:
+                raise ValueError(f"{table}:{line}: missing columns {sorted(missing)}")
+            jobs.append(Job(test, table, line, row, Path(root)))
+    return jobs
+
+
+def matches(job):
+    """params.json of the run was written for exactly this table row."""
+    try:
+        explicit = runio.read_json(job.run_dir / "params.json")["explicit"]
+    except (OSError, ValueError, KeyError):
+        return False
+    want = {k: v for k, v in job.row.items() if k != "description" and k not in NOT_COMPARED}
+    return explicit == want
+
+
+def is_done(job):
+    return runio.is_finished(job.run_dir) and matches(job)
+
+
+def prepare(job, attempt):
+    """Fresh run folder; a previous attempt's log is kept as log.attempt<k>.txt."""
+    job.run_dir.mkdir(parents=True, exist_ok=True)
+    log = job.run_dir / "log.txt"
+    if log.exists():
+        shutil.move(log, job.run_dir / f"log.attempt{attempt}.txt")
+    for name in ("result.json", "result.nan.json", "params.json"):
+        (job.run_dir / name).unlink(missing_ok=True)
+
+
+def run_job(test, table, line, root, run_dir, timeout):
+    """Run one table row with YADE (used by Dask workers); returns (run name, exit code)."""
+    with open(Path(run_dir) / "log.txt", "w") as log:
+        try:
+            rc = subprocess.run(yade_command(test), env=yade_env(table, line), cwd=root, stdout=log,
+                                stderr=subprocess.STDOUT, timeout=timeout).returncode
+        except subprocess.TimeoutExpired:
+            log.write(f"\nKILLED: exceeded runner.run_timeout_s = {timeout} s\n")
+            rc = 124
+    return Path(run_dir).name, rc
+
+
+class Progress:
+    """Prints runs done / failed / total, elapsed time and ETA."""
+
+    def __init__(self, total, stream=sys.stdout):
+        self.total, self.t0, self.stream = total, time.time(), stream
+        self.last = None
+
+    def show(self, done, failed):
+        if (done, failed) == self.last:
+            return
+        self.last = (done, failed)
+        el = time.time() - self.t0
+        eta = el / done * (self.total - done - failed) if done else float("nan")
+        self.stream.write(f"[run] {done}/{self.total} done, {failed} failed, elapsed {el / 60:.1f} min, "
+                          f"ETA {'?' if eta != eta else f'{eta / 60:.1f} min'}\n")
+        self.stream.flush()
+
+
+class LocalRunner:
+    """yade-batch on this machine (one combined pending table per test)."""
+
+    def __init__(self, jobs=None, timeout=None):
+        self.jobs_n = jobs or os.cpu_count() or 1
+        self.timeout = timeout
+
+    def run(self, jobs, progress):
+        for test in TESTS:
+            batch = [j for j in jobs if j.test == test]
+            if not batch:
+                continue
+            root = batch[0].root
+            table = write_table(root / "batch" / f"pending_{test}.table", [j.row for j in batch])
+            cmd = ["yade-batch", "-j", str(self.jobs_n), "--job-threads", "1", "--log", "runs/@/log.txt",
+                   "--disable-pynotify", str(table), str(Path(yade_command(test)[-1]))]
+            with open(root / "batch" / f"yade-batch_{test}.log", "w") as log:
+                proc = subprocess.Popen(cmd, cwd=root, stdout=log, stderr=subprocess.STDOUT,
+                                        env=dict(os.environ, OMP_NUM_THREADS="1"))
+                try:
+                    while proc.poll() is None:
+                        progress(batch)
+                        time.sleep(2)
+                except BaseException:
+                    proc.terminate()
+                    proc.wait(timeout=30)
+                    raise
+            progress(batch)
+
+
+class DaskRunner:
+    """Dask distributed: a LocalCluster, or an existing scheduler at `scheduler` (tcp://host:8786)."""
+
+    def __init__(self, jobs=None, timeout=None, scheduler=None):
+        self.jobs_n, self.timeout, self.scheduler = jobs or os.cpu_count() or 1, timeout, scheduler
+
+    def run(self, jobs, progress):
+        from distributed import Client, LocalCluster, as_completed
+        cluster = None if self.scheduler else LocalCluster(n_workers=self.jobs_n, threads_per_worker=1,
+                                                            processes=True, dashboard_address=None)
+        client = Client(self.scheduler or cluster)
+        try:
+            futures = [client.submit(run_job, j.test, str(j.table), j.line, str(j.root), str(j.run_dir),
+                                     self.timeout, key=f"{j.name}-{time.time_ns()}", pure=False) for j in jobs]
+            for _ in as_completed(futures):
+                progress(jobs)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def run_design(jobs, runner, retries, out=sys.stdout):
+    """Run every job not yet done, retrying failures; returns the jobs that still failed."""
+    pending = [j for j in jobs if not is_done(j)]
+    out.write(f"[run] {len(jobs)} runs in the design, {len(jobs) - len(pending)} already done, "
+              f"{len(pending)} to run\n")
+    bar = Progress(len(pending), out)
+    finished = set()
+    for attempt in range(retries + 1):
+        if not pending:
+            break
+        if attempt:
+            out.write(f"[run] retry {attempt}/{retries}: {', '.join(j.name for j in pending)}\n")
+        for j in pending:
+            prepare(j, attempt)
+
+        def progress(batch):
+            finished.update(j.name for j in batch if is_done(j))
+            bar.show(len(finished), 0)
+
+        runner.run(pending, progress)
+        pending = [j for j in pending if not is_done(j)]
+        bar.show(len(finished), len(pending))
+    return pending
