@@ -1,0 +1,56 @@
+"""The two calibration rigs at smoke scale: every shape runs, mass is
+conserved, the result keys are there, and the angles follow friction."""
+import csv
+
+import pytest
+
+from conftest import run_rig
+
+BUCKET_KEYS = {"aor_deg", "mse_mm2", "profile_x_mm", "profile_h_mm", "fill_mass_kg", "fill_bulk_density_kg_m3",
+               "mass_discharged_kg", "n_clumps", "sim_time_s", "steps", "cpu_s", "scale"}
+ANCHOR_KEYS = {"aor_deg", "aor_positions_deg", "mse_deg2", "heap_mass_kg", "n_clumps", "sim_time_s", "steps",
+               "cpu_s", "scale"}
+
+
+@pytest.mark.parametrize("shape", [1, 2, 5, 13])
+def test_bucket_runs_and_conserves_mass(tmp_path, shape):
+    r = run_rig(tmp_path / "b", "bucket", shape=shape)
+    assert BUCKET_KEYS <= set(r)
+    assert r["fill_mass_kg"] == pytest.approx(r["mass_in_box_kg"] + r["mass_discharged_kg"], rel=1e-9)
+    assert r["mass_discharged_kg"] > 0 and r["n_clumps"] > 0
+    assert len(r["profile_x_mm"]) == len(r["profile_h_mm"]) == 12          # 60 mm box, 5 mm cells
+    assert r["scale"]["length_mm"] == [250.0, 60.0]                           # says it is not the paper's rig
+    assert 300 < r["fill_bulk_density_kg_m3"] < 1280
+    with open(tmp_path / "b" / "profile.csv") as f:
+        assert next(csv.reader(f)) == ["x_mm", "h_sim_mm", "h_lab_mm"]
+    assert (tmp_path / "b" / "particles.vtk").is_file() and (tmp_path / "b" / "geometry_box.vtk").is_file()
+
+
+@pytest.mark.parametrize("shape", [1, 2, 5, 13])
+def test_anchor_runs_and_holds_a_heap(tmp_path, shape):
+    r = run_rig(tmp_path / "a", "anchor", shape=shape)
+    assert ANCHOR_KEYS <= set(r)
+    assert len(r["aor_positions_deg"]) == 4
+    assert 0 < r["heap_mass_kg"] < r["fill_mass_kg"]
+    assert r["aor_deg"] == pytest.approx(sum(r["aor_positions_deg"]) / 4)
+    assert r["mse_deg2"] == pytest.approx(sum((a - 29.8) ** 2 for a in r["aor_positions_deg"]) / 4)
+
+
+LOW = ("cc_stat=0.1", "cc_roll=0.0")
+HIGH = ("cc_stat=0.55", "cc_roll=0.1")
+# Smoke rigs are too small for a pile to form; this check uses mid-size rigs
+# (the anchor plate must be several kernels wide) and a faster anchor lift.
+MID = {"bucket": ("length_mm=100", "width_mm=40", "height_mm=70", "fill_height_mm=70"),
+       "anchor": ("cylinder_diameter_mm=120", "cylinder_height_mm=40", "fill_height_mm=40", "anchor_side_mm=80",
+                  "lift_speed_m_s=0.1")}
+
+
+@pytest.mark.parametrize("rig", ["bucket", "anchor"])
+def test_angle_rises_from_low_to_high_friction_corner(tmp_path, rig):
+    low = run_rig(tmp_path / "low", rig, *MID[rig], *LOW, shape=1)
+    high = run_rig(tmp_path / "high", rig, *MID[rig], *HIGH, shape=1)
+    assert high["aor_deg"] > low["aor_deg"] + 8.0, (low["aor_deg"], high["aor_deg"])
+    if rig == "bucket":
+        assert high["mass_discharged_kg"] < low["mass_discharged_kg"]
+    else:
+        assert high["heap_mass_kg"] > low["heap_mass_kg"]

@@ -1,0 +1,101 @@
+"""Design, runners (yade-batch and Dask), restart after a kill, bad tables and NaN runs."""
+import json
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import ROOT, study
+from doe import design, tables
+
+BOUNDS = {"cc_stat": [0.1, 0.55], "cc_roll": [0.0, 0.1], "ca_stat": [0.1, 0.55], "ca_roll": [0.0, 0.1]}
+SMALL = ("shapes = [1, 2]\ndoe_points = 3", "shapes = [1]\ndoe_points = 2")   # smoke: 1 shape x 2 points
+
+
+def test_design_is_pinned_for_a_seed():
+    a = design.sample(BOUNDS, 27, 20190101)
+    assert a.equals(design.sample(BOUNDS, 27, 20190101))
+    assert not a.equals(design.sample(BOUNDS, 27, 1))
+    assert a.iloc[0].tolist() == ["p01", 0.484332, 0.044631, 0.313556, 0.011368]
+    for f, (lo, hi) in BOUNDS.items():           # Latin hypercube: one point per stratum of each factor
+        strata = np.floor((a[f] - lo) / (hi - lo) * 27).clip(0, 26).astype(int)
+        assert sorted(strata) == list(range(27))
+
+
+def test_table_round_trip_and_malformed_rows(tmp_path):
+    rows = design.table_rows(design.sample(BOUNDS, 3, 5), "bucket", 2, "smoke", 5)
+    path = tables.write_table(tmp_path / "bucket_s2.table", rows)
+    assert [r for _, r in tables.read_table(path)] == rows
+    text = path.read_text().splitlines()
+    path.write_text("\n".join(text[:2] + [text[2].rsplit(" ", 2)[0]] + text[3:]) + "\n")   # a row lacks 2 values
+    with pytest.raises(ValueError, match=r"bucket_s2.table:3: 7 values for 9 columns"):
+        tables.read_table(path)
+
+
+def design_small(tmp_path, config_copy):
+    env = {"STUDY_CONFIG": str(config_copy(SMALL)), "STUDY_RESULTS": str(tmp_path / "results")}
+    p = study("design", "--profile", "smoke", env=env)
+    assert p.returncode == 0, p.stderr
+    return env, tmp_path / "results" / "smoke"
+
+
+@pytest.mark.parametrize("backend", ["local", "dask"])
+def test_run_and_collect_complete_runs_csv(tmp_path, config_copy, backend):
+    env, root = design_small(tmp_path, config_copy)
+    p = study("run", "--profile", "smoke", "--backend", backend, env=env)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "[run] 4/4 done, 0 failed" in p.stdout
+    p = study("collect", "--profile", "smoke", env=env)
+    assert p.returncode == 0, p.stderr
+    runs = pd.read_csv(root / "runs.csv")
+    assert sorted(runs.run_id) == ["anchor_s1_p01", "anchor_s1_p02", "bucket_s1_p01", "bucket_s1_p02"]
+    assert runs[["aor_deg", "cpu_h"]].notna().all().all()
+    assert runs.loc[runs.test == "bucket", "mse_mm2"].notna().all()
+    again = study("run", "--profile", "smoke", "--backend", backend, env=env)     # nothing left to do
+    assert "0 to run" in again.stdout and again.returncode == 0
+
+
+def test_killed_run_is_rerun_and_finished_runs_are_kept(tmp_path, config_copy):
+    env, root = design_small(tmp_path, config_copy)
+    proc = subprocess.Popen(["/usr/bin/python3", str(ROOT / "study"), "run", "--profile", "smoke", "--jobs", "1"],
+                            env=dict(os.environ, **env), cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+    deadline = time.time() + 600
+    while not list(root.glob("runs/*/result.json")) and time.time() < deadline:
+        time.sleep(0.5)
+    time.sleep(2.0)                                    # the second run is in flight now
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = {p.parent.name: p.stat().st_mtime for p in root.glob("runs/*/result.json")}
+    assert 1 <= len(done_before) < 4
+    p = study("run", "--profile", "smoke", env=env)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert f"{len(done_before)} already done, {4 - len(done_before)} to run" in p.stdout
+    for name, mtime in done_before.items():           # finished runs were not run again
+        assert (root / "runs" / name / "result.json").stat().st_mtime == mtime
+    assert len(list(root.glob("runs/*/result.json"))) == 4
+
+
+def test_nan_result_and_malformed_table_are_refused(tmp_path, config_copy):
+    env, root = design_small(tmp_path, config_copy)
+    assert study("run", "--profile", "smoke", env=env).returncode == 0
+    res = root / "runs" / "bucket_s1_p01" / "result.json"
+    data = json.loads(res.read_text())
+    data["aor_deg"] = float("nan")
+    res.write_text(json.dumps(data))                   # a run that wrote NaN
+    p = study("collect", "--profile", "smoke", env=env)
+    assert p.returncode == 1 and "bucket_s1_p01 (failed)" in p.stderr
+    assert not (root / "runs.csv").exists()            # nothing half-written
+    p = study("run", "--profile", "smoke", env=env)    # the NaN run is run again, not counted
+    assert p.returncode == 0 and "3 already done, 1 to run" in p.stdout
+    assert study("collect", "--profile", "smoke", env=env).returncode == 0
+    runs = pd.read_csv(root / "runs.csv")
+    assert len(runs) == 4 and runs["aor_deg"].notna().all()
+    table = root / "batch" / "anchor_s1.table"
+    table.write_text(table.read_text().replace("'smoke'", "'smoke' 99", 1))
+    p = study("run", "--profile", "smoke", env=env)
+    assert p.returncode == 2 and "anchor_s1.table:2" in p.stderr
