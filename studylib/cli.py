@@ -147,6 +147,23 @@ def cmd_collect(cfg, args):
     return 0
 
 
+def cmd_analyze(cfg, args):
+    from postproc import analysis
+    root = config.results_dir(args.profile)
+    if not (root / "runs.csv").is_file():
+        raise ConfigError("--profile", args.profile, f"a profile with {root / 'runs.csv'}: run ./study collect first")
+    summary, shapes, models = analysis.analyze(cfg, root)
+    print(shapes[["shape", "bucket_p20", "anchor_p20", "cpu_h_per_sim", "score", "best"]].to_string(index=False))
+    for test in ("bucket", "anchor"):
+        m = models[summary["best_shape"]][test]
+        cv = "n/a" if m.cv_rmse != m.cv_rmse else f"{m.cv_rmse:.3g}"
+        print(f"{test} meta-model ({summary['best_shape']}-sphere): terms {m.terms or ['(intercept only)']}, "
+              f"R2 {m.r2:.3f}, RMSE {m.rmse:.3g}, CV RMSE {cv}")
+    opt = ", ".join(f"{k} {v:.4g}" for k, v in summary["optimum"].items())
+    print(f"optimum (desirability {summary['desirability']:.3f}): {opt} -> {root / 'analysis'}")
+    return 0
+
+
 def build_parser():
     ap = argparse.ArgumentParser(prog="study", description=__doc__)
     ap.add_argument("--config", help="config file (default: config/study.toml or $STUDY_CONFIG)")
@@ -186,6 +203,10 @@ def build_parser():
     s.add_argument("--profile", default="quick", choices=config.PROFILES)
     s.add_argument("--allow-missing", action="store_true", help="write runs.csv even if runs are missing")
     s.set_defaults(func=cmd_collect)
+
+    s = sub.add_parser("analyze", help="MSE, shape comparison, stepwise meta-models, desirability optimum")
+    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s.set_defaults(func=cmd_analyze)
     return ap
 
 

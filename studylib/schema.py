@@ -152,7 +152,8 @@ RIGS = {
                      "fill_time_cap_s": POS, "time_cap_s": POS}),
     "auger": Table({"source": SRC, "tube_inner_diameter_mm": POS, "flight_diameter_mm": POS,
                     "shaft_diameter_mm": POS, "pitch_mm": POS, "length_mm": POS, "intake_length_mm": POS,
-                    "rpm": NONNEG, "feed_rate_kg_s": POS, "plate_drop_mm": POS, "sample_hz": POS,
+                    "rpm": NONNEG, "feed_rate_kg_s": POS, "hopper_height_mm": POS, "plate_drop_mm": POS,
+                    "plate_size_mm": POS, "sample_hz": POS, "keep_pile": Str(("yes", "no")),
                     "pile_masses_kg": Vec(POS), "time_cap_s": POS}),
 }
 
@@ -192,7 +193,8 @@ SPEC = Table({
     "doe": Table({"source": SRC, "seed": Num(0, None, integer=True), "bounds": BOUNDS}),
     "analysis": Table({"source": SRC, "p_enter": Num(0.0, 1.0, lo_open=True), "p_leave": Num(0.0, 1.0, lo_open=True),
                        "n_random": Num(100, 10**7, integer=True), "seed": Num(0, None, integer=True),
-                       "cv_folds": Num(2, 100, integer=True)}),
+                       "cv_folds": Num(2, 100, integer=True), "shape_height_scale_mm": POS,
+                       "shape_angle_scale_deg": POS, "shape_cost_tie": Num(0.0, 1.0)}),
     "runner": Table({"source": SRC, "run_timeout_s": POS, "retries": Num(0, 10, integer=True)}),
     "profiles": Table(each=PROFILE),
 })

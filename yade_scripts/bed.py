@@ -6,10 +6,10 @@ from yade import O, Quaternion
 from yade_scripts import fill
 
 
-def pour(run, inside, lo, hi, n):
-    """Place `n` kernels by random sequential addition (yade_scripts.fill) and
-    append them; returns their body ids."""
-    pos, quats = fill.place(run.template, inside, lo, hi, n, run.rng)
+def pour(run, inside, lo, hi, n, existing=None):
+    """Place `n` kernels by random sequential addition (yade_scripts.fill), clear
+    of the `existing` (centres, radii) spheres, and append them; returns their ids."""
+    pos, quats = fill.place(run.template, inside, lo, hi, n, run.rng, existing)
     return [run.add_clump(tuple(p), Quaternion(*map(float, q))) for p, q in zip(pos, quats)]
 
 

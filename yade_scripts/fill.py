@@ -55,22 +55,24 @@ class _Grid:
             self.cells[self._key(p)] = (np.vstack([c, p]), np.append(rr, r))
 
 
-def place(template, inside, lo, hi, n, rng, max_tries=200):
+def place(template, inside, lo, hi, n, rng, existing=None, max_misses=2000):
     """Random sequential addition of up to `n` kernels.
 
     template: (k, 4) member centres and radii [m] relative to the kernel origin.
     inside(points, radii) -> bool: every member sphere lies within the rig region.
     lo, hi: corners of the box the kernel origins are drawn from [m].
-    Returns (positions (m, 3), quaternions (m, 4)); m < n only if `max_tries`
-    x n draws could not place them all.
+    existing: (centres (m, 3), radii (m,)) of spheres already there, to avoid.
+    Returns (positions (m, 3), quaternions (m, 4)); m < n when `max_misses`
+    draws in a row found no room (the region is full).
     """
     t = np.asarray(template, float)
     grid = _Grid(2 * t[:, 3].max())
+    if existing is not None:
+        grid.add(*existing)
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    pos, quats = [], []
-    for _ in range(max_tries * n):
-        if len(pos) == n:
-            break
+    pos, quats, misses = [], [], 0
+    while len(pos) < n and misses < max_misses:
+        misses += 1
         q = random_quaternions(rng, 1)[0]
         c = lo + rng.random(3) * (hi - lo)
         pts = c + t[:, :3] @ rotation_matrix(q).T
@@ -82,6 +84,7 @@ def place(template, inside, lo, hi, n, rng, max_tries=200):
             if (d < t[:, 3][:, None] + nr[None, :]).any():
                 continue
         grid.add(pts, t[:, 3])
+        misses = 0
         pos.append(c)
         quats.append(q)
     return np.array(pos).reshape(-1, 3), np.array(quats).reshape(-1, 4)

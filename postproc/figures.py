@@ -1,0 +1,171 @@
+"""Report figures (PNG, Agg): one function per figure; each takes its data and an output path
+and returns the path. Lengths in mm, angles in deg, masses in kg, times in s. Our values are
+solid lines, bars or filled markers; lab values are dashed black and paper values dotted grey
+reference lines, drawn beside ours, never in their place.
+"""
+import re
+import string
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+import numpy as np  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
+
+OURS = "tab:blue"
+LAB = {"color": "black", "ls": "--", "lw": 1.2}
+PAPER = {"color": "tab:gray", "ls": ":", "lw": 1.8}
+PAPER_FIG = {"bucket": 6, "anchor": 7}
+MSE_LABEL = {"bucket": "bucket AOR MSE, eq. 1 (mm²)", "anchor": "anchor AOR MSE, eq. 2 (deg²)"}
+ERROR_LABEL = {"bucket": "mean height error (mm)", "anchor": "mean angle error (deg)"}
+PROFILE_ROWS = (("pred_mse_mm2", "bucket MSE (mm²)"), ("pred_mse_deg2", "anchor MSE (deg²)"),
+                ("D", "desirability D (-)"))
+SIDES = ("+x", "+y", "−x", "−y")    # anchor positions 1-4 (postproc.angles.SIDES)
+
+
+def save(fig, path):
+    """Write `fig` as a PNG at `path`, close it and return the Path."""
+    path = Path(path)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def shape_name(shape):
+    """'1-sphere', '2-spheres', ... (the paper's names of the clump shapes)."""
+    return f"{int(shape)}-sphere" + ("s" if int(shape) > 1 else "")
+
+
+def _panels(n, width=4.2, height=3.4, **kw):
+    """Figure with n side-by-side axes (a flat array)."""
+    fig, axes = plt.subplots(1, n, figsize=(width * n, height), squeeze=False, layout="constrained", **kw)
+    return fig, axes[0]
+
+
+def mse_by_shape(errors, test, path):
+    """Figs. 6/7: MSE per design point, one panel per shape (rows of analysis/mse.csv for one test)."""
+    shapes = sorted(errors["shape"].unique())
+    fig, axes = _panels(len(shapes), sharey=True)
+    for ax, shape, letter in zip(axes, shapes, string.ascii_lowercase):
+        g = errors[errors["shape"] == shape].sort_values("point")
+        ax.bar(g["point"].astype(str), g["mse"], color=OURS)
+        ax.set(title=f"({letter}) {shape_name(shape)}", xlabel="design point")
+        ax.tick_params(axis="x", labelrotation=90)
+    axes[0].set_ylabel(MSE_LABEL[test])
+    fig.suptitle(f"{test.capitalize()} AOR test: MSE per DEM run (cf. paper Fig. {PAPER_FIG[test]})")
+    return save(fig, path)
+
+
+def error_percentiles(shapes, refs, path):
+    """Fig. 8: percentiles of the mean error per shape (analysis/shapes.csv);
+    refs {test: (value, label)}: the lab band drawn as a reference line."""
+    fig, axes = _panels(2)
+    for ax, test, letter in zip(axes, ("bucket", "anchor"), "ab"):
+        cols = [c for c in shapes.columns if re.fullmatch(rf"{test}_p\d+", c)]
+        pct = [int(c.rsplit("p", 1)[1]) for c in cols]
+        for _, row in shapes.iterrows():
+            best = " (best)" if row.get("best", False) else ""
+            ax.plot(pct, row[cols].to_numpy(float), marker="o", label=shape_name(row["shape"]) + best)
+        value, label = refs[test]
+        ax.axhline(value, **LAB, label=label)
+        ax.set(title=f"({letter}) {test} AOR test", xlabel="percentile (%)", ylabel=ERROR_LABEL[test])
+        ax.legend(fontsize=8)
+    fig.suptitle("Percentiles of the mean error over the design points (cf. paper Fig. 8)")
+    return save(fig, path)
+
+
+def prediction_profiles(profiles, optimum, paper_optimum, path):
+    """Fig. 9: meta-model predictions and desirability along each factor (analysis/profiles.csv),
+    our optimum (solid red) and the paper's Table 2 values (dotted grey)."""
+    factors = list(optimum)
+    fig, axes = plt.subplots(len(PROFILE_ROWS), len(factors), figsize=(3.2 * len(factors), 2.4 * len(PROFILE_ROWS)),
+                             sharex="col", sharey="row", squeeze=False, layout="constrained")
+    for j, f in enumerate(factors):
+        g = profiles[profiles["factor"] == f].sort_values(f)
+        for i, (col, label) in enumerate(PROFILE_ROWS):
+            ax = axes[i, j]
+            ax.plot(g[f], g[col], color=OURS)
+            ax.axvline(optimum[f], color="tab:red", lw=1.2, label="our optimum")
+            ax.axvline(paper_optimum[f], **PAPER, label="paper Table 2")
+        axes[-1, j].set_xlabel(f"{f} (-)")
+    for ax, (_, label) in zip(axes[:, 0], PROFILE_ROWS):
+        ax.set_ylabel(label)
+    axes[-1, 0].set_ylim(0.0, 1.05)
+    axes[0, -1].legend(fontsize=8)
+    fig.suptitle("Meta-model prediction profiles through the optimum (cf. paper Fig. 9)")
+    return save(fig, path)
+
+
+def bucket_profile(profile, entry, path):
+    """Verification bucket run: free-surface height along the bucket (profile.csv: x_mm, h_sim_mm,
+    h_lab_mm) against the lab profile; entry: validation.json verification.bucket."""
+    fig, (ax,) = _panels(1, width=6.0)
+    ax.plot(profile["x_mm"], profile["h_sim_mm"], color=OURS, marker=".", label=f"ours, AOR {entry['aor_deg']:.1f}°")
+    ax.plot(profile["x_mm"], profile["h_lab_mm"], **LAB,
+            label=f"lab, AOR {entry['lab_deg']:.1f} ± {entry['lab_sd_deg']:.1f}°")
+    ax.plot([], [], **PAPER, label=f"paper DEM AOR {entry['paper_dem_deg']:.1f}° (no profile given)")
+    ax.set(xlabel="distance from the back wall (mm)", ylabel="grain height (mm)", ylim=(0, None),
+           title="Bucket AOR test at the optimum: height profile")
+    ax.legend(fontsize=8)
+    return save(fig, path)
+
+
+def anchor_heap(centers_mm, radii_mm, entry, path):
+    """Verification anchor run: side views (x-z, y-z) of the heap's spheres [mm] drawn to scale,
+    with the four measured angles; entry: validation.json verification.anchor."""
+    floor, z_hi = np.min(centers_mm[:, 2] - radii_mm), np.max(centers_mm[:, 2] + radii_mm)
+    zlim = (floor - 0.05 * (z_hi - floor), z_hi + 0.4 * (z_hi - floor))      # headroom for the labels
+    width = max(np.ptp(centers_mm[:, 0]), np.ptp(centers_mm[:, 1])) + 2 * radii_mm.max()
+    fig, axes = _panels(2, width=5.0, height=4.3 * (zlim[1] - zlim[0]) / width + 1.0, sharey=True)
+    a = entry["aor_positions_deg"]
+    for k, ax in enumerate(axes):
+        pos, neg = k, k + 2
+        ax.add_collection(EllipseCollection(2 * radii_mm, 2 * radii_mm, 0.0, units="xy", offsets=centers_mm[:, [k, 2]],
+                                            offset_transform=ax.transData, facecolors=OURS, alpha=0.5))
+        ax.axhline(floor, color="0.3", lw=1)
+        for side, x_text, align in ((neg, 0.02, "left"), (pos, 0.98, "right")):
+            ax.text(x_text, 0.95, f"pos {side + 1} ({SIDES[side]}): {a[side]:.1f}°", transform=ax.transAxes,
+                    ha=align, va="top", fontsize=9)
+        ax.set(xlabel=f"{'xy'[k]} (mm)", ylim=zlim, aspect="equal")
+        ax.autoscale_view(scaley=False)
+    axes[0].set_ylabel("z (mm)")
+    fig.suptitle(f"Anchor heap at the optimum: ours {entry['aor_deg']:.1f}° (mean of 4), "
+                 f"lab {entry['lab_deg']:.1f} ± {entry['lab_sd_deg']:.1f}°, paper DEM {entry['paper_dem_deg']:.1f}°")
+    return save(fig, path)
+
+
+def auger_mass(series, path):
+    """Auger: discharged mass against time per rpm with our fitted slope over fit_window_s and the
+    lab mass flow as a dashed line through the same point. series {rpm: {mass_series [[t_s, kg]],
+    mass_flow_kg_s, fit_window_s, lab_kg_s}}."""
+    fig, axes = _panels(len(series))
+    for ax, (rpm, s) in zip(axes, series.items()):
+        t, m = np.asarray(s["mass_series"], float).T
+        t0, t1 = s["fit_window_s"]
+        win = (t >= t0) & (t <= t1)
+        rate, tw = s["mass_flow_kg_s"], np.array([t0, t1])
+        m_mid = np.mean(m[win] - rate * t[win]) + rate * tw.mean()    # our fitted line at the window centre
+        ax.plot(t, m, color=OURS, marker=".", label="ours")
+        ax.axvspan(t0, t1, color="0.92", label="fit window")
+        ax.plot(tw, m_mid + rate * (tw - tw.mean()), color="tab:red", label=f"our fit {rate:.3f} kg/s")
+        ax.plot(tw, m_mid + s["lab_kg_s"] * (tw - tw.mean()), **LAB, label=f"lab slope {s['lab_kg_s']:.2f} kg/s")
+        ax.set(title=f"{rpm} rpm", xlabel="time (s)", ylabel="discharged mass (kg)")
+        ax.legend(fontsize=8)
+    fig.suptitle("Grain auger: mass discharged onto the plate")
+    return save(fig, path)
+
+
+def pile_profiles(piles, path):
+    """Auger piles on the plate: side-view radial profiles per rpm, one curve per pile.
+    piles {rpm: {label: (radius_mm, height_mm)}}."""
+    fig, axes = _panels(len(piles), sharey=True)
+    for ax, (rpm, curves) in zip(axes, piles.items()):
+        for label, (r, h) in curves.items():
+            ax.plot(r, h, marker=".", label=label)
+        ax.set(title=f"{rpm} rpm", xlabel="distance from the pile axis (mm)", ylim=(0, None))
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("pile height above the plate (mm)")
+    fig.suptitle("Grain auger: pile shapes on the steel plate (highest point per ring)")
+    return save(fig, path)

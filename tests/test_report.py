@@ -1,0 +1,181 @@
+"""HTML report and summary.json on small synthetic results folders (written in tmp_path only)."""
+import copy
+import html
+import json
+import re
+from itertools import product
+
+import meshio
+import numpy as np
+import pandas as pd
+import pytest
+
+from postproc.report import Study, build_report, fmt, pile_curves
+from studylib import config, runio
+
+FACTORS = ("cc_stat", "cc_roll", "ca_stat", "ca_roll")
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return config.load()
+
+
+def make_results(root, cfg, validation=False):
+    """A results folder like `./study analyze` leaves it: 3 design points x shapes 1, 2 x both tests,
+    analysis files (shape 2 best) and, if asked, validation/ for 2 rpm x the profile's pile masses
+    (piles and heaps are cones of 4 mm spheres). Returns the validation.json dict or None."""
+    rng = np.random.default_rng(1)
+    design = pd.DataFrame(rng.uniform(0.1, 0.5, (3, 4)).round(6), columns=FACTORS).assign(point=["p01", "p02", "p03"])
+    runs = pd.DataFrame([{"run_id": f"{t}_s{s}_{d.point}", "test": t, "shape": s, "point": d.point,
+                          **d[list(FACTORS)], "aor_deg": 20.0 + k, "cpu_h": 0.01 * s,
+                          "fill_bulk_density_kg_m3": 500.0 + 10 * k + s, "profile": root.name}
+                         for t, s, (k, d) in product(("bucket", "anchor"), (1, 2), design.iterrows())])
+    for r in runs.itertuples():
+        (root / "runs" / r.run_id).mkdir(parents=True)
+        runio.write_json(root / "runs" / r.run_id / "params.json", {"config_hash": cfg["_hash"],
+                                                                    "versions": {"yade": "2023.02a"}})
+    (root / "analysis").mkdir()
+    design.to_csv(root / "design.csv", index=False)
+    runs.to_csv(root / "runs.csv", index=False)
+    runs.groupby(["test", "shape"])["cpu_h"].agg(runs="size", cpu_h_mean="mean", cpu_h_total="sum") \
+        .reset_index().to_csv(root / "cost.csv", index=False)
+    runs.assign(mse=100.0 + runs.index, mean_abs_error=5.0).to_csv(root / "analysis/mse.csv", index=False)
+    pd.DataFrame([{"shape": s, **{f"{t}_p{p}": p / 10 + s for t in ("bucket", "anchor") for p in (10, 20, 50)},
+                   "bucket_cpu_h_per_sim": 0.01 * s, "anchor_cpu_h_per_sim": 0.01 * s, "score": 3.0 - s,
+                   "cpu_h_per_sim": 0.02 * s, "best": s == 2} for s in (1, 2)]).to_csv(root / "analysis/shapes.csv",
+                                                                                       index=False)
+    model = {"terms": ["cc_stat"], "coefficients": {"Intercept": 300.0, "cc_stat": 55.5},
+             "pvalues": {"Intercept": 0.001, "cc_stat": 0.0321}, "r2": 0.8765, "rmse": 12.3, "cv_rmse": 20.1, "n": 3}
+    runio.write_json(root / "analysis/metamodels.json", {str(s): {"bucket": {**model, "r2": 0.1 * s},
+                                                                  "anchor": model} for s in (1, 2)})
+    optimum = {"best_shape": 2, "optimum": dict(zip(FACTORS, (0.2, 0.01, 0.3, 0.05))),
+               "method": "desirability on the meta-models", "predicted_mse": {"mse_mm2": 90.0, "mse_deg2": 40.0},
+               "desirability": 0.9, "n_random": 5000, "seed": 7}
+    runio.write_json(root / "analysis/optimum.json", optimum)
+    pd.concat([pd.DataFrame({**optimum["optimum"], f: [0.0, 0.2, 0.5], "pred_mse_mm2": [1.0, 2.0, 3.0],
+                             "pred_mse_deg2": [3.0, 2.0, 1.0], "D": [0.5, 1.0, 0.5], "factor": f})
+               for f in FACTORS]).to_csv(root / "analysis/profiles.csv", index=False)
+    if not validation:
+        return None
+
+    def run(name, files=(), **result):
+        """A run folder validation/<name> with result.json and cone point clouds named in files."""
+        folder = root / "validation" / name
+        folder.mkdir(parents=True)
+        x, y, z = np.mgrid[-80:81:8, -80:81:8, 4:40:8].reshape(3, -1) * 1e-3
+        keep = z < 0.04 * (1 - np.hypot(x, y) / 0.08)
+        for f in files:
+            meshio.write_points_cells(folder / f, np.c_[x, y, z][keep], [("vertex", np.arange(keep.sum())[:, None])],
+                                      point_data={"radius": np.full(keep.sum(), 4e-3)})
+        runio.write_json(folder / "result.json", {"cpu_s": 360.0, **result})
+        return f"validation/{name}"
+
+    masses = [str(float(m)) for m in config.rig_values(cfg, "auger", root.name)["pile_masses_kg"]]
+    pd.DataFrame({"x_mm": [2.5, 7.5, 12.5], "h_sim_mm": [30.0, 20.0, 10.0], "h_lab_mm": [28.0, 19.0, 9.0]}) \
+        .to_csv(root / run("verify_bucket", ["particles.vtk"]) / "profile.csv", index=False)
+    lab, paper = cfg["lab"], cfg["paper_dem"]
+    v = {"shape": 2, "optimum": optimum["optimum"], "ratio_450_250": {"ours": 1.61, "lab": 1.57, "paper_dem": 1.73},
+         "verification": {
+             "bucket": {"aor_deg": 22.2, "mse_mm2": 33.3, "lab_deg": 21.1, "lab_sd_deg": 1.5, "paper_dem_deg": 22.9,
+                        "rel_err_pct": 5.21, "paper_rel_err_pct": 8.5, "run_dir": "validation/verify_bucket"},
+             "anchor": {"aor_deg": 30.3, "aor_positions_deg": [29.0, 30.0, 31.0, 31.2], "mse_deg2": 4.4,
+                        "lab_deg": 29.8, "lab_sd_deg": 3.5, "paper_dem_deg": 31.9, "rel_err_pct": 1.68,
+                        "paper_rel_err_pct": 7.0, "run_dir": run("verify_anchor", ["particles.vtk"])}},
+         "auger": {rpm: {"rpm": float(rpm), "mass_flow_kg_s": flow, "mass_flow_r2": 0.999,
+                         "lab_kg_s": lab["mass_flow_kg_s"][rpm],
+                         "lab_sd_kg_s": lab["mass_flow_sd_kg_s"][rpm], "paper_dem_kg_s": paper["mass_flow_kg_s"][rpm],
+                         "rel_err_pct": 100 * (flow / lab["mass_flow_kg_s"][rpm] - 1),
+                         "capacity_estimate_kg_s": 2 * flow, "volumetric_efficiency": 0.5,
+                         "pile_aor_deg": {m: 21.0 + k for k, m in enumerate(masses)},
+                         "lab_pile_aor_deg": dict(zip(masses, lab["pile_aor_deg"][rpm])),
+                         "paper_pile_aor_deg": dict(zip(masses, paper["pile_aor_deg"][rpm])),
+                         "pile_rel_err_pct": {m: 1.5 + k for k, m in enumerate(masses)},
+                         "run_dir": run(f"auger_{rpm}", [f"pile_{m}.vtk" for m in masses],
+                                        mass_series=[[t, flow * t] for t in np.arange(0.0, 2.01, 0.25)],
+                                        mass_flow_kg_s=flow, fit_window_s=[0.5, 1.5],
+                                        pile_snapshots={f"{float(m):.6g}": f"pile_{m}.vtk" for m in masses})}
+                   for rpm, flow in (("250", 1.45), ("450", 2.33))}}
+    runio.write_json(root / "validation/validation.json", v)
+    return v
+
+
+def tables(page):
+    """{caption: [[cell text, ...] per row]} of every captioned table of a report page."""
+    return {html.unescape(cap): [[html.unescape(c) for c in re.findall(r"<t[dh]>(.*?)</t[dh]>", row)]
+                                 for row in re.findall(r"<tr>(.*?)</tr>", body, re.S)]
+            for cap, body in re.findall(r"<table><caption>(.*?)</caption>(.*?)</table>", page, re.S)}
+
+
+def table_starting(page, prefix):
+    """Rows of the table whose caption starts with prefix."""
+    return next(rows for cap, rows in tables(page).items() if cap.startswith(prefix))
+
+
+def test_report_without_validation_builds_and_says_so(tmp_path, cfg):
+    root = tmp_path / "smoke"
+    make_results(root, cfg)
+    cfg = copy.deepcopy(cfg)
+    cfg["profiles"]["smoke"]["description"] = "tiny <script>alert(1)</script> rigs"
+    page = build_report(cfg, root).read_text()
+    summary = json.loads((root / "report/summary.json").read_text())
+    assert "validation not run" in page and "REDUCED RUNS" in page
+    assert "<script" not in page and "tiny &lt;script&gt;" in page
+    for src in re.findall(r'<img src="([^"]+)"', page):
+        assert (root / "report" / src).is_file()
+    assert len(re.findall("<img ", page)) == 4 and page.count("not drawn (validation not run)") == 4
+    assert summary["verification"] == dict.fromkeys(["bucket_aor_deg", "bucket_rel_err_pct", "anchor_aor_deg",
+                                                     "anchor_rel_err_pct"])
+    masses = [str(float(m)) for m in config.rig_values(cfg, "auger", "smoke")["pile_masses_kg"]]
+    assert summary["validation"]["mass_flow_kg_s"] == {"250": None, "450": None}
+    assert summary["validation"]["pile_aor_deg"]["450"] == dict.fromkeys(masses)
+    assert summary["validation_run"] is False and summary["best_shape"] == 2
+    assert summary["scale"]["bucket"] == config.scale_notes(cfg, "bucket", "smoke")
+    assert summary["total_cpu_h"] == pytest.approx(pd.read_csv(root / "runs.csv")["cpu_h"].sum())
+    assert {"profile", "config_hash", "optimum", "optimum_method", "metamodels", "versions"} <= set(summary)
+
+
+def test_report_with_validation_matches_validation_json(tmp_path, cfg):
+    root = tmp_path / "paper"
+    v = make_results(root, cfg, validation=True)
+    page = build_report(cfg, root).read_text()
+    summary = json.loads((root / "report/summary.json").read_text())
+    assert summary["verification"]["anchor_aor_deg"] == v["verification"]["anchor"]["aor_deg"]
+    assert summary["verification"]["bucket_rel_err_pct"] == v["verification"]["bucket"]["rel_err_pct"]
+    for rpm, a in v["auger"].items():
+        assert summary["validation"]["mass_flow_kg_s"][rpm] == a["mass_flow_kg_s"]
+        assert summary["validation"]["mass_flow_rel_err_pct"][rpm] == a["rel_err_pct"]
+        assert summary["validation"]["pile_aor_deg"][rpm] == a["pile_aor_deg"]
+        assert summary["validation"]["pile_rel_err_pct"][rpm] == a["pile_rel_err_pct"]
+    assert summary["total_cpu_h"] == pytest.approx(pd.read_csv(root / "runs.csv")["cpu_h"].sum() + 4 * 0.1)
+    assert len(summary["figures"]) == 8 and all((root / "report" / f).is_file() for f in summary["figures"])
+    t4 = table_starting(page, "Angle of repose")
+    assert t4[0] == ["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)"]
+    assert len(t4) == 1 + 8
+    paper = cfg["paper_dem"]["pile_aor_deg"]
+    assert [row[3] for row in t4[1:]] == [fmt(a) for rpm in ("250", "450") for a in paper[rpm]]
+    flow = table_starting(page, "Steady-state mass flow")
+    assert flow[0][3] == "Paper DEM (kg/s)" and flow[1][3] == fmt(cfg["paper_dem"]["mass_flow_kg_s"]["250"])
+    assert table_starting(page, "Verification")[0][3] == "Paper DEM (deg)"
+    assert "validation not run" not in page
+    curves = pile_curves(Study(cfg, root), v["auger"]["250"])      # snapshot keys '10' vs '10.0' in validation.json
+    label = f"10 kg: ours 21.0°, lab {cfg['lab']['pile_aor_deg']['250'][0]}°"
+    assert len(curves) == 4 and max(curves[label][1]) == pytest.approx(40.0, abs=4.0)   # cone height 40 mm
+
+
+def test_numbers_in_the_html_are_those_of_the_analysis_files(tmp_path, cfg):
+    root = tmp_path / "smoke"
+    make_results(root, cfg)
+    page = build_report(cfg, root).read_text()
+    shapes = pd.read_csv(root / "analysis/shapes.csv")
+    best = int(shapes.loc[shapes["best"], "shape"].iloc[0])
+    model = runio.read_json(root / "analysis/metamodels.json")[str(best)]["bucket"]
+    optimum = runio.read_json(root / "analysis/optimum.json")
+    assert f"Best shape: {best} " in page
+    fit = dict((row[0], row[1:]) for row in table_starting(page, "Bucket MSE meta-model: ours"))
+    assert fit["R²"] == [fmt(model["r2"]), fmt(cfg["paper_dem"]["bucket_metamodel"]["r2"])]
+    assert fit["Terms"][0] == ", ".join(model["terms"])
+    opt = table_starting(page, "Calibrated friction coefficients")
+    assert opt[0][2].startswith("Paper Table 2")
+    assert [row[1] for row in opt[1:]] == [fmt(optimum["optimum"][f]) for f in FACTORS]
+    assert optimum["method"] in page
