@@ -3,7 +3,7 @@
 # Uses sudo when not root. All project Python runs on Debian's /usr/bin/python3,
 # the interpreter YADE is built against.
 set -euo pipefail
-PKGS=(yade python3-numpy python3-pandas python3-statsmodels python3-scipy python3-matplotlib
+PKGS=(yade python3-numpy python3-pandas python3-statsmodels python3-scipy python3-matplotlib python3-pytest-xdist
       python3-meshio python3-pytest python3-distributed)
 missing=()
 for p in "${PKGS[@]}"; do

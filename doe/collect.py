@@ -6,14 +6,14 @@ from doe.runners import is_done, matches
 from studylib import runio
 
 
-def state(job):
-    """Why a run does not count: 'not run', 'stale' (params.json differs from its row) or 'failed'."""
+def state(job, cfg):
+    """Why a run does not count: 'not run', 'stale' (another row or physics config) or 'failed'."""
     if not (job.run_dir / "params.json").exists():
         return "not run"
-    return "failed" if matches(job) else "stale: params.json differs from its table row"
+    return "failed" if matches(job, cfg) else "stale: params.json differs from its table row or physics config"
 
 
-def collect(jobs):
+def collect(cfg, jobs):
     """(DataFrame of finished runs, [names of runs missing or not matching their row]).
 
     A row holds the run id, test, shape, design point, the four factors, every
@@ -22,8 +22,8 @@ def collect(jobs):
     """
     rows, missing = [], []
     for j in jobs:
-        if not is_done(j):
-            missing.append(f"{j.name} ({state(j)})")
+        if not is_done(j, cfg):
+            missing.append(f"{j.name} ({state(j, cfg)})")
             continue
         res = runio.read_json(j.run_dir / "result.json")
         row = {"run_id": j.name, "test": j.test, "shape": int(j.row["shape"]),

@@ -5,7 +5,8 @@
   a subprocess in its run folder (a LocalCluster when no scheduler is given).
 
 Shared rules: a run whose result.json exists (free of NaN) and whose
-params.json matches its table row is skipped; any other run is (re)run. A
+params.json matches its table row and the current physics config
+(config.physics_hash) is skipped; any other run is (re)run. A
 crashed, timed-out or NaN run is retried `retries` times with its log kept
 (log.attempt<k>.txt), then reported as failed: never counted. Ctrl-C loses
 only the runs in flight; the next `./study run` picks up where it stopped.
@@ -20,6 +21,7 @@ from pathlib import Path
 
 from doe.tables import read_table, write_table
 from studylib import runio
+from studylib.config import physics_hash
 from studylib.params import NOT_COMPARED
 from studylib.runone import yade_command, yade_env
 
@@ -59,18 +61,20 @@ def load_jobs(root):
     return jobs
 
 
-def matches(job):
-    """params.json of the run was written for exactly this table row."""
+def matches(job, cfg):
+    """params.json of the run was written for exactly this table row under the
+    current physics config (config.physics_hash)."""
     try:
-        explicit = runio.read_json(job.run_dir / "params.json")["explicit"]
-    except (OSError, ValueError, KeyError):
+        params = runio.read_json(job.run_dir / "params.json")
+    except (OSError, ValueError):
         return False
     want = {k: v for k, v in job.row.items() if k != "description" and k not in NOT_COMPARED}
-    return explicit == want
+    return (params.get("explicit") == want
+            and params.get("physics_hash") == physics_hash(cfg, job.row["profile"]))
 
 
-def is_done(job):
-    return runio.is_finished(job.run_dir) and matches(job)
+def is_done(job, cfg):
+    return runio.is_finished(job.run_dir) and matches(job, cfg)
 
 
 def prepare(job, attempt):
@@ -165,9 +169,9 @@ class DaskRunner:
                 cluster.close()
 
 
-def run_design(jobs, runner, retries, out=sys.stdout):
+def run_design(cfg, jobs, runner, retries, out=sys.stdout):
     """Run every job not yet done, retrying failures; returns the jobs that still failed."""
-    pending = [j for j in jobs if not is_done(j)]
+    pending = [j for j in jobs if not is_done(j, cfg)]
     out.write(f"[run] {len(jobs)} runs in the design, {len(jobs) - len(pending)} already done, "
               f"{len(pending)} to run\n")
     bar = Progress(len(pending), out)
@@ -181,10 +185,10 @@ def run_design(jobs, runner, retries, out=sys.stdout):
             prepare(j, attempt)
 
         def progress(batch):
-            finished.update(j.name for j in batch if is_done(j))
+            finished.update(j.name for j in batch if is_done(j, cfg))
             bar.show(len(finished), 0)
 
         runner.run(pending, progress)
-        pending = [j for j in pending if not is_done(j)]
+        pending = [j for j in pending if not is_done(j, cfg)]
         bar.show(len(finished), len(pending))
     return pending

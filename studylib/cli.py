@@ -111,7 +111,7 @@ def cmd_run(cfg, args):
     runner = (runners.DaskRunner(args.jobs, timeout, args.scheduler) if args.backend == "dask"
               else runners.LocalRunner(args.jobs, timeout))
     try:
-        failed = runners.run_design(jobs, runner, cfg["runner"]["retries"])
+        failed = runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
     except KeyboardInterrupt:
         print("[run] interrupted: the runs in flight are lost; ./study run continues from here", file=sys.stderr)
         return 130
@@ -131,7 +131,7 @@ def cmd_collect(cfg, args):
         jobs = runners.load_jobs(root)
     except ValueError as e:
         raise ConfigError("table", str(e), "a well-formed yade-batch table (./study design writes them)") from None
-    runs, missing = collect.collect(jobs)
+    runs, missing = collect.collect(cfg, jobs)
     if missing and not args.allow_missing:
         print(f"collect: {len(missing)} of {len(jobs)} runs are not finished: " + ", ".join(missing[:10])
               + (" ..." if len(missing) > 10 else "") + "\n  run ./study run first (or --allow-missing)",
@@ -161,6 +161,42 @@ def cmd_analyze(cfg, args):
               f"R2 {m.r2:.3f}, RMSE {m.rmse:.3g}, CV RMSE {cv}")
     opt = ", ".join(f"{k} {v:.4g}" for k, v in summary["optimum"].items())
     print(f"optimum (desirability {summary['desirability']:.3f}): {opt} -> {root / 'analysis'}")
+    return 0
+
+
+def cmd_validate(cfg, args):
+    from postproc import validation
+    from studylib import runio
+    root = config.results_dir(args.profile)
+    opt_file = root / "analysis" / "optimum.json"
+    if not opt_file.is_file():
+        raise ConfigError("--profile", args.profile, f"a profile with {opt_file}: run ./study analyze first")
+    opt = runio.read_json(opt_file)
+    specs = validation.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"])
+    codes = validation.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
+    failed = [n for n, c in codes.items() if c != 0]
+    if failed:
+        print(f"[validate] FAILED: {', '.join(failed)} (logs in {root / 'validation'})", file=sys.stderr)
+        return 1
+    summary = validation.summarise(cfg, root, opt["best_shape"], opt["optimum"])
+    runio.write_json(root / "validation" / "validation.json", summary)
+    v = summary["verification"]
+    print(f"verification ({opt['best_shape']}-sphere): bucket {v['bucket']['aor_deg']:.1f} deg "
+          f"(lab {v['bucket']['lab_deg']}, paper DEM {v['bucket']['paper_dem_deg']}), anchor "
+          f"{v['anchor']['aor_deg']:.1f} deg (lab {v['anchor']['lab_deg']}, paper DEM {v['anchor']['paper_dem_deg']})")
+    for rpm, a in summary["auger"].items():
+        print(f"auger {rpm} rpm: {a['mass_flow_kg_s']:.3f} kg/s (R2 {a['mass_flow_r2']:.4f}; lab {a['lab_kg_s']}, "
+              f"paper DEM {a['paper_dem_kg_s']}; capacity estimate {a['capacity_estimate_kg_s']:.3f} kg/s), "
+              f"pile AOR {a['pile_aor_deg']}")
+    return 0
+
+
+def cmd_report(cfg, args):
+    from postproc.report import build_report
+    root = config.results_dir(args.profile)
+    if not (root / "runs.csv").is_file():
+        raise ConfigError("--profile", args.profile, f"a profile with {root / 'runs.csv'}: run the study first")
+    print(f"report: {build_report(cfg, root)}")
     return 0
 
 
@@ -207,6 +243,14 @@ def build_parser():
     s = sub.add_parser("analyze", help="MSE, shape comparison, stepwise meta-models, desirability optimum")
     s.add_argument("--profile", default="quick", choices=config.PROFILES)
     s.set_defaults(func=cmd_analyze)
+
+    s = sub.add_parser("validate", help="verification runs at the optimum and the auger at 250/450 rpm")
+    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s.set_defaults(func=cmd_validate)
+
+    s = sub.add_parser("report", help="headless HTML report with figures and paper-vs-ours tables")
+    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s.set_defaults(func=cmd_report)
     return ap
 
 

@@ -83,6 +83,18 @@ def _check_rig(key, r):
                           f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")
 
 
+PHYSICS_SECTIONS = ("materials", "pairs", "steel_from_acrylic", "clumps", "numerics", "rigs")
+
+
+def physics_hash(cfg, profile):
+    """Hash of everything in the config a simulation of `profile` depends on: a run
+    made under another value is stale and is run again (analysis settings are not in it)."""
+    import json
+    part = {k: cfg[k] for k in PHYSICS_SECTIONS}
+    part["profile"] = {k: v for k, v in cfg["profiles"][profile].items() if k in ("bucket", "anchor", "auger")}
+    return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:12]
+
+
 def results_dir(profile):
     """results/<profile>, or $STUDY_RESULTS/<profile> (tests and users who keep results elsewhere)."""
     return Path(os.environ.get("STUDY_RESULTS") or ROOT / "results") / profile

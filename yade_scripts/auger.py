@@ -102,6 +102,9 @@ while O.time < p["time_cap_s"]:
         pile = [i for i in kernels if i in counted and O.bodies[i].state.vel.norm() < IN_FLIGHT_M_S
                 and O.bodies[i].state.pos[2] < -R]
         name = f"{targets[len(piles)]:.6g}"
+        if not pile:                                        # everything discharged is still in the air
+            piles[name] = {"t_s": O.time, "aor_deg": None, "n_kernels": 0, "file": None}
+            continue
         bed.snapshot(RUN.out / f"pile_{name}.vtk", pile)
         c, r = bed.spheres(pile)
         fit = angles.pile_angle(c, r, floor=plate_z)
@@ -119,7 +122,7 @@ RUN.finish({
     "mass_series": [[float(a), float(b)] for a, b in zip(t_scale, m_scale)],
     "mass_discharged_kg": discharged,
     "pile_aor_deg": {k: v["aor_deg"] for k, v in piles.items()}, "piles": piles,
-    "pile_snapshots": {k: v["file"] for k, v in piles.items()},
+    "pile_snapshots": {k: v["file"] for k, v in piles.items() if v["file"]},
     "pile_masses_not_reached_kg": targets[len(piles):] if keep else targets,
     "n_clumps_max": n_max, "capacity_estimate_kg_s": cap, "capacity_bulk_density_kg_m3": bulk,
     "volumetric_efficiency": flow["rate_kg_s"] / cap if cap > 0 else None,

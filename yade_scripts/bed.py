@@ -71,8 +71,11 @@ def spheres(ids):
 
 
 def snapshot(path, ids):
-    """Particles of `ids` as a VTK point cloud with radius and kernel id (ParaView: Glyph by radius)."""
+    """Particles of `ids` as a VTK point cloud with radius and kernel id (ParaView: Glyph by radius);
+    nothing is written for no particles."""
     from geometry.export import write_spheres
+    if not ids:
+        return
     c, r = spheres(ids)
     owner = []
     for i in ids:

@@ -126,6 +126,7 @@ class Run:
         runio.write_json(self.out / "params.json", {
             "rig": self.rig, "run_id": self.out.name, "params": self.p, "explicit": self.explicit,
             "derived": self.derived, "scale": self.scale(), "config_hash": self.cfg["_hash"],
+            "physics_hash": config.physics_hash(self.cfg, self.p["profile"]),
             "versions": runio.versions()})
 
     def scale(self):

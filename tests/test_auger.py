@@ -1,0 +1,42 @@
+"""Auger rig at smoke scale: corn is conveyed when the screw turns, not when it stands;
+the steady-flow fit on synthetic series."""
+import numpy as np
+import pytest
+
+from conftest import run_rig
+from postproc import massflow
+
+
+def test_turning_screw_conveys_corn(tmp_path):
+    r = run_rig(tmp_path / "a", "auger", "rpm=250", shape=1)
+    t, m = np.array(r["mass_series"]).T
+    assert r["mass_discharged_kg"] > 0.02
+    assert np.all(np.diff(m) >= 0) and m[-1] > m[len(m) // 2] > 0     # grows with time
+    assert r["mass_flow_kg_s"] > 0 and r["capacity_estimate_kg_s"] > r["mass_flow_kg_s"]
+    assert r["n_clumps_max"] > 0 and r["scale"]["tube_inner_diameter_mm"] == [100.0, 60.0]
+    assert set(r["pile_aor_deg"]) <= {"0.02", "0.05"}
+
+
+def test_standing_screw_conveys_nothing(tmp_path):
+    r = run_rig(tmp_path / "s", "auger", "rpm=0", "time_cap_s=0.6", shape=1)
+    assert r["mass_discharged_kg"] == 0.0 and r["mass_flow_kg_s"] == 0.0
+
+
+def test_steady_rate_ignores_the_filling_transient():
+    t = np.arange(0, 10.01, 0.25)
+    m = np.where(t < 2, 0.0, np.where(t < 4, 0.5 * (t - 2) ** 2 / 2, 1.0 + 1.5 * (t - 4)))
+    fit = massflow.steady_rate(t, m)
+    assert fit["rate_kg_s"] == pytest.approx(1.5, rel=1e-6) and fit["r2"] == pytest.approx(1.0)
+    assert fit["window_s"][0] >= 4.0
+
+
+def test_resample_reads_like_a_4_hz_scale():
+    t = np.linspace(0, 1, 101)
+    ticks, m = massflow.resample(t, t * 2.0, 4.0)
+    assert ticks.tolist() == [0.0, 0.25, 0.5, 0.75, 1.0]
+    assert m == pytest.approx(ticks * 2.0)
+
+
+def test_capacity_of_the_paper_auger():
+    q = massflow.capacity(0.09, 0.05, 0.1, 250, 771.0)
+    assert q == pytest.approx(np.pi / 4 * (0.09 ** 2 - 0.05 ** 2) * 0.1 * 250 / 60 * 771.0)

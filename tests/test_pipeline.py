@@ -1,0 +1,33 @@
+"""./run_all.sh --profile smoke end to end: a complete report whose numbers come from the runs."""
+import json
+import os
+import subprocess
+
+import pandas as pd
+
+from conftest import ROOT
+
+
+def test_run_all_smoke_produces_a_complete_report(tmp_path):
+    env = dict(os.environ, STUDY_RESULTS=str(tmp_path))
+    p = subprocess.run([str(ROOT / "run_all.sh"), "--profile", "smoke"], cwd=ROOT, env=env, capture_output=True,
+                       text=True, timeout=3000)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    root = tmp_path / "smoke"
+    summary = json.loads((root / "report" / "summary.json").read_text())
+    html = (root / "report" / "index.html").read_text()
+    for key in ("optimum", "best_shape", "metamodels", "verification", "validation", "profile"):
+        assert key in summary
+    assert summary["profile"] == "smoke" and "smoke" in html
+    optimum = json.loads((root / "analysis" / "optimum.json").read_text())
+    assert summary["best_shape"] == optimum["best_shape"]
+    assert summary["optimum"] == optimum["optimum"]
+    verify = json.loads((root / "validation" / "verify_bucket" / "result.json").read_text())
+    assert summary["verification"]["bucket_aor_deg"] == verify["aor_deg"]
+    auger = json.loads((root / "validation" / "auger_450" / "result.json").read_text())
+    assert summary["validation"]["mass_flow_kg_s"]["450"] == auger["mass_flow_kg_s"]
+    runs = pd.read_csv(root / "runs.csv")
+    assert len(runs) == 12 and runs["aor_deg"].notna().all()
+    again = subprocess.run([str(ROOT / "run_all.sh"), "--profile", "smoke"], cwd=ROOT, env=env,
+                           capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0 and again.stdout.count("done already (skipped)") == 6
