@@ -23,7 +23,7 @@
   floor = plate top.
 - pile_angle (auger pile): ring profile (surface.radial_surface) around the
   volume-weighted (= mass-weighted, one density) xy centroid; base radius =
-  where the fitted flank meets the floor. Heights read the highest point of
+  where the fitted flank meets the floor (the grain's extent for a flat pile). Heights read the highest point of
   each cell, so the fitted line sits up to half a cell outward (base radius).
 """
 import numpy as np
@@ -113,5 +113,5 @@ def pile_angle(centers, radii, axis_xy=None, floor=0.0, cell=5e-3):
     extent = np.max(np.hypot(*(c[:, :2] - axis_xy).T) + r)
     edges = _edges(0.0, extent + cell, cell)
     fit = _flank_fit(_centres(edges), surface.radial_surface(c, r, axis_xy, edges, floor))
-    return dict(angle_deg=fit["angle_deg"], height_m=float(fit["h"].max()),
-                base_radius_m=float(-fit["intercept"] / fit["slope"]), fit=fit)
+    base = -fit["intercept"] / fit["slope"] if fit["slope"] < 0 else extent     # flat: the grain's extent
+    return dict(angle_deg=fit["angle_deg"], height_m=float(fit["h"].max()), base_radius_m=float(base), fit=fit)
