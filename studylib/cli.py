@@ -200,6 +200,29 @@ def cmd_report(cfg, args):
     return 0
 
 
+def cmd_bench(cfg, args):
+    from studylib import bench
+    out = config.results_dir("bench")
+    print(f"bench: {args.profile}-scale 2-sphere bucket, {args.steps} steps settled + {args.steps} discharging "
+          f"(the fill comes first: minutes at paper scale) -> {out}", flush=True)
+    r = bench.run_bench(cfg, out, args.steps, cfg["runner"]["run_timeout_s"], args.profile)
+    rate = r["sphere_steps_per_s_core"]
+    print(f"ours      {rate['settled']:.3g} sphere-steps/s/core settled, {rate['discharge']:.3g} discharging "
+          f"({r['bed']['spheres']} spheres, dt {r['bed']['dt_s']:.3g} s)")
+    print(f"bare YADE {r['bare_yade_sphere_steps_per_s_core']:.3g} -> overhead ratio {r['overhead_ratio']:.3f} "
+          f"(1.0 = none)")
+    if r["liggghts_sphere_steps_per_s_core"]:
+        print(f"LIGGGHTS  {r['liggghts_sphere_steps_per_s_core']:.3g} -> YADE/LIGGGHTS {r['yade_over_liggghts']:.3f}")
+    else:
+        print(f"LIGGGHTS  {r['liggghts']}")
+    for test, per in r["core_h_per_run"].items():
+        print(f"{test}: " + ", ".join(f"{s}-sphere {h:.3f} core-h ({r['core_h_source'][f'{test}_{s}']})"
+                                      for s, h in per.items()))
+    print(f"paper design: {r['paper_design_core_h']:.0f} core-h = {r['paper_design_h_on_2_cores']:.0f} h on 2 cores, "
+          f"{r['paper_design_h_on_64_cores']:.1f} h on 64 -> {out / 'bench.json'}")
+    return 0
+
+
 def build_parser():
     ap = argparse.ArgumentParser(prog="study", description=__doc__)
     ap.add_argument("--config", help="config file (default: config/study.toml or $STUDY_CONFIG)")
@@ -251,6 +274,12 @@ def build_parser():
     s = sub.add_parser("report", help="headless HTML report with figures and paper-vs-ours tables")
     s.add_argument("--profile", default="quick", choices=config.PROFILES)
     s.set_defaults(func=cmd_report)
+
+    s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")
+    s.add_argument("--steps", type=int, default=2000, help="timed steps per phase (default 2000)")
+    s.add_argument("--profile", default="paper", choices=config.PROFILES,
+                   help="rig scale of the bed (default paper; smaller ones only to try the command)")
+    s.set_defaults(func=cmd_bench)
     return ap
 
 

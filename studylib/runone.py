@@ -10,9 +10,9 @@ from studylib.config import ROOT
 STALE = ("result.json", "result.nan.json", "params.json")
 
 
-def yade_command(rig):
-    """Command line of a rig script: no GUI, one thread."""
-    return ["yade", "-j1", "-n", "-x", str(ROOT / "yade_scripts" / f"{rig}.py")]
+def yade_command(script, *args):
+    """Command line of a YADE script (yade_scripts/<script>.py): no GUI, one thread."""
+    return ["yade", "-j1", "-n", "-x", str(ROOT / "yade_scripts" / f"{script}.py"), *map(str, args)]
 
 
 def yade_env(table, line):
@@ -20,8 +20,8 @@ def yade_env(table, line):
     return dict(os.environ, YADE_BATCH=f"{table}:{line}", OMP_NUM_THREADS="1")
 
 
-def run_one(cfg, rig, explicit, out, timeout=None):
-    """Check the parameters, then run `rig` with them into folder `out`.
+def run_one(cfg, rig, explicit, out, timeout=None, script=None):
+    """Check the parameters, then run `rig` (or `script` with the rig's parameters) into folder `out`.
 
     Returns the process exit code (124 = timed out). Nothing is written when a
     parameter is bad (ConfigError is raised first). Old results in `out` are
@@ -35,7 +35,7 @@ def run_one(cfg, rig, explicit, out, timeout=None):
     table = write_table(out / "run.table", [{"description": out.name, **explicit, "out": str(out)}])
     with open(out / "log.txt", "w") as log:
         try:
-            return subprocess.run(yade_command(rig), env=yade_env(table, 2), stdout=log, stderr=subprocess.STDOUT,
+            return subprocess.run(yade_command(script or rig), env=yade_env(table, 2), stdout=log, stderr=subprocess.STDOUT,
                                   cwd=out, timeout=timeout).returncode
         except subprocess.TimeoutExpired:
             log.write(f"\nKILLED: exceeded {timeout} s\n")

@@ -1,0 +1,103 @@
+"""`./study bench`: throughput of the project's bucket rig, of the same bed in a
+bare YADE scene and in LIGGGHTS, and the cost of runs and of the paper design.
+
+Figures are measured in one invocation, one thread each, so their ratios are
+meaningful on a shared machine; absolute rates move with the machine's load.
+"""
+import json
+import os
+import platform
+import subprocess
+
+from doe import cost
+from studylib import liggghts_bench, runio
+from studylib.params import resolve
+from studylib.runone import run_one, yade_command
+from yade_scripts import clumps
+
+SHAPE = 2
+
+
+def cpu_model():
+    for line in open("/proc/cpuinfo"):
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return platform.processor()
+
+
+def bare_yade(bed_file, steps, timeout):
+    """sphere-steps/s of the saved bed in a bare YADE scene (yade_scripts/bench_bare.py)."""
+    p = subprocess.run(yade_command("bench_bare", bed_file, steps), capture_output=True, text=True,
+                       timeout=timeout, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    line = [ln for ln in p.stdout.splitlines() if ln.startswith("JSON")]
+    if p.returncode or not line:
+        raise RuntimeError(f"bare YADE bench failed:\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}")
+    return json.loads(line[-1][4:])
+
+
+def liggghts(cfg, profile, ours, out):
+    """The same bed (kernel count, box, dt, Hertz + constant-torque rolling) in LIGGGHTS, or None."""
+    p = resolve(cfg, "bucket", {"profile": profile, "shape": SHAPE})
+    corn, wall = cfg["materials"]["corn"], cfg["materials"]["acrylic"]
+    young = lambda m: 2 * m["shear_modulus_pa"] * (1 + m["poisson"])  # noqa: E731
+    material = dict(young_pa=young(corn), poisson=corn["poisson"], density_kg_m3=p["density_kg_m3"],
+                    restitution=p["cc_rest"], friction=p["cc_stat"], rolling_friction=p["cc_roll"],
+                    wall_young_pa=young(wall), wall_poisson=wall["poisson"], wall_restitution=p["ca_rest"],
+                    wall_friction=p["ca_stat"], wall_rolling_friction=p["ca_roll"])
+    return liggghts_bench.sphere_steps_per_s(
+        clumps.template(cfg, SHAPE).tolist(), ours["n_kernels"], (p["length_mm"], p["width_mm"], p["fill_height_mm"]),
+        material, ours["dt_s"], ours["settled"]["steps"], out / "liggghts")
+
+
+def measured_core_hours(cfg, rate):
+    """{test: {shape: core-h per run}} of the paper design: measured paper runs
+    (results/paper/cost.csv) where they exist, else the doe.cost estimate at `rate`
+    (sphere-steps/s/core); and the source of each."""
+    import pandas as pd
+
+    from studylib.config import results_dir
+    costs = results_dir("paper") / "cost.csv"
+    measured = pd.read_csv(costs) if costs.is_file() else pd.DataFrame(columns=["test", "shape", "cpu_h_mean"])
+    out, source = {}, {}
+    for test in ("bucket", "anchor"):
+        for shape in cfg["profiles"]["paper"]["shapes"]:
+            row = measured[(measured.test == test) & (measured["shape"] == shape)]
+            key = f"{shape}"
+            if len(row):
+                out.setdefault(test, {})[key], source[f"{test}_{shape}"] = float(row.cpu_h_mean.iloc[0]), "measured"
+            else:
+                out.setdefault(test, {})[key] = cost.run_core_hours(cfg, "paper", test, shape, rate)
+                source[f"{test}_{shape}"] = "estimated"
+    return out, source
+
+
+def run_bench(cfg, out, steps, timeout, profile="paper"):
+    """Run all parts on the `profile` bucket (paper: the full rig); write and return bench.json."""
+    out.mkdir(parents=True, exist_ok=True)
+    os.environ["STUDY_BENCH_STEPS"] = str(steps)
+    rc = run_one(cfg, "bucket", {"profile": profile, "shape": SHAPE}, out / "ours", timeout=timeout, script="bench")
+    if rc != 0:
+        raise RuntimeError(f"bench run failed (exit {rc}); log: {out / 'ours' / 'log.txt'}")
+    ours = runio.read_json(out / "ours" / "result.json")
+    bare = bare_yade(out / "ours" / "bed.yade.gz", ours["settled"]["steps"], timeout)
+    lig = liggghts(cfg, profile, ours, out)
+    settled = ours["settled"]["sphere_steps_per_s"]
+    per_run, source = measured_core_hours(cfg, settled)
+    design = cfg["profiles"]["paper"]["doe_points"] * sum(h for t in per_run.values() for h in t.values())
+    result = {
+        "sphere_steps_per_s_core": {"settled": settled, "discharge": ours["discharge"]["sphere_steps_per_s"]},
+        "bare_yade_sphere_steps_per_s_core": bare["sphere_steps_per_s"],
+        "overhead_ratio": bare["sphere_steps_per_s"] / settled,
+        "liggghts_sphere_steps_per_s_core": lig and lig["sphere_steps_per_s"],
+        "yade_over_liggghts": lig and settled / lig["sphere_steps_per_s"],
+        "liggghts": lig or "not installed (Debian package liggghts): comparison skipped",
+        "core_h_per_run": per_run, "core_h_source": source, "paper_design_core_h": design,
+        "paper_design_h_on_2_cores": design / 2, "paper_design_h_on_64_cores": design / 64,
+        "bed": {"kernels": ours["n_kernels"], "shape": SHAPE, "profile": profile, "dt_s": ours["dt_s"],
+                "steps": ours["settled"]["steps"], "spheres": ours["settled"]["spheres_start"],
+                "fill_cpu_s": ours["cpu_s"] - ours["settled"]["cpu_s"] - ours["discharge"]["cpu_s"]},
+        "ours": ours, "bare": bare,
+        "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
+        "versions": runio.versions()}
+    runio.write_json(out / "bench.json", result)
+    return result
