@@ -14,12 +14,17 @@ from yade_scripts import clumps
 CFG = config.load()
 
 
-def test_yade_clump_mass_counts_overlaps_once(tmp_path):
-    p = subprocess.run(["yade", "-j1", "-n", "-x", str(ROOT / "tests" / "yade" / "clump_props.py")], cwd=tmp_path,
-                       capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"), timeout=300)
+def yade_json(script, cwd, **env):
+    """Run tests/yade/<script> under YADE in `cwd`; return the JSON it prints last."""
+    p = subprocess.run(["yade", "-j1", "-n", "-x", str(ROOT / "tests" / "yade" / script)], cwd=cwd,
+                       capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1", **env), timeout=300)
     line = [ln for ln in p.stdout.splitlines() if ln.startswith("JSON")]
     assert line, p.stdout + p.stderr
-    got = json.loads(line[-1][4:])
+    return json.loads(line[-1][4:])
+
+
+def test_yade_clump_mass_counts_overlaps_once(tmp_path):
+    got = yade_json("clump_props.py", tmp_path)
     rho = CFG["materials"]["corn"]["density_kg_m3"]
     for shape, g in got.items():
         mp = clumps.mass_properties(clumps.template(CFG, int(shape)), rho)
@@ -78,3 +83,13 @@ def test_incline_stays_below_and_slides_above_friction_angle(tmp_path, target, k
     assert not below["slid"] and below["displacement_mm"] < 0.5
     assert above["slid"] and above["displacement_mm"] > 10
     assert above["accel_m_s2"] == pytest.approx(above["accel_predicted_m_s2"], rel=0.10)
+
+
+def test_two_wall_surfaces_keep_their_own_rolling_friction(tmp_path):
+    """The second surface's mu_r goes through the per-step hook; both must follow 5/7 mu_r g."""
+    (tmp_path / "t.table").write_text("description cp_roll ca_roll\nt 0.03 0.1\n")
+    got = yade_json("two_surfaces.py", tmp_path, YADE_BATCH=f"{tmp_path / 't.table'}:2")
+    g = CFG["numerics"]["gravity_m_s2"]
+    assert got["hooked"] == {"steel_plate": 0.03} and "PyRunner" in got["engines"]
+    assert got["decel_m_s2"]["acrylic"] == pytest.approx(5 / 7 * 0.1 * g, rel=0.05)
+    assert got["decel_m_s2"]["steel_plate"] == pytest.approx(5 / 7 * 0.03 * g, rel=0.05)
