@@ -88,6 +88,7 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
         "sphere_steps_per_s_core": {"settled": settled, "discharge": ours["discharge"]["sphere_steps_per_s"]},
         "bare_yade_sphere_steps_per_s_core": bare["sphere_steps_per_s"],
         "overhead_ratio": bare["sphere_steps_per_s"] / settled,
+        "per_step_rolling_hook_cpu_ratio": bare["per_step_hook_cpu_ratio"],
         "liggghts_sphere_steps_per_s_core": lig and lig["sphere_steps_per_s"],
         "yade_over_liggghts": lig and settled / lig["sphere_steps_per_s"],
         "liggghts": lig or "not installed (Debian package liggghts): comparison skipped",

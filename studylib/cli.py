@@ -98,13 +98,25 @@ def cmd_design(cfg, args):
     return 0
 
 
+def load_jobs(root):
+    """The runs of a results folder's tables; a malformed table is a bad-input error."""
+    from doe import runners
+    try:
+        return runners.load_jobs(root)
+    except ValueError as e:
+        raise ConfigError("table", str(e), "a well-formed yade-batch table (./study design writes them)") from None
+
+
+def need(path, profile, step):
+    """Bad-input error unless the earlier step's output `path` exists."""
+    if not path.is_file():
+        raise ConfigError("--profile", profile, f"a profile with {path}: run ./study {step} first")
+
+
 def cmd_run(cfg, args):
     from doe import runners
     root = config.results_dir(args.profile)
-    try:
-        jobs = runners.load_jobs(root)
-    except ValueError as e:
-        raise ConfigError("table", str(e), "a well-formed yade-batch table (./study design writes them)") from None
+    jobs = load_jobs(root)
     if not jobs:
         raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
     timeout = cfg["runner"]["run_timeout_s"]
@@ -125,12 +137,9 @@ def cmd_run(cfg, args):
 
 
 def cmd_collect(cfg, args):
-    from doe import collect, runners
+    from doe import collect
     root = config.results_dir(args.profile)
-    try:
-        jobs = runners.load_jobs(root)
-    except ValueError as e:
-        raise ConfigError("table", str(e), "a well-formed yade-batch table (./study design writes them)") from None
+    jobs = load_jobs(root)
     runs, missing = collect.collect(cfg, jobs)
     if missing and not args.allow_missing:
         print(f"collect: {len(missing)} of {len(jobs)} runs are not finished: " + ", ".join(missing[:10])
@@ -150,8 +159,7 @@ def cmd_collect(cfg, args):
 def cmd_analyze(cfg, args):
     from postproc import analysis
     root = config.results_dir(args.profile)
-    if not (root / "runs.csv").is_file():
-        raise ConfigError("--profile", args.profile, f"a profile with {root / 'runs.csv'}: run ./study collect first")
+    need(root / "runs.csv", args.profile, "collect")
     summary, shapes, models = analysis.analyze(cfg, root)
     print(shapes[["shape", "bucket_p20", "anchor_p20", "cpu_h_per_sim", "score", "best"]].to_string(index=False))
     for test in ("bucket", "anchor"):
@@ -168,10 +176,8 @@ def cmd_validate(cfg, args):
     from postproc import validation
     from studylib import runio
     root = config.results_dir(args.profile)
-    opt_file = root / "analysis" / "optimum.json"
-    if not opt_file.is_file():
-        raise ConfigError("--profile", args.profile, f"a profile with {opt_file}: run ./study analyze first")
-    opt = runio.read_json(opt_file)
+    need(root / "analysis" / "optimum.json", args.profile, "analyze")
+    opt = runio.read_json(root / "analysis" / "optimum.json")
     specs = validation.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"])
     codes = validation.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
     failed = [n for n, c in codes.items() if c != 0]
@@ -194,8 +200,7 @@ def cmd_validate(cfg, args):
 def cmd_report(cfg, args):
     from postproc.report import build_report
     root = config.results_dir(args.profile)
-    if not (root / "runs.csv").is_file():
-        raise ConfigError("--profile", args.profile, f"a profile with {root / 'runs.csv'}: run the study first")
+    need(root / "runs.csv", args.profile, "collect")
     print(f"report: {build_report(cfg, root)}")
     return 0
 

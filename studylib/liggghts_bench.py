@@ -21,13 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
-INSERT_FRACTION = 0.3    # solid fraction of the insertion column (dilute enough for insert/pack)
+INSERT_FRACTION = 0.15   # solid fraction of the insertion column (dilute enough for insert/pack)
 KE_STOP = 1e-4           # [J/kg] bed settled when translational KE / mass is below this
 CHECK_S = 0.01           # [s] settling check interval
 SETTLE_MIN_S = 0.1       # [s] settle at least this long
 SETTLE_CAP_S = 3.0       # [s] and at most this long
 SEEDS = (15485863, 32452843, 49979687)   # primes > 10000, as LIGGGHTS asks
 LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", re.M)
+SHORT = re.compile(r"^SHORT .*", re.M)
 SETTLED = re.compile(r"^SETTLED step (\d+) ke_per_kg (\S+)", re.M)
 
 
@@ -44,10 +45,13 @@ def sphere_steps_per_s(template, n_kernels, box_mm, material, dt, steps, workdir
     script.write_text(input_script(np.asarray(template, float), n_kernels, box_mm, material, dt, steps))
     log = workdir / "log.liggghts"
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    done = subprocess.run([exe, "-in", script.name, "-log", log.name, "-echo", "none", "-screen", "none"],
+    done = subprocess.run([exe, "-in", script.name, "-log", log.name, "-echo", "none"],
                           cwd=workdir, env=env, capture_output=True, text=True, timeout=timeout)
     text = log.read_text() if log.is_file() else ""
-    if done.returncode != 0 or not LOOP.search(text):
+    short = SHORT.search(text)
+    if short:
+        raise RuntimeError(f"insert/pack placed only {short.group(0)[6:]}; lower INSERT_FRACTION")
+    if done.returncode != 0 or not SETTLED.search(text):
         raise RuntimeError(f"liggghts failed (rc {done.returncode}), see {log}:\n{text[-2000:]}{done.stderr[-2000:]}")
     return {**parse_log(text, steps), "model": "multisphere", "input": str(script)}
 
@@ -71,7 +75,7 @@ def input_script(template, n_kernels, box_mm, m, dt, steps):
     L, W, H = (x * 1e-3 for x in box_mm)
     h_ins = max(H, n_kernels * sphere_volume(template) / (INSERT_FRACTION * L * W))
     pad, top = template[:, 3].max(), 1.1 * h_ins
-    chunk = max(1, round(CHECK_S / dt))
+    chunk, expected = max(1, round(CHECK_S / dt)), n_kernels * len(template)
     spheres = " ".join(f"{x:.6g} {y:.6g} {z:.6g} {r:.6g}" for x, y, z, r in template)
     walls = [("x0", "xplane 0"), ("x1", f"xplane {L:.6g}"), ("y0", "yplane 0"), ("y1", f"yplane {W:.6g}"),
              ("z0", "zplane 0")]
@@ -101,17 +105,20 @@ fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
 fix kernel all particletemplate/multisphere {SEEDS[0]} atom_type 1 density constant {m['density_kg_m3']:.6g} &
     nspheres {len(template)} ntry 1000000 spheres {spheres} type 1
 fix pdd all particledistribution/discrete {SEEDS[1]} 1 kernel 1.0
-fix ms all multisphere
+fix ms all multisphere allow_group_and_set yes
 region column block 0 {L:.6g} 0 {W:.6g} 0 {h_ins:.6g} units box
 fix ins all insert/pack seed {SEEDS[2]} distributiontemplate pdd maxattempt 1000 insert_every once &
     overlapcheck yes all_in yes vel constant 0 0 0 region column particles_in_region {n_kernels}
 
-variable kepm equal ke/mass(all)
+compute ke all ke
+variable kepm equal c_ke/mass(all)
 variable t equal step
-thermo_style custom step atoms ke
+thermo_style custom step atoms c_ke
 thermo {chunk}
 run 1
 unfix ins
+variable n equal atoms
+if "${{n}} < {expected}" then "print 'SHORT ${{n}} atoms inserted of {expected}'" "jump SELF end"
 label settle
 run {chunk}
 if "(${{t}} >= {round(SETTLE_MIN_S / dt)} && ${{kepm}} < {KE_STOP:g}) || ${{t}} >= {round(SETTLE_CAP_S / dt)}" &
@@ -122,6 +129,7 @@ print "SETTLED step ${{t}} ke_per_kg ${{kepm}}"
 
 thermo {steps}
 run {steps}
+label end
 """
 
 

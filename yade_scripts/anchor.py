@@ -67,7 +67,7 @@ chunk = max(1, int(0.01 / O.dt))
 plate_z = rigs.ANCHOR_PLATE_Z
 while plate_z < lift_to:
     RUN.advance(chunk)
-    RUN.check_time()
+    RUN.check_time("lifting")
     plate_z = rigs.ANCHOR_PLATE_Z + (O.time - t_lift) * p["lift_speed_m_s"]
 lift.velocity = 0.0
 lift_time = O.time - t_lift

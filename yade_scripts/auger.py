@@ -82,7 +82,7 @@ while O.time < p["time_cap_s"]:
     kernels += refill(kernels)
     n_max = max(n_max, len(kernels))
     RUN.advance(max(1, int(FEED_S / O.dt)))
-    RUN.check_time()
+    RUN.check_time("conveying")
     lost, landed = [], []
     for i in kernels:
         x, y, z = O.bodies[i].state.pos

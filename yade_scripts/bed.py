@@ -20,7 +20,7 @@ def settle(run, ids, ke_stop, cap_s, check_s=0.01, min_s=0.0):
     t0, chunk = O.time, max(1, int(check_s / O.dt))
     while O.time - t0 < cap_s:
         run.advance(chunk)
-        run.check_time()
+        run.check_time("settling")
         if O.time - t0 >= min_s and kinetic_energy_per_kg(ids) < ke_stop:
             return "ke"
     return "time_cap"

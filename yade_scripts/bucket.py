@@ -76,7 +76,7 @@ class Bucket:
     def discharge_chunk(self, chunk):
         """Advance `chunk` steps; drop the gate once clear; count and remove grain past the sill."""
         self.run.advance(chunk)
-        self.run.check_time()
+        self.run.check_time("discharging")
         if not self.gate_open and O.time - self.t_open > self.t_clear:
             for i in self.gate:
                 O.bodies.erase(i)

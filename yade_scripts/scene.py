@@ -142,9 +142,15 @@ class Run:
         for _ in range(int(steps)):
             O.step()
 
-    def check_time(self):
-        """Abort with exit code 124 when the run exceeds runner.run_timeout_s of wall time."""
-        if time.time() - self.wall0 > self.timeout_s:
+    def check_time(self, phase=""):
+        """Abort with exit code 124 when the run exceeds runner.run_timeout_s of wall time;
+        print a progress line to the log at most every 30 s."""
+        now = time.time()
+        if now - getattr(self, "_shown", self.wall0) > 30.0:
+            self._shown = now
+            print(f"[{self.rig}] {phase} simulated {O.time:.3f} s, step {O.iter}, {len(O.bodies)} bodies, "
+                  f"wall {now - self.wall0:.0f} s", flush=True)
+        if now - self.wall0 > self.timeout_s:
             print(f"TIMEOUT after {time.time() - self.wall0:.0f} s (runner.run_timeout_s = {self.timeout_s})")
             raise SystemExit(EXIT_TIMEOUT)
 
