@@ -82,6 +82,8 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
     bare = bare_yade(out / "ours" / "bed.yade.gz", ours["settled"]["steps"], timeout)
     lig = liggghts(cfg, profile, ours, out)
     settled = ours["settled"]["sphere_steps_per_s"]
+    st = ours["settled"]
+    settled_wall = 0.5 * (st["spheres_start"] + st["spheres_end"]) * st["steps"] / st["wall_s"]
     per_run, source = measured_core_hours(cfg, settled)
     design = cfg["profiles"]["paper"]["doe_points"] * sum(h for t in per_run.values() for h in t.values())
     result = {
@@ -90,7 +92,8 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
         "overhead_ratio": bare["sphere_steps_per_s"] / settled,
         "per_step_rolling_hook_cpu_ratio": bare["per_step_hook_cpu_ratio"],
         "liggghts_sphere_steps_per_s_core": lig and lig["sphere_steps_per_s"],
-        "yade_over_liggghts": lig and settled / lig["sphere_steps_per_s"],
+        # LIGGGHTS reports wall time only: the ratio compares wall-time rates of both engines
+        "yade_over_liggghts": lig and settled_wall / lig["sphere_steps_per_s"],
         "liggghts": lig or "not installed (Debian package liggghts): comparison skipped",
         "core_h_per_run": per_run, "core_h_source": source, "paper_design_core_h": design,
         "paper_design_h_on_2_cores": design / 2, "paper_design_h_on_64_cores": design / 64,

@@ -2,7 +2,9 @@
 
 What is measured: sphere-steps per second of wall time (atoms x steps / the
 "Loop time" LIGGGHTS reports) over `steps` steps of a settled bed, one process,
-one thread. The bed matches the YADE one: the same kernel template as a rigid
+one thread. YADE's bench divides by CPU time instead, so on a loaded machine
+this figure is low by the whole run's CPU/wall ratio (returned as
+`cpu_per_wall`; near 1 on an idle core). The bed matches the YADE one: the same kernel template as a rigid
 multisphere body (`fix multisphere`), the same box (floor and four side walls
 as `wall/gran` planes, no lid), the same fixed time step, the same contact
 model family (Hertz + Mindlin tangential history + CDT rolling friction, a
@@ -15,8 +17,10 @@ engine and the study's own Python, so this is an engine-to-engine figure.
 """
 import os
 import re
+import resource
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -45,15 +49,22 @@ def sphere_steps_per_s(template, n_kernels, box_mm, material, dt, steps, workdir
     script.write_text(input_script(np.asarray(template, float), n_kernels, box_mm, material, dt, steps))
     log = workdir / "log.liggghts"
     env = dict(os.environ, OMP_NUM_THREADS="1")
+    cpu0, wall0 = children_cpu_s(), time.monotonic()
     done = subprocess.run([exe, "-in", script.name, "-log", log.name, "-echo", "none"],
                           cwd=workdir, env=env, capture_output=True, text=True, timeout=timeout)
+    cpu_per_wall = (children_cpu_s() - cpu0) / (time.monotonic() - wall0)
     text = log.read_text() if log.is_file() else ""
     short = SHORT.search(text)
     if short:
         raise RuntimeError(f"insert/pack placed only {short.group(0)[6:]}; lower INSERT_FRACTION")
     if done.returncode != 0 or not SETTLED.search(text):
         raise RuntimeError(f"liggghts failed (rc {done.returncode}), see {log}:\n{text[-2000:]}{done.stderr[-2000:]}")
-    return {**parse_log(text, steps), "model": "multisphere", "input": str(script)}
+    return {**parse_log(text, steps), "model": "multisphere", "input": str(script), "cpu_per_wall": cpu_per_wall}
+
+
+def children_cpu_s():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def parse_log(text, steps):
