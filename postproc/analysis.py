@@ -138,6 +138,7 @@ def analyze(cfg, root):
                else "best design point (the meta-models selected no term)",
                "predicted_mse": {k: float(v) for k, v in opt["best_predictions"].items()},
                "desirability": float(opt["best_desirability"]),
+               "free_factors": opt["free_factors"] if identified else [],
                "targets": {k: [float(a), float(b)] for k, (a, b) in opt["targets"].items()},
                "n_random": an["n_random"], "seed": an["seed"]}
     runio.write_json(out / "optimum.json", summary)

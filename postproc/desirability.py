@@ -49,12 +49,23 @@ def optimize(models, bounds, n=5000, seed=7, targets=None):
     """Best of n uniform random points in bounds ({factor: (lo, hi)}) for joint minimisation.
 
     Returns a dict: best {factor: value}, best_predictions {response: value}, best_desirability (D),
-    targets {response: (low, high)} used, and samples (DataFrame of the points with pred_*, d_*, D)."""
+    targets {response: (low, high)} used, and samples (DataFrame of the points with pred_*, d_*, D).
+    Points tied at the highest D (a plateau where a prediction is clipped at 0 or a model is flat)
+    are ranked by the sum of their unclipped predictions, each scaled by its (low, high) range.
+    A factor that no model uses has no effect on D: it is set to the centre of its bounds (where
+    JMP's profiler leaves it) and listed in free_factors."""
     lo, hi = np.array(list(bounds.values()), dtype=float).T
     points = pd.DataFrame(np.random.default_rng(seed).uniform(lo, hi, size=(n, len(bounds))), columns=list(bounds))
     samples, limits = _evaluate(models, points, targets)
-    row = samples.iloc[int(np.argmax(samples["D"].to_numpy()))]
-    return {"best": {f: float(row[f]) for f in bounds},
+    D = samples["D"].to_numpy()
+    tied = np.flatnonzero(D >= D.max() - 1e-12)
+    rank = sum((m.predict(samples.iloc[tied]) - limits[m.response][0]) / (limits[m.response][1] - limits[m.response][0])
+               for m in models if limits[m.response][1] > limits[m.response][0])
+    row = samples.iloc[int(tied[np.argmin(rank)]) if np.ndim(rank) else int(tied[0])]
+    used = {f for m in models for t in m.terms for f in t.split(":")}
+    free = [f for f in bounds if f not in used]
+    return {"best": {f: float(row[f]) if f in used else 0.5 * (bounds[f][0] + bounds[f][1]) for f in bounds},
+            "free_factors": free,
             "best_predictions": {m.response: float(row[f"pred_{m.response}"]) for m in models},
             "best_desirability": float(row["D"]),
             "targets": limits,

@@ -96,3 +96,21 @@ def test_profiles_pass_through_optimum(models):
     p = prof["cc_stat"]
     expected = np.clip(10 + 10 * code(p["cc_stat"], "cc_stat") + 5 * code(p["cc_roll"], "cc_roll"), 0, None)
     np.testing.assert_allclose(p["pred_bucket"], expected, atol=0.2)
+
+
+def test_plateau_ties_and_unused_factors():
+    """bucket = 100 - 300 b (clipped at 0 for b > 1/3) and a flat anchor model: D = 1 on a whole
+    plateau; the tie goes to the lowest unclipped prediction (b at its top), and the factors no
+    model uses (cc_stat, ca_stat, ca_roll) sit at the centre of their bounds."""
+    lo, hi = np.array(list(BOUNDS.values())).T
+    df = pd.DataFrame(qmc.scale(qmc.LatinHypercube(d=4, seed=5).random(27), lo, hi), columns=list(BOUNDS))
+    b = code(df["cc_roll"], "cc_roll")
+    df["bucket"] = 100 - 300 * b + np.random.default_rng(5).normal(0, 0.1, len(df))
+    df["anchor"] = 50 + np.random.default_rng(6).normal(0, 0.1, len(df))
+    ms = [fit_stepwise(df, r, list(BOUNDS), bounds=BOUNDS, cv_folds=None) for r in ("bucket", "anchor")]
+    assert ms[0].terms == ["cc_roll"] and ms[1].terms == []
+    opt = optimize(ms, BOUNDS, n=2000, seed=1)
+    assert opt["best_desirability"] == pytest.approx(1.0)
+    assert opt["best"]["cc_roll"] > 0.099                       # deepest into the plateau, not its edge
+    assert opt["free_factors"] == ["cc_stat", "ca_stat", "ca_roll"]
+    assert opt["best"]["cc_stat"] == pytest.approx(0.325) and opt["best"]["ca_roll"] == pytest.approx(0.05)
