@@ -6,15 +6,18 @@ steel; the screw turns at `rpm` about the axis so that grain moves to the open
 outlet, which discharges onto a steel plate. Flood feed: every 20 ms the top
 slab of the hopper over the intake is refilled (random sequential addition
 clear of the grain already there) with at most feed_rate_kg_s worth of
-kernels, so the intake never runs empty.
+kernels, so the intake never runs empty. The hopper is only as deep as
+hopper_height_mm: how far a deeper flooded column would raise the intake's
+fill is not modelled (see the issue notes).
 
 Measured: mass past the outlet against time, read at sample_hz like the lab
 scale; steady mass flow = slope of a line over the steady part
 (postproc.massflow.steady_rate) with its R2; the pile on the plate when the
 discharged mass reaches each of pile_masses_kg (snapshot + angle,
-postproc.angles.pile_angle, kernels still in flight left out). After the
-last pile mass, or throughout with keep_pile = "no", kernels are removed once
-counted (the mass flow alone does not need the pile). Printed beside: the
+postproc.angles.pile_angle; kernels in flight, i.e. faster than 0.3 m/s or
+touching nothing, are left out). After the last pile mass, or throughout with
+keep_pile = "no", kernels are removed once counted (the mass flow alone does
+not need the pile). Printed beside: the
 analytic volumetric capacity (swept annulus x pitch x speed x T1 bulk density).
 
 Run: ./study run-one auger --shape 2 --profile quick --set rpm=450 --out DIR
@@ -99,8 +102,8 @@ while O.time < p["time_cap_s"]:
     t_series.append(O.time)
     m_series.append(discharged)
     while keep and len(piles) < len(targets) and discharged >= targets[len(piles)]:
-        pile = [i for i in kernels if i in counted and O.bodies[i].state.vel.norm() < IN_FLIGHT_M_S
-                and O.bodies[i].state.pos[2] < -R]
+        pile = [i for i in kernels if i in counted and O.bodies[i].state.pos[2] < -R
+                and O.bodies[i].state.vel.norm() < IN_FLIGHT_M_S and bed.touching(i)]
         name = f"{targets[len(piles)]:.6g}"
         if not pile:                                        # everything discharged is still in the air
             piles[name] = {"t_s": O.time, "aor_deg": None, "n_kernels": 0, "file": None}

@@ -59,6 +59,12 @@ def total_mass(ids):
     return sum(O.bodies[i].state.mass for i in ids)
 
 
+def touching(i):
+    """Kernel `i` has at least one real contact (it is not in free flight)."""
+    b = O.bodies[i]
+    return any(it.isReal for m in (b.shape.members if b.isClump else [i]) for it in O.interactions.withBody(m))
+
+
 def spheres(ids):
     """Member sphere centres (n, 3) [m] and radii (n,) [m] of kernels `ids`."""
     members = []
