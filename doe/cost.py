@@ -1,12 +1,14 @@
 """Cost estimate of a design before it runs [core-hours].
 
-cost = spheres x steps / throughput, with
+cost = sphere-seconds simulated / dt / throughput, with
   spheres = kernels in the fill (fill volume x packing 0.6 x 1.1 / kernel volume) x spheres per kernel,
-  steps   = simulated time / dt (dt = dt_rayleigh_fraction x Rayleigh time of the smallest sphere),
-  simulated time = pour + settle (0.3 s) + the test: bucket 2.5 s of discharge (seen at 100 mm
-  fill height, scaled with sqrt(height)), anchor lift (fill + clearance) / speed + 0.5 s settling,
+  dt = dt_rayleigh_fraction x Rayleigh time of the smallest sphere,
+  sphere-seconds: pour + settle (0.3 s) with all spheres, then
+    bucket: 0.5 s of outflow with all of them and the rest of the discharge (2.5 s in all at
+            100 mm fill height, scaled with sqrt(height)) with the 35 % left in the box,
+    anchor: the lift ((fill + clearance) / speed) with all spheres, 0.5 s settling of the heap,
   throughput = YADE sphere-steps per second per core (results/bench/bench.json when it exists).
-Spheres leave the bucket during discharge, so the bucket estimate is an upper bound.
+The constants are what the quick runs showed; `./study collect` reports the measured cost.
 """
 import json
 import math
@@ -16,6 +18,8 @@ from yade_scripts import clumps, elastic
 
 DEFAULT_THROUGHPUT = 6e5          # sphere-steps / s / core, DESIGN.md measurement on a 2-core machine
 FILL_S = 0.3
+OUTFLOW_S = 0.5
+RETAINED = 0.35
 
 
 def throughput():
@@ -38,7 +42,8 @@ def run_core_hours(cfg, profile, test, shape, rate=None):
     vol = clumps.mass_properties(tpl, 1.0, cell=tpl[:, 3].min() / 12)["volume_m3"]
     if test == "bucket":
         fill = r["length_mm"] * r["width_mm"] * r["fill_height_mm"] * 1e-9
-        t = FILL_S + 2.5 * math.sqrt(r["fill_height_mm"] / 100.0)
+        discharge = 2.5 * math.sqrt(r["fill_height_mm"] / 100.0)
+        t = FILL_S + OUTFLOW_S + RETAINED * (discharge - OUTFLOW_S)
     else:
         fill = math.pi * (r["cylinder_diameter_mm"] / 2) ** 2 * r["fill_height_mm"] * 1e-9
         t = FILL_S + (r["fill_height_mm"] + r["lift_clearance_mm"]) * 1e-3 / r["lift_speed_m_s"] + 0.5
