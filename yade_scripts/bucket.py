@@ -85,22 +85,35 @@ class Bucket:
         self.kernels, gone = bed.split(self.kernels, lambda x, y, z: x < self.L + 0.01 and z > -0.02)
         self.discharged += bed.remove(gone)
 
+    def band_profile(self):
+        """Corn height [m] on the cells of the middle band."""
+        c, r = bed.spheres(self.kernels)
+        band = self.p["profile_band_mm"] * 1e-3
+        return surface.top_surface(c, r, self.x_edges, (self.W / 2 - band / 2, self.W / 2 + band / 2))
+
     def discharge(self):
-        """Discharge until the flow stops (KE/mass < ke_stop) or time_cap_s; returns what stopped it."""
+        """Discharge until the flow stops (KE/mass < ke_stop) or time_cap_s; returns what stopped it.
+
+        self.series: [t since the gate opened [s], KE/mass [J/kg], discharged [kg], largest change
+        of the band profile over the last 0.1 s [mm]] every 0.1 s, to show how the flow stopped."""
         chunk = max(1, int(0.01 / O.dt))
+        self.series, last, k = [], self.band_profile(), 0
         while O.time - self.t_open < self.p["time_cap_s"]:
             self.discharge_chunk(chunk)
-            if (O.time - self.t_open > self.t_clear + MIN_FLOW_S
-                    and bed.kinetic_energy_per_kg(self.kernels) < self.p["ke_stop_j_per_kg"]):
+            ke = bed.kinetic_energy_per_kg(self.kernels)
+            k += 1
+            if k % 10 == 0:
+                h = self.band_profile()
+                self.series.append([O.time - self.t_open, ke, self.discharged, float(np.abs(h - last).max() * 1e3)])
+                last = h
+            if O.time - self.t_open > self.t_clear + MIN_FLOW_S and ke < self.p["ke_stop_j_per_kg"]:
                 return "ke"
         return "time_cap"
 
     def measure(self):
         """Height profile on the middle band, angle, eq. 1; writes profile.csv and VTK files."""
         p, out = self.p, self.run.out
-        c, r = bed.spheres(self.kernels)
-        band = p["profile_band_mm"] * 1e-3
-        h = surface.top_surface(c, r, self.x_edges, (self.W / 2 - band / 2, self.W / 2 + band / 2))
+        h = self.band_profile()
         x_mm = 0.5 * (self.x_edges[:-1] + self.x_edges[1:]) * 1e3
         h_mm = h * 1e3
         fit = angles.bucket_angle(x_mm * 1e-3, h, self.L)
@@ -125,4 +138,5 @@ if __name__ == "__main__":
     stopped_by = rig.discharge()
     RUN.finish({**rig.measure(), **filled, "n_clumps": len(rig.kernels),
                 "mass_in_box_kg": bed.total_mass(rig.kernels), "mass_discharged_kg": rig.discharged,
-                "discharge_stopped_by": stopped_by, "discharge_sim_time_s": O.time - rig.t_open})
+                "discharge_stopped_by": stopped_by, "discharge_sim_time_s": O.time - rig.t_open,
+                "discharge_series": rig.series})
