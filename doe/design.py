@@ -8,6 +8,7 @@ import pandas as pd
 from scipy.stats import qmc
 
 from doe.tables import write_table
+from postproc.density import profile_density
 
 FACTORS = ("cc_stat", "cc_roll", "ca_stat", "ca_roll")
 TESTS = ("bucket", "anchor")
@@ -33,26 +34,27 @@ def run_id(test, shape, point):
     return f"{test}_s{shape}_{point}"
 
 
-def table_rows(design, test, shape, profile, seed):
-    """yade-batch rows of one (test, shape) table."""
+def table_rows(design, test, shape, profile, seed, density=None):
+    """yade-batch rows of one (test, shape) table; density [kg/m3] when not the config's."""
     rows = []
     for rec in design.to_dict("records"):
         rid = run_id(test, shape, rec["point"])
+        extra = {} if density is None else {"density_kg_m3": float(density)}
         rows.append({"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
-                     **{f: float(rec[f]) for f in FACTORS}, "out": f"runs/{rid}"})
+                     **{f: float(rec[f]) for f in FACTORS}, **extra, "out": f"runs/{rid}"})
     return rows
 
 
 def write(cfg, profile, root):
     """design.csv and batch/<test>_s<shape>.table under `root`; returns {table path: rows}."""
-    prof = cfg["profiles"][profile]
+    prof, root = cfg["profiles"][profile], Path(root)
     design = sample(cfg["doe"]["bounds"], prof["doe_points"], cfg["doe"]["seed"])
-    root = Path(root)
+    density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}   # fails first
     root.mkdir(parents=True, exist_ok=True)
     design.to_csv(root / "design.csv", index=False)
     tables = {}
     for test in TESTS:
         for shape in prof["shapes"]:
-            rows = table_rows(design, test, shape, profile, cfg["doe"]["seed"])
+            rows = table_rows(design, test, shape, profile, cfg["doe"]["seed"], density[shape])
             tables[write_table(root / "batch" / f"{test}_s{shape}.table", rows)] = rows
     return design, tables

@@ -7,6 +7,7 @@ the same parameters); the summary to validation/validation.json.
 """
 from pathlib import Path
 
+from postproc.density import profile_density
 from studylib import runio
 from studylib.config import physics_hash
 from studylib.params import steel_from_acrylic
@@ -20,9 +21,11 @@ def rel_err_pct(ours, ref):
     return None if ours is None or ref is None else 100.0 * (ours - ref) / ref
 
 
-def run_specs(cfg, profile, optimum, shape, seed):
+def run_specs(cfg, profile, optimum, shape, seed, root):
     """{run name: (rig, explicit parameters)} of the validation runs."""
-    base = {"profile": profile, "shape": int(shape), "seed": int(seed), **optimum}
+    rho = profile_density(cfg, profile, shape, root)
+    base = {"profile": profile, "shape": int(shape), "seed": int(seed), **optimum,
+            **({} if rho is None else {"density_kg_m3": rho})}
     specs = {"verify_bucket": ("bucket", base), "verify_anchor": ("anchor", base)}
     steel = steel_from_acrylic(cfg, optimum["ca_stat"], optimum["ca_roll"])
     for rpm in RPMS:

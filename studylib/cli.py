@@ -84,7 +84,10 @@ def cmd_run_one(cfg, args):
 def cmd_design(cfg, args):
     from doe import cost, design
     root = config.results_dir(args.profile)
-    dsg, tables = design.write(cfg, args.profile, root)
+    try:
+        dsg, tables = design.write(cfg, args.profile, root)
+    except ValueError as e:
+        raise ConfigError(f"profiles.{args.profile}.particle_density", "adjusted", str(e)) from None
     prof = cfg["profiles"][args.profile]
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
     print(f"tables: {len(tables)} x {len(dsg)} runs -> {root / 'batch'}")
@@ -178,7 +181,10 @@ def cmd_validate(cfg, args):
     root = config.results_dir(args.profile)
     need(root / "analysis" / "optimum.json", args.profile, "analyze")
     opt = runio.read_json(root / "analysis" / "optimum.json")
-    specs = validation.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"])
+    try:
+        specs = validation.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
+    except ValueError as e:
+        raise ConfigError(f"profiles.{args.profile}.particle_density", "adjusted", str(e)) from None
     codes = validation.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
     failed = [n for n, c in codes.items() if c != 0]
     if failed:
@@ -225,6 +231,15 @@ def cmd_bench(cfg, args):
                                       for s, h in per.items()))
     print(f"paper design: {r['paper_design_core_h']:.0f} core-h = {r['paper_design_h_on_2_cores']:.0f} h on 2 cores, "
           f"{r['paper_design_h_on_64_cores']:.1f} h on 64 -> {out / 'bench.json'}")
+    return 0
+
+
+def cmd_density(cfg, args):
+    from postproc import density
+    target = args.target or cfg["kernel"]["loose_fill_bulk_density_kg_m3"]
+    shapes = [args.shape] if args.shape else cfg["profiles"][args.profile]["shapes"]
+    density.adjust(cfg, args.profile, shapes, target, config.results_dir(args.profile),
+                   log=lambda m: print(m, flush=True))
     return 0
 
 
@@ -279,6 +294,12 @@ def build_parser():
     s = sub.add_parser("report", help="headless HTML report with figures and paper-vs-ours tables")
     s.add_argument("--profile", default="quick", choices=config.PROFILES)
     s.set_defaults(func=cmd_report)
+
+    s = sub.add_parser("density", help="adjust the particle density so the loose fill reaches a bulk density")
+    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s.add_argument("--shape", type=int, help="one shape (default: the profile's shapes)")
+    s.add_argument("--target", type=float, help="bulk density [kg/m3] (default kernel.loose_fill_bulk_density_kg_m3)")
+    s.set_defaults(func=cmd_density)
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")
     s.add_argument("--steps", type=int, default=2000, help="timed steps per phase (default 2000)")

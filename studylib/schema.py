@@ -158,7 +158,7 @@ RIGS = {
 }
 
 PROFILE = Table({"description": SRC, "shapes": Vec(Num(1, None, integer=True)),
-                 "doe_points": Num(2, 1000, integer=True),
+                 "doe_points": Num(2, 1000, integer=True), "particle_density": Str(("table3", "adjusted")),
                  **{rig: partial(RIGS[rig]) for rig in ("bucket", "anchor", "auger")}},
                 optional=("bucket", "anchor", "auger"))
 

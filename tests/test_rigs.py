@@ -1,10 +1,11 @@
 """The two calibration rigs at smoke scale: every shape runs, mass is
 conserved, the result keys are there, and the angles follow friction."""
 import csv
+import json
 
 import pytest
 
-from conftest import run_rig
+from conftest import run_rig, study
 
 BUCKET_KEYS = {"aor_deg", "mse_mm2", "profile_x_mm", "profile_h_mm", "fill_mass_kg", "fill_bulk_density_kg_m3",
                "mass_discharged_kg", "n_clumps", "sim_time_s", "steps", "cpu_s", "scale"}
@@ -54,3 +55,20 @@ def test_angle_rises_from_low_to_high_friction_corner(tmp_path, rig):
         assert high["mass_discharged_kg"] < low["mass_discharged_kg"]
     else:
         assert high["heap_mass_kg"] > low["heap_mass_kg"]
+
+
+def test_density_adjustment_reaches_the_target_bulk_density(tmp_path):
+    p = study("density", "--profile", "smoke", "--shape", "1", "--target", "600",
+              env={"STUDY_RESULTS": str(tmp_path)})
+    assert p.returncode == 0, p.stdout + p.stderr
+    d = json.loads((tmp_path / "smoke" / "density" / "density.json").read_text())["1"]
+    assert d["adjusted_particle_density_kg_m3"] == pytest.approx(
+        1280.0 * 600 / d["table3_fill_bulk_density_kg_m3"])
+    assert d["adjusted_fill_bulk_density_kg_m3"] == pytest.approx(600, rel=0.03)
+
+
+def test_adjusted_density_profile_needs_the_adjustment_first(tmp_path, config_copy):
+    path = config_copy(('doe_points = 3\nparticle_density = "table3"', 'doe_points = 3\nparticle_density = "adjusted"'))
+    p = study("--config", path, "--results", tmp_path, "design", "--profile", "smoke")
+    assert p.returncode == 2 and "particle_density" in p.stderr and "./study density" in p.stderr
+    assert not (tmp_path / "smoke").exists()

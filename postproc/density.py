@@ -1,0 +1,56 @@
+"""`./study density`: adjust the corn particle density so the loose bucket fill
+reaches a target bulk density (§DEM material properties initialization).
+
+Bulk density = packing fraction x particle density, and the packing of a
+rained fill hardly depends on the particle density, so one step
+rho' = rho x target / bulk is taken, then a second fill at rho' checks it.
+Writes results/<profile>/density/density.json: per shape the fills, the
+adjusted density and the bulk density it reached. A profile uses it when its
+`particle_density` is "adjusted".
+"""
+from pathlib import Path
+
+from studylib import runio
+from studylib.runone import run_one
+
+
+def fill(cfg, profile, shape, density, out):
+    """One loose bucket fill at `density` [kg/m3] into `out`; returns its result.json."""
+    explicit = {"profile": profile, "shape": int(shape), "seed": int(cfg["doe"]["seed"]),
+                "density_kg_m3": float(density)}
+    rc = run_one(cfg, "bucket", explicit, out, timeout=cfg["runner"]["run_timeout_s"], script="density")
+    if rc != 0:
+        raise RuntimeError(f"density fill failed (exit {rc}); log: {Path(out) / 'log.txt'}")
+    return runio.read_json(Path(out) / "result.json")
+
+
+def adjust(cfg, profile, shapes, target, root, log=print):
+    """Adjusted particle density per shape for bulk density `target` [kg/m3]; writes density.json."""
+    rho = cfg["materials"]["corn"]["density_kg_m3"]
+    out, table = Path(root) / "density", {}
+    for shape in shapes:
+        first = fill(cfg, profile, shape, rho, out / f"s{shape}_table3")
+        adjusted = rho * target / first["fill_bulk_density_kg_m3"]
+        check = fill(cfg, profile, shape, adjusted, out / f"s{shape}_adjusted")
+        table[str(shape)] = {"target_bulk_density_kg_m3": target, "table3_particle_density_kg_m3": rho,
+                             "table3_fill_bulk_density_kg_m3": first["fill_bulk_density_kg_m3"],
+                             "adjusted_particle_density_kg_m3": adjusted,
+                             "adjusted_fill_bulk_density_kg_m3": check["fill_bulk_density_kg_m3"]}
+        log(f"[density] {shape}-sphere: fill {first['fill_bulk_density_kg_m3']:.0f} kg/m3 at {rho:.0f}; "
+            f"adjusted particle density {adjusted:.0f} kg/m3 -> fill {check['fill_bulk_density_kg_m3']:.0f} "
+            f"(target {target:.0f})")
+    runio.write_json(out / "density.json", table)
+    return table
+
+
+def profile_density(cfg, profile, shape, root):
+    """Particle density [kg/m3] a profile's runs use for `shape`: None = Table 3 (the config's),
+    else the adjusted one from density.json (ValueError if `./study density` has not run)."""
+    if cfg["profiles"][profile]["particle_density"] == "table3":
+        return None
+    path = Path(root) / "density" / "density.json"
+    table = runio.read_json(path) if path.is_file() else {}
+    if str(shape) not in table:
+        raise ValueError(f"profiles.{profile}.particle_density = 'adjusted' needs {path} for shape {shape}: "
+                         f"run ./study density --profile {profile} first")
+    return table[str(shape)]["adjusted_particle_density_kg_m3"]
