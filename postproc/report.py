@@ -235,11 +235,22 @@ def open_numbers(study):
              f"Particle density: {fmt(cfg['materials']['corn']['density_kg_m3'])} kg/m³ in the DEM "
              f"({cfg['materials']['corn']['source']}) vs {fmt(kernel['particle_density_kg_m3'][0])} kg/m³ measured "
              "(paper Table 1).",
-             f"Coefficient of restitution, drop test vs paper Table 2 (the DEM uses Table 2): {restitution}."]
-    return bullets(items) + table(
+             f"Coefficient of restitution, drop test vs paper Table 2 (the DEM uses Table 2): {restitution}.",
+             f"Particle density used by this profile: {cfg['profiles'][study.profile]['particle_density']} "
+             "(profiles.*.particle_density; 'adjusted' = from ./study density, table below when it ran)."]
+    out = bullets(items) + table(
         ["Test", "Shape", "Runs", "Mean fill density (kg/m³)", "Min", "Max"],
         [(t, s, int(r["size"]), r["mean"], r["min"], r["max"]) for (t, s), r in fills.iterrows()],
         "Bulk density of the rig fills reached (runs.csv fill_bulk_density_kg_m3)")
+    adjusted = study.root / "density" / "density.json"
+    if adjusted.is_file():
+        rows = [(s, d["table3_particle_density_kg_m3"], d["table3_fill_bulk_density_kg_m3"], d["target_bulk_density_kg_m3"],
+                 d["adjusted_particle_density_kg_m3"], d["adjusted_fill_bulk_density_kg_m3"])
+                for s, d in runio.read_json(adjusted).items()]
+        out += table(["Shape", "Particle density, T3 (kg/m³)", "Fill reached (kg/m³)", "Target (kg/m³)",
+                      "Adjusted particle density (kg/m³)", "Fill reached with it (kg/m³)"], rows,
+                     "Particle-density adjustment (./study density, density/density.json)")
+    return out
 
 
 def materials(study):
