@@ -249,9 +249,14 @@ def build_parser():
     ap.add_argument("--results", help="results root (default: results/ or $STUDY_RESULTS)")
     sub = ap.add_subparsers(dest="cmd", required=True)
 
-    s = sub.add_parser("check-config", help="validate the whole config")
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
-    s.set_defaults(func=cmd_check_config)
+    def command(name, help, func):
+        """A subcommand running `func` with the usual --profile option."""
+        s = sub.add_parser(name, help=help)
+        s.add_argument("--profile", default="quick", choices=config.PROFILES)
+        s.set_defaults(func=func)
+        return s
+
+    command("check-config", "validate the whole config", cmd_check_config)
 
     s = sub.add_parser("clumps", help="clump templates: volume, mass, inertia, size vs Table 1")
     s.add_argument("--json", action="store_true")
@@ -267,39 +272,23 @@ def build_parser():
     s.add_argument("--out", required=True, help="run folder")
     s.set_defaults(func=cmd_run_one)
 
-    s = sub.add_parser("design", help="seeded Latin hypercube -> design.csv and yade-batch tables")
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
-    s.set_defaults(func=cmd_design)
+    command("design", "seeded Latin hypercube -> design.csv and yade-batch tables", cmd_design)
 
-    s = sub.add_parser("run", help="run the design (skips finished runs)")
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s = command("run", "run the design (skips finished runs)", cmd_run)
     s.add_argument("--backend", default="local", choices=("local", "dask"))
     s.add_argument("--jobs", type=int, help="parallel runs (default: cores; Dask: local workers)")
     s.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster)")
-    s.set_defaults(func=cmd_run)
 
-    s = sub.add_parser("collect", help="finished runs -> runs.csv, cost.csv")
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s = command("collect", "finished runs -> runs.csv, cost.csv", cmd_collect)
     s.add_argument("--allow-missing", action="store_true", help="write runs.csv even if runs are missing")
-    s.set_defaults(func=cmd_collect)
 
-    s = sub.add_parser("analyze", help="MSE, shape comparison, stepwise meta-models, desirability optimum")
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
-    s.set_defaults(func=cmd_analyze)
+    command("analyze", "MSE, shape comparison, stepwise meta-models, desirability optimum", cmd_analyze)
+    command("validate", "verification runs at the optimum and the auger at 250/450 rpm", cmd_validate)
+    command("report", "headless HTML report with figures and paper-vs-ours tables", cmd_report)
 
-    s = sub.add_parser("validate", help="verification runs at the optimum and the auger at 250/450 rpm")
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
-    s.set_defaults(func=cmd_validate)
-
-    s = sub.add_parser("report", help="headless HTML report with figures and paper-vs-ours tables")
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
-    s.set_defaults(func=cmd_report)
-
-    s = sub.add_parser("density", help="adjust the particle density so the loose fill reaches a bulk density")
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s = command("density", "adjust the particle density so the loose fill reaches a bulk density", cmd_density)
     s.add_argument("--shape", type=int, help="one shape (default: the profile's shapes)")
     s.add_argument("--target", type=float, help="bulk density [kg/m3] (default kernel.loose_fill_bulk_density_kg_m3)")
-    s.set_defaults(func=cmd_density)
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")
     s.add_argument("--steps", type=int, default=2000, help="timed steps per phase (default 2000)")
