@@ -102,6 +102,6 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
                 "fill_cpu_s": ours["cpu_s"] - ours["settled"]["cpu_s"] - ours["discharge"]["cpu_s"]},
         "ours": ours, "bare": bare,
         "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
-        "versions": runio.versions()}
+        "versions": {**runio.versions(), "yade": runio.read_json(out / "ours" / "params.json")["versions"]["yade"]}}
     runio.write_json(out / "bench.json", result)
     return result
