@@ -2,7 +2,7 @@
 import pandas as pd
 
 from doe.design import FACTORS
-from doe.runners import is_done, matches
+from doe.runners import is_done, wanted
 from studylib import runio
 
 
@@ -10,7 +10,7 @@ def state(job, cfg):
     """Why a run does not count: 'not run', 'stale' (another row or physics config) or 'failed'."""
     if not (job.run_dir / "params.json").exists():
         return "not run"
-    return "failed" if matches(job, cfg) else "stale: params.json differs from its table row or physics config"
+    return "failed" if runio.same_params(job.run_dir, *wanted(job, cfg)) else "stale: params.json differs from its table row or physics config"
 
 
 def collect(cfg, jobs):

@@ -13,10 +13,11 @@ The constants are what the quick runs showed; `./study collect` reports the meas
 import json
 import math
 
-from studylib.config import ROOT, rig_values
+from studylib.config import results_dir, rig_values
 from yade_scripts import clumps, elastic
 
-DEFAULT_THROUGHPUT = 6e5          # sphere-steps / s / core, DESIGN.md measurement on a 2-core machine
+DEFAULT_THROUGHPUT = 6e5          # sphere-steps / s / core of a small (quick-scale) bed on a 2-core machine;
+                                  # a paper-scale bed runs ~3x slower (README, Performance): run ./study bench
 FILL_S = 0.3
 OUTFLOW_S = 0.5
 RETAINED = 0.35
@@ -24,7 +25,7 @@ RETAINED = 0.35
 
 def throughput():
     """Measured sphere-steps per second per core if `./study bench` ran, else the default."""
-    bench = ROOT / "results" / "bench" / "bench.json"
+    bench = results_dir("bench") / "bench.json"
     if bench.is_file():
         value = json.loads(bench.read_text()).get("sphere_steps_per_s_core", {}).get("settled")
         if value:

@@ -52,6 +52,8 @@ def write(cfg, profile, root):
     density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}   # fails first
     root.mkdir(parents=True, exist_ok=True)
     design.to_csv(root / "design.csv", index=False)
+    for old in (root / "batch").glob("*_s*.table"):      # a shape dropped from the profile must not run
+        old.unlink()
     tables = {}
     for test in TESTS:
         for shape in prof["shapes"]:

@@ -23,7 +23,7 @@ from doe.tables import read_table, write_table
 from studylib import runio
 from studylib.config import physics_hash
 from studylib.params import NOT_COMPARED
-from studylib.runone import yade_command, yade_env
+from studylib.runone import STALE, run_yade, yade_command
 
 TESTS = ("bucket", "anchor")
 
@@ -61,20 +61,15 @@ def load_jobs(root):
     return jobs
 
 
-def matches(job, cfg):
-    """params.json of the run was written for exactly this table row under the
-    current physics config (config.physics_hash)."""
-    try:
-        params = runio.read_json(job.run_dir / "params.json")
-    except (OSError, ValueError):
-        return False
-    want = {k: v for k, v in job.row.items() if k != "description" and k not in NOT_COMPARED}
-    return (params.get("explicit") == want
-            and params.get("physics_hash") == physics_hash(cfg, job.row["profile"]))
+def wanted(job, cfg):
+    """(explicit parameters, physics hash) a run of `job` must have been made with: its table
+    row and the current physics config of its rig (config.physics_hash)."""
+    return ({k: v for k, v in job.row.items() if k != "description" and k not in NOT_COMPARED},
+            physics_hash(cfg, job.row["profile"], job.test))
 
 
 def is_done(job, cfg):
-    return runio.is_finished(job.run_dir) and matches(job, cfg)
+    return runio.made_with(job.run_dir, *wanted(job, cfg))
 
 
 def prepare(job, attempt):
@@ -83,20 +78,13 @@ def prepare(job, attempt):
     log = job.run_dir / "log.txt"
     if log.exists():
         shutil.move(log, job.run_dir / f"log.attempt{attempt}.txt")
-    for name in ("result.json", "result.nan.json", "params.json"):
+    for name in STALE:
         (job.run_dir / name).unlink(missing_ok=True)
 
 
 def run_job(test, table, line, root, run_dir, timeout):
     """Run one table row with YADE (used by Dask workers); returns (run name, exit code)."""
-    with open(Path(run_dir) / "log.txt", "w") as log:
-        try:
-            rc = subprocess.run(yade_command(test), env=yade_env(table, line), cwd=root, stdout=log,
-                                stderr=subprocess.STDOUT, timeout=timeout).returncode
-        except subprocess.TimeoutExpired:
-            log.write(f"\nKILLED: exceeded runner.run_timeout_s = {timeout} s\n")
-            rc = 124
-    return Path(run_dir).name, rc
+    return Path(run_dir).name, run_yade(test, table, line, root, Path(run_dir) / "log.txt", timeout)
 
 
 class Progress:
@@ -118,11 +106,11 @@ class Progress:
 
 
 class LocalRunner:
-    """yade-batch on this machine (one combined pending table per test)."""
+    """yade-batch on this machine (one combined pending table per test). yade-batch has no
+    per-job timeout: the YADE scripts stop themselves after runner.run_timeout_s (exit 124)."""
 
-    def __init__(self, jobs=None, timeout=None):
+    def __init__(self, jobs=None):
         self.jobs_n = jobs or os.cpu_count() or 1
-        self.timeout = timeout
 
     def run(self, jobs, progress):
         for test in TESTS:

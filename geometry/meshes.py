@@ -5,7 +5,7 @@ the triangles into YADE facets and `geometry.export` writes them for viewing.
 Flat faces that kernels rest on are made of ONE triangle that covers the face
 and runs past its open edges, so no triangle diagonal crosses the face: a
 sphere on a diagonal touches two facets and gets two contacts, which doubles
-its contact stiffness and damping (DESIGN.md pitfall). Only edges named
+its contact stiffness and damping. Only edges named
 `exact` are at the face boundary.
 """
 import numpy as np

@@ -118,6 +118,7 @@ def analyze(cfg, root):
     runs = pd.read_csv(root / "runs.csv")
     out = root / "analysis"
     out.mkdir(parents=True, exist_ok=True)
+    (out / "optimum.json").unlink(missing_ok=True)      # validate must not use an optimum of an older analysis
     errors = run_errors(cfg, root, runs)
     errors.to_csv(out / "mse.csv", index=False)
     shapes, best = compare_shapes(cfg, errors)
@@ -136,8 +137,11 @@ def analyze(cfg, root):
     summary = {"best_shape": best, "optimum": {k: float(v) for k, v in best_point.items()},
                "method": "desirability on the meta-models" if identified
                else "best design point (the meta-models selected no term)",
-               "predicted_mse": {k: float(v) for k, v in opt["best_predictions"].items()},
-               "desirability": float(opt["best_desirability"]),
+               "predicted_mse": ({k: float(v) for k, v in opt["best_predictions"].items()} if identified
+                                 else {m.response: None for m in chosen}),
+               "desirability": float(opt["best_desirability"]) if identified else None,
+               # a model with no term predicts a constant: its desirability is 1 everywhere and does not steer
+               "responses_without_terms": [m.response for m in chosen if not m.terms],
                "free_factors": opt["free_factors"] if identified else [],
                "targets": {k: [float(a), float(b)] for k, (a, b) in opt["targets"].items()},
                "n_random": an["n_random"], "seed": an["seed"]}

@@ -72,6 +72,8 @@ def bucket_angle(x, h, x_gate):
     x, h = np.asarray(x, float), np.asarray(h, float)
     inside = x <= x_gate
     fit = _flank_fit(x[inside], h[inside])
+    if fit["slope"] == 0.0:                      # drained or flat: no slope, so no plateau above one
+        return dict(fit, plateau_cells=0)
     x_knee = (fit["h"].max() - fit["intercept"]) / fit["slope"]
     half_cell = 0.5 * (fit["s"][1] - fit["s"][0])
     return dict(fit, plateau_cells=int(np.sum(fit["s"] + half_cell < x_knee)))

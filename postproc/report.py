@@ -322,7 +322,9 @@ def optimum_section(study):
     return (table(header, [(f, x, paper[f]) for f, x in o["optimum"].items()], "Calibrated friction coefficients")
             + para(f"Method: {o['method']} ({o['n_random']} random points, seed {o['seed']}). Predicted MSE there: "
                    f"bucket {fmt(pred['mse_mm2'])} mm², anchor {fmt(pred['mse_deg2'])} deg²; "
-                   f"desirability D = {fmt(o['desirability'])}."))
+                   f"desirability D = {fmt(o['desirability'])}."
+                   + "".join(f" The {r} meta-model selected no term: its desirability is constant, so it does not "
+                             f"steer the optimum." for r in o.get("responses_without_terms", []))))
 
 
 def verification_section(study):
@@ -401,7 +403,7 @@ def _fig_auger(study, path):
 def pile_curves(study, entry):
     """{label: (radius_mm, height_mm)} per pile snapshot of one auger run; the plate top is the
     lowest sphere bottom, the axis the mass-weighted centroid (postproc.angles.pile_angle).
-    Pile masses are matched as numbers (result.json writes '10', validation.json '10.0')."""
+    Pile masses are matched as numbers."""
     ours, lab = ({float(k): a for k, a in entry[key].items()} for key in ("pile_aor_deg", "lab_pile_aor_deg"))
     curves = {}
     for mass, name in runio.read_json(study.run_file(entry, "result.json"))["pile_snapshots"].items():
@@ -470,7 +472,7 @@ def _validation_summary(study):
     """Auger mass flow and pile angles per rpm (and pile mass); nulls without validation."""
     v = study.files["validation"]
     if v is None:
-        masses = [str(float(m)) for m in config.rig_values(study.cfg, "auger", study.profile)["pile_masses_kg"]]
+        masses = [f"{m:.6g}" for m in config.rig_values(study.cfg, "auger", study.profile)["pile_masses_kg"]]
         aug = {rpm: {"pile_aor_deg": dict.fromkeys(masses), "pile_rel_err_pct": dict.fromkeys(masses)}
                for rpm in study.cfg["lab"]["mass_flow_kg_s"]}
     else:

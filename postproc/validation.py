@@ -33,20 +33,12 @@ def run_specs(cfg, profile, optimum, shape, seed, root):
     return specs
 
 
-def finished_with(cfg, run_dir, explicit):
-    """The run folder holds a result made with exactly these parameters and physics config."""
-    if not runio.is_finished(run_dir):
-        return False
-    params = runio.read_json(Path(run_dir) / "params.json")
-    return params["explicit"] == explicit and params.get("physics_hash") == physics_hash(cfg, explicit["profile"])
-
-
 def run_all(cfg, root, specs, log=print):
     """Run the validation runs not yet finished; returns {name: exit code}."""
     codes = {}
     for k, (name, (rig, explicit)) in enumerate(specs.items(), 1):
         out = Path(root) / "validation" / name
-        if finished_with(cfg, out, explicit):
+        if runio.made_with(out, explicit, physics_hash(cfg, explicit["profile"], rig)):
             log(f"[validate] {k}/{len(specs)} {name}: done already")
             codes[name] = 0
             continue
@@ -87,7 +79,7 @@ def summarise(cfg, root, shape, optimum):
             "paper_dem_kg_s": paper["mass_flow_kg_s"][rpm],
             "rel_err_pct": rel_err_pct(r["mass_flow_kg_s"], lab["mass_flow_kg_s"][rpm]),
             "capacity_estimate_kg_s": r["capacity_estimate_kg_s"], "volumetric_efficiency": r["volumetric_efficiency"],
-            "pile_aor_deg": ours, "pile_masses_kg": sorted(ours, key=float),
+            "pile_aor_deg": ours, "pile_masses_kg": sorted(float(m) for m in ours),
             "lab_pile_aor_deg": lab_pile, "paper_pile_aor_deg": dict(zip(lab_masses, paper["pile_aor_deg"][rpm])),
             "pile_rel_err_pct": {m: rel_err_pct(ours.get(m), lab_pile[m]) for m in lab_masses},
             "run_dir": f"validation/auger_{rpm}"}

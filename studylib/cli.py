@@ -124,7 +124,7 @@ def cmd_run(cfg, args):
         raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
     timeout = cfg["runner"]["run_timeout_s"]
     runner = (runners.DaskRunner(args.jobs, timeout, args.scheduler) if args.backend == "dask"
-              else runners.LocalRunner(args.jobs, timeout))
+              else runners.LocalRunner(args.jobs))
     try:
         failed = runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
     except KeyboardInterrupt:

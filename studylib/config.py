@@ -49,7 +49,7 @@ def check(cfg):
             if str(s) not in cfg["clumps"]:
                 raise ConfigError(f"profiles.{name}.shapes", s, f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
         for rig in ("bucket", "anchor", "auger"):
-            _check_rig(f"profiles.{name}.{rig}", rig_values(cfg, rig, name))
+            check_rig(cfg, f"profiles.{name}.{rig}", rig_values(cfg, rig, name))
     for rpm_key, table in (("lab.pile_aor_deg", cfg["lab"]["pile_aor_deg"]),
                            ("paper_dem.pile_aor_deg", cfg["paper_dem"]["pile_aor_deg"])):
         n = len(cfg["rigs"]["auger"]["pile_masses_kg"])
@@ -66,32 +66,45 @@ def data_path(cfg, name):
     return Path(cfg.get("_dir", CONFIG_DIR)) / name
 
 
-def _check_rig(key, r):
-    """Geometric consistency of one rig after profile overrides."""
+def check_rig(cfg, key, r):
+    """Geometric consistency of one rig's values `r` after overrides; errors name `key`.<field>
+    (or the bare field when `key` is empty, as for run parameters)."""
+    def name(field):
+        return f"{key}.{field}" if key else field
     if "fill_height_mm" in r:
         h = r.get("height_mm", r.get("cylinder_height_mm"))
         if r["fill_height_mm"] > h:
-            raise ConfigError(f"{key}.fill_height_mm", r["fill_height_mm"], f"<= the rig height ({h} mm)")
+            raise ConfigError(name("fill_height_mm"), r["fill_height_mm"], f"<= the rig height ({h} mm)")
+    if "cell_mm" in r:
+        lab = cfg["rigs"]["bucket"]["length_mm"]
+        if r["length_mm"] > lab:
+            raise ConfigError(name("length_mm"), r["length_mm"],
+                              f"<= rigs.bucket.length_mm ({lab} mm), the length the lab profile covers")
+        cells = r["length_mm"] / r["cell_mm"]
+        if abs(cells - round(cells)) > 1e-9:
+            raise ConfigError(name("length_mm"), r["length_mm"], f"a whole number of cell_mm ({r['cell_mm']} mm) cells")
     if "flight_diameter_mm" in r:
         if not r["shaft_diameter_mm"] < r["flight_diameter_mm"] < r["tube_inner_diameter_mm"]:
-            raise ConfigError(f"{key}.flight_diameter_mm", r["flight_diameter_mm"],
+            raise ConfigError(name("flight_diameter_mm"), r["flight_diameter_mm"],
                               "shaft_diameter_mm < flight_diameter_mm < tube_inner_diameter_mm")
         if r["intake_length_mm"] >= r["length_mm"]:
-            raise ConfigError(f"{key}.intake_length_mm", r["intake_length_mm"], f"< length_mm ({r['length_mm']})")
+            raise ConfigError(name("intake_length_mm"), r["intake_length_mm"], f"< length_mm ({r['length_mm']})")
     if "anchor_side_mm" in r and r["anchor_side_mm"] * 2 ** 0.5 >= r["cylinder_diameter_mm"]:
-        raise ConfigError(f"{key}.anchor_side_mm", r["anchor_side_mm"],
+        raise ConfigError(name("anchor_side_mm"), r["anchor_side_mm"],
                           f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")
 
 
-PHYSICS_SECTIONS = ("materials", "pairs", "steel_from_acrylic", "clumps", "numerics", "rigs")
+PHYSICS_SECTIONS = ("materials", "pairs", "steel_from_acrylic", "clumps", "numerics")
 
 
-def physics_hash(cfg, profile):
-    """Hash of everything in the config a simulation of `profile` depends on: a run
-    made under another value is stale and is run again (analysis settings are not in it)."""
+def physics_hash(cfg, profile, rig):
+    """Hash of everything in the config a `rig` simulation of `profile` depends on: the shared
+    physics sections, the rig's own table and the profile's overrides of it. A run made under
+    another value is stale and is run again; editing another rig (or the analysis) is not."""
     import json
     part = {k: cfg[k] for k in PHYSICS_SECTIONS}
-    part["profile"] = {k: v for k, v in cfg["profiles"][profile].items() if k in ("bucket", "anchor", "auger")}
+    part["rig"] = cfg["rigs"].get(rig)
+    part["profile"] = cfg["profiles"][profile].get(rig)
     return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:12]
 
 

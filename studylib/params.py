@@ -5,7 +5,7 @@ Pair keys follow the paper's names: cc = corn-corn, ca = corn-acrylic,
 cs = corn-smooth steel, cp = corn-steel plate; suffix _stat = static friction,
 _roll = rolling friction, _rest = restitution.
 """
-from studylib.config import PROFILES, rig_values
+from studylib.config import PROFILES, check_rig, rig_values
 from studylib.schema import FRACTION, POS, RIGS, ConfigError, Num, Str
 
 PAIRS = {"cc": "corn-corn", "ca": "corn-acrylic", "cs": "corn-smooth_steel", "cp": "corn-steel_plate"}
@@ -75,12 +75,9 @@ def resolve(cfg, rig, explicit):
         params[k] = v
     if str(params["shape"]) not in cfg["clumps"]:
         raise ConfigError("shape", params["shape"], f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
+    if rig in ("bucket", "anchor", "auger"):
+        check_rig(cfg, "", params)
     return params
-
-
-def pair_properties(params):
-    """{pair name: {static, rolling, restitution}} from flat run parameters."""
-    return {pair: {field: params[f"{p}_{s}"] for s, field in SUFFIX.items()} for p, pair in PAIRS.items()}
 
 
 def steel_from_acrylic(cfg, ca_stat, ca_roll):

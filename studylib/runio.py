@@ -66,6 +66,20 @@ def versions():
     return out
 
 
+def same_params(run_dir, explicit, physics):
+    """params.json of the run holds exactly these explicit parameters and physics hash."""
+    try:
+        params = read_json(Path(run_dir) / "params.json")
+    except (OSError, ValueError):
+        return False
+    return params.get("explicit") == explicit and params.get("physics_hash") == physics
+
+
+def made_with(run_dir, explicit, physics):
+    """A finished run (is_finished) made with these explicit parameters and physics hash."""
+    return is_finished(run_dir) and same_params(run_dir, explicit, physics)
+
+
 def is_finished(run_dir):
     """A run counts only with a result.json free of NaN next to its params.json."""
     run_dir = Path(run_dir)

@@ -33,10 +33,16 @@ def run_one(cfg, rig, explicit, out, timeout=None, script=None):
     for name in STALE:
         (out / name).unlink(missing_ok=True)
     table = write_table(out / "run.table", [{"description": out.name, **explicit, "out": str(out)}])
-    with open(out / "log.txt", "w") as log:
+    return run_yade(script or rig, table, 2, out, out / "log.txt", timeout)
+
+
+def run_yade(script, table, line, cwd, log_path, timeout=None):
+    """Run yade_scripts/<script>.py on row `line` of `table` in folder `cwd`, output into `log_path`;
+    returns the exit code (124: killed after `timeout` s of wall time)."""
+    with open(log_path, "w") as log:
         try:
-            return subprocess.run(yade_command(script or rig), env=yade_env(table, 2), stdout=log, stderr=subprocess.STDOUT,
-                                  cwd=out, timeout=timeout).returncode
+            return subprocess.run(yade_command(script), env=yade_env(table, line), cwd=cwd, stdout=log,
+                                  stderr=subprocess.STDOUT, timeout=timeout).returncode
         except subprocess.TimeoutExpired:
-            log.write(f"\nKILLED: exceeded {timeout} s\n")
+            log.write(f"\nKILLED: exceeded runner.run_timeout_s = {timeout} s\n")
             return 124

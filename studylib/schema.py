@@ -181,7 +181,7 @@ SPEC = Table({
     "rigs": Table(RIGS),
     "lab": Table({"source": SRC, "bucket_aor_deg": Num(0.0, 90.0), "bucket_aor_sd_deg": NONNEG,
                   "anchor_aor_deg": Num(0.0, 90.0), "anchor_aor_sd_deg": NONNEG,
-                  "anchor_positions": Num(1, 64, integer=True), "bucket_profile_csv": SRC,
+                  "anchor_positions": Num(4, 4, integer=True), "bucket_profile_csv": SRC,
                   "mass_flow_kg_s": PER_RPM, "mass_flow_sd_kg_s": PER_RPM, "mass_flow_r2": PER_RPM,
                   "pile_aor_deg": PER_RPM_LIST}),
     "paper_dem": Table({"source": SRC, "bucket_aor_deg": Num(0.0, 90.0), "anchor_aor_deg": Num(0.0, 90.0),

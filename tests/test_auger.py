@@ -9,12 +9,13 @@ from postproc import massflow
 
 def test_turning_screw_conveys_corn(tmp_path):
     r = run_rig(tmp_path / "a", "auger", "rpm=250", shape=1)
-    t, m = np.array(r["mass_series"]).T
+    _, m = np.array(r["mass_series"]).T
     assert r["mass_discharged_kg"] > 0.02
     assert np.all(np.diff(m) >= 0) and m[-1] > m[len(m) // 2] > 0     # grows with time
     assert r["mass_flow_kg_s"] > 0 and r["capacity_estimate_kg_s"] > r["mass_flow_kg_s"]
     assert r["n_clumps_max"] > 0 and r["scale"]["tube_inner_diameter_mm"] == [100.0, 60.0]
     assert set(r["pile_aor_deg"]) <= {"0.02", "0.05"}
+    assert any(a is not None and 0.0 <= a < 60.0 for a in r["pile_aor_deg"].values())   # a pile formed
 
 
 def test_standing_screw_conveys_nothing(tmp_path):

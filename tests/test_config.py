@@ -22,6 +22,11 @@ BAD = {
     "fill above rig": (("fill_height_mm = 100.0, time_cap_s = 3.0", "fill_height_mm = 300.0, time_cap_s = 3.0"),
                        "profiles.quick.bucket.fill_height_mm", "rig height"),
 }
+QUICK_BUCKET = "bucket = { length_mm = 125.0,"
+BAD["bucket not whole cells"] = ((QUICK_BUCKET, "bucket = { length_mm = 123.0,"), "profiles.quick.bucket.length_mm",
+                                 "whole number of cell_mm")
+BAD["bucket longer than the lab's"] = ((QUICK_BUCKET, "bucket = { length_mm = 300.0,"),
+                                       "profiles.quick.bucket.length_mm", "lab profile")
 
 
 @pytest.mark.parametrize("case", sorted(BAD))
@@ -40,10 +45,13 @@ def test_bad_config_is_named(case, config_copy):
     (["no_such_knob=1"], "no_such_knob"),
     (["target=glass"], "target"),
     (["broken"], "--set"),
+    (["length_mm=62"], "length_mm"),
+    (["fill_height_mm=500"], "fill_height_mm"),
 ])
 def test_bad_run_parameters_write_nothing(tmp_path, sets, key):
     out = tmp_path / "run"
-    args = ["run-one", "drop", "--out", out]
+    rig = "bucket" if "_mm" in sets[0] else "drop"
+    args = ["run-one", rig, "--profile", "smoke", "--out", out]
     for s in sets:
         args += ["--set", s]
     p = study(*args)

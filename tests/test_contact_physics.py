@@ -59,10 +59,11 @@ def test_drop_restitution_is_per_pair(tmp_path):
 def test_rolling_follows_constant_torque_for_two_pairs(tmp_path):
     a = run_rig(tmp_path / "a", "roll", "target=acrylic", "ca_roll=0.1")
     b = run_rig(tmp_path / "b", "roll", "target=steel_plate", "cp_roll=0.03")
-    for r in (a, b):
+    g = CFG["numerics"]["gravity_m_s2"]
+    for r, mu_r in ((a, 0.1), (b, 0.03)):
         assert r["stopped"]
-        assert r["decel_ratio"] == pytest.approx(1.0, abs=0.10)
-        assert r["distance_ratio"] == pytest.approx(1.0, abs=0.10)
+        assert r["decel_m_s2"] == pytest.approx(5 / 7 * mu_r * g, rel=0.02)       # measured: within 0.1 %
+        assert r["distance_ratio"] == pytest.approx(1.0, abs=0.02)
         assert r["max_slip_m_s"] < 0.01 * r["launch_speed_m_s"]      # rolling, not sliding
     assert b["distance_mm"] > 2.5 * a["distance_mm"]
 
@@ -82,7 +83,8 @@ def test_incline_stays_below_and_slides_above_friction_angle(tmp_path, target, k
     above = run_rig(tmp_path / "a", "slide", f"target={target}", f"incline_deg={phi + 2:.3f}")
     assert not below["slid"] and below["displacement_mm"] < 0.5
     assert above["slid"] and above["displacement_mm"] > 10
-    assert above["accel_m_s2"] == pytest.approx(above["accel_predicted_m_s2"], rel=0.10)
+    theta, g = math.radians(phi + 2), CFG["numerics"]["gravity_m_s2"]
+    assert above["accel_m_s2"] == pytest.approx(g * (math.sin(theta) - mu * math.cos(theta)), rel=0.02)
 
 
 def test_two_wall_surfaces_keep_their_own_rolling_friction(tmp_path):

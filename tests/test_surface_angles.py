@@ -108,6 +108,15 @@ def test_bucket_angle_of_a_plain_slope(angle_deg):
     assert fit["r2"] > 0.99 and fit["used"].sum() > 40
 
 
+def test_drained_bucket_is_flat_with_no_plateau():
+    x = np.arange(CELL / 2, BUCKET_L, CELL)
+    h = np.zeros_like(x)
+    h[10] = 2 * R                                  # one kernel left in the box
+    with np.errstate(all="raise"):
+        fit = angles.bucket_angle(x, h, BUCKET_L)
+    assert fit["method"] == "flat" and fit["angle_deg"] == 0.0 and fit["plateau_cells"] == 0
+
+
 def test_bucket_angle_excludes_a_plateau_by_the_back_wall():
     x, h = bucket_profile(35.0, cap=0.1)
     fit = angles.bucket_angle(x, h, BUCKET_L)

@@ -24,14 +24,12 @@ from geometry import export, rigs  # noqa: E402
 from postproc import angles, mse  # noqa: E402
 from yade_scripts import bed, fill, scene  # noqa: E402
 
-COLUMN_FACTOR = 3.0
-
 RUN = scene.Run("anchor")
 p = RUN.p
 RUN.setup_contacts()
 R = p["cylinder_diameter_mm"] * 0.5e-3
 H_fill = p["fill_height_mm"] * 1e-3
-H_col = COLUMN_FACTOR * H_fill
+H_col = bed.COLUMN_FACTOR * H_fill
 half = p["anchor_side_mm"] * 0.5e-3
 r_tube = p["anchor_tube_diameter_mm"] * 0.5e-3
 rim_top = rigs.ANCHOR_PLATE_Z + p["anchor_wall_mm"] * 1e-3
@@ -51,10 +49,7 @@ kernels = bed.pour(RUN, in_cylinder, (-R, -R, rim_top), (R, R, H_col), n)
 lift = TranslationEngine(ids=list(anchor), translationAxis=(0, 0, 1), velocity=0.0, label="anchor")
 RUN.start(before_newton=[lift])
 
-fill_stop = bed.settle(RUN, kernels, p["ke_stop_j_per_kg"], p["fill_time_cap_s"], min_s=0.1)
-kernels, excess = bed.split(kernels, lambda x, y, z: z <= H_fill)
-bed.remove(excess)
-bed.settle(RUN, kernels, p["ke_stop_j_per_kg"], p["fill_time_cap_s"])
+kernels, fill_stop = bed.settle_and_strike(RUN, kernels, H_fill)
 fill_mass = bed.total_mass(kernels)
 n_filled = len(kernels)
 c, r = bed.spheres(kernels)

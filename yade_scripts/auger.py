@@ -8,7 +8,7 @@ slab of the hopper over the intake is refilled (random sequential addition
 clear of the grain already there) with at most feed_rate_kg_s worth of
 kernels, so the intake never runs empty. The hopper is only as deep as
 hopper_height_mm: how far a deeper flooded column would raise the intake's
-fill is not modelled (see the issue notes).
+fill is not modelled (hopper_height_mm is an assumption).
 
 Measured: mass past the outlet against time, read at sample_hz like the lab
 scale; steady mass flow = slope of a line over the steady part

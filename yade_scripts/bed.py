@@ -5,6 +5,8 @@ from yade import O, Quaternion
 
 from yade_scripts import fill
 
+COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enough for random addition)
+
 
 def pour(run, inside, lo, hi, n, existing=None):
     """Place `n` kernels by random sequential addition (yade_scripts.fill), clear
@@ -24,6 +26,17 @@ def settle(run, ids, ke_stop, cap_s, check_s=0.01, min_s=0.0):
         if O.time - t0 >= min_s and kinetic_energy_per_kg(ids) < ke_stop:
             return "ke"
     return "time_cap"
+
+
+def settle_and_strike(run, kernels, fill_height):
+    """Settle poured `kernels` (KE criterion after 0.1 s, run.p ke_stop_j_per_kg / fill_time_cap_s),
+    strike off those above `fill_height` [m], settle again; returns (kept ids, what stopped the first settling)."""
+    ke_stop, cap = run.p["ke_stop_j_per_kg"], run.p["fill_time_cap_s"]
+    stop = settle(run, kernels, ke_stop, cap, min_s=0.1)
+    kept, excess = split(kernels, lambda x, y, z: z <= fill_height)
+    remove(excess)
+    settle(run, kept, ke_stop, cap)
+    return kept, stop
 
 
 def kinetic_energy_per_kg(ids):
@@ -56,6 +69,7 @@ def split(ids, keep):
 
 
 def total_mass(ids):
+    """Mass of bodies `ids` [kg]."""
     return sum(O.bodies[i].state.mass for i in ids)
 
 

@@ -26,7 +26,6 @@ from postproc import angles, mse, surface  # noqa: E402
 from studylib.config import data_path  # noqa: E402
 from yade_scripts import bed, fill, scene  # noqa: E402
 
-COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enough for random addition)
 MIN_FLOW_S = 0.2             # [s] after the gate is clear, before the flow may count as stopped
 
 
@@ -39,7 +38,7 @@ class Bucket:
         run.setup_contacts()
         self.L, self.W = p["length_mm"] * 1e-3, p["width_mm"] * 1e-3
         self.H_fill = p["fill_height_mm"] * 1e-3
-        self.H_col = COLUMN_FACTOR * self.H_fill
+        self.H_col = bed.COLUMN_FACTOR * self.H_fill
         self.parts = rigs.bucket(p, wall_height=self.H_col)
         run.add_mesh(*self.parts["box"], "acrylic")
         self.gate = run.add_mesh(*self.parts["gate"], "acrylic")
@@ -56,11 +55,7 @@ class Bucket:
 
     def loose_fill(self):
         """Settle the poured kernels, strike off at the fill height, settle again; returns the fill record."""
-        p = self.p
-        stop = bed.settle(self.run, self.kernels, p["ke_stop_j_per_kg"], p["fill_time_cap_s"], min_s=0.1)
-        self.kernels, excess = bed.split(self.kernels, lambda x, y, z: z <= self.H_fill)
-        bed.remove(excess)
-        bed.settle(self.run, self.kernels, p["ke_stop_j_per_kg"], p["fill_time_cap_s"])
+        self.kernels, stop = bed.settle_and_strike(self.run, self.kernels, self.H_fill)
         c, r = bed.spheres(self.kernels)
         height = float(np.mean(surface.top_surface(c, r, self.x_edges, (0.0, self.W))))
         mass = bed.total_mass(self.kernels)

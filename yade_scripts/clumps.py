@@ -74,11 +74,6 @@ def bounding_dims_mm(spheres):
     return {"height_mm": ext[2] * 1e3, "width_mm": ext[0] * 1e3, "depth_mm": ext[1] * 1e3}
 
 
-def min_radius(cfg, shapes):
-    """Smallest sphere radius [m] over the given templates."""
-    return min(template(cfg, s)[:, 3].min() for s in shapes)
-
-
 def describe(cfg, shape, density=None):
     """Summary of one template for `./study clumps` (units in the keys)."""
     s = template(cfg, shape)

@@ -89,12 +89,6 @@ class Run:
             O.bodies[i].state.mass = m
         return cid
 
-    def random_orientation(self):
-        """Uniformly random rotation (Quaternion) from the run's seeded generator."""
-        q = self.rng.normal(size=4)
-        q /= np.linalg.norm(q)
-        return Quaternion(float(q[0]), float(q[1]), float(q[2]), float(q[3]))
-
     def start(self, before_newton=(), after_newton=()):
         """Install the engine chain and write params.json.
 
@@ -126,7 +120,7 @@ class Run:
         runio.write_json(self.out / "params.json", {
             "rig": self.rig, "run_id": self.out.name, "params": self.p, "explicit": self.explicit,
             "derived": self.derived, "scale": self.scale(), "config_hash": self.cfg["_hash"],
-            "physics_hash": config.physics_hash(self.cfg, self.p["profile"]),
+            "physics_hash": config.physics_hash(self.cfg, self.p["profile"], self.rig),
             "versions": runio.versions()})
 
     def scale(self):
