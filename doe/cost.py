@@ -1,7 +1,7 @@
 """Cost estimate of a design before it runs [core-hours].
 
 cost = sphere-seconds simulated / dt / throughput, with
-  spheres = kernels in the fill (fill volume x packing 0.6 x 1.1 / kernel volume) x spheres per kernel,
+  spheres = kernels poured (yade_scripts.fill.kernel_count) x spheres per kernel,
   dt = dt_rayleigh_fraction x Rayleigh time of the smallest sphere,
   sphere-seconds: pour + settle (0.3 s) with all spheres, then
     bucket: 0.5 s of outflow with all of them and the rest of the discharge (2.5 s in all at
@@ -15,6 +15,7 @@ import math
 
 from studylib.config import results_dir, rig_values
 from yade_scripts import clumps, elastic
+from yade_scripts.fill import kernel_count
 
 DEFAULT_THROUGHPUT = 6e5          # sphere-steps / s / core of a small (quick-scale) bed on a 2-core machine;
                                   # a paper-scale bed runs ~3x slower (README, Performance): run ./study bench
@@ -48,7 +49,7 @@ def run_core_hours(cfg, profile, test, shape, rate=None):
     else:
         fill = math.pi * (r["cylinder_diameter_mm"] / 2) ** 2 * r["fill_height_mm"] * 1e-9
         t = FILL_S + (r["fill_height_mm"] + r["lift_clearance_mm"]) * 1e-3 / r["lift_speed_m_s"] + 0.5
-    spheres = fill * 0.6 * 1.1 / vol * len(tpl)
+    spheres = kernel_count(fill, vol) * len(tpl)
     return spheres * t / dt / (rate or throughput()) / 3600.0
 
 

@@ -19,13 +19,13 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from doe.design import TESTS
 from doe.tables import read_table, write_table
 from studylib import runio
 from studylib.config import physics_hash
 from studylib.params import NOT_COMPARED
 from studylib.runone import STALE, run_yade, yade_command
 
-TESTS = ("bucket", "anchor")
 
 
 @dataclass

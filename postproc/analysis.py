@@ -90,9 +90,14 @@ def compare_shapes(cfg, errors):
     return table, best
 
 
+def factor_bounds(cfg):
+    """{factor: (low, high)} of the design space (doe.bounds)."""
+    return {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
+
+
 def fit_metamodels(cfg, errors):
     """{shape: {test: MetaModel}} by stepwise OLS on the four factors and their two-way interactions."""
-    an, bounds = cfg["analysis"], {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
+    an, bounds = cfg["analysis"], factor_bounds(cfg)
     models = {}
     for (shape, test), g in errors.groupby(["shape", "test"]):
         df = g[list(FACTORS)].assign(**{RESPONSE[test]: g["mse"].to_numpy()})
@@ -126,7 +131,7 @@ def analyze(cfg, root):
     models = fit_metamodels(cfg, errors)
     runio.write_json(out / "metamodels.json", {str(s): {t: m.to_dict() for t, m in tm.items()}
                                                for s, tm in models.items()})
-    an, bounds = cfg["analysis"], {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
+    an, bounds = cfg["analysis"], factor_bounds(cfg)
     chosen = [models[best]["bucket"], models[best]["anchor"]]
     opt = desirability.optimize(chosen, bounds, n=an["n_random"], seed=an["seed"])
     opt["samples"].to_csv(out / "desirability_samples.csv", index=False)

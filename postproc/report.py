@@ -24,10 +24,10 @@ import meshio
 import numpy as np
 import pandas as pd
 
+from doe.design import TESTS
 from postproc import analysis, angles, figures
 from studylib import config, runio
 
-TESTS = ("bucket", "anchor")
 RIGS = ("bucket", "anchor", "auger")
 MSE = {"bucket": ("mse_mm2", "mm²"), "anchor": ("mse_deg2", "deg²")}
 FILES = {"runs": "runs.csv", "cost": "cost.csv", "design": "design.csv", "errors": "analysis/mse.csv",

@@ -13,7 +13,7 @@ from doe import cost
 from studylib import liggghts_bench, runio
 from studylib.params import resolve
 from studylib.runone import run_one, yade_command
-from yade_scripts import clumps
+from yade_scripts import clumps, elastic
 
 SHAPE = 2
 
@@ -39,11 +39,12 @@ def liggghts(cfg, profile, ours, out):
     """The same bed (kernel count, box, dt, Hertz + constant-torque rolling) in LIGGGHTS, or None."""
     p = resolve(cfg, "bucket", {"profile": profile, "shape": SHAPE})
     corn, wall = cfg["materials"]["corn"], cfg["materials"]["acrylic"]
-    young = lambda m: 2 * m["shear_modulus_pa"] * (1 + m["poisson"])  # noqa: E731
+    young = lambda m: elastic.young(m["shear_modulus_pa"], m["poisson"])  # noqa: E731
     material = dict(young_pa=young(corn), poisson=corn["poisson"], density_kg_m3=p["density_kg_m3"],
                     restitution=p["cc_rest"], friction=p["cc_stat"], rolling_friction=p["cc_roll"],
                     wall_young_pa=young(wall), wall_poisson=wall["poisson"], wall_restitution=p["ca_rest"],
-                    wall_friction=p["ca_stat"], wall_rolling_friction=p["ca_roll"])
+                    wall_friction=p["ca_stat"], wall_rolling_friction=p["ca_roll"],
+                    gravity_m_s2=cfg["numerics"]["gravity_m_s2"])
     return liggghts_bench.sphere_steps_per_s(
         clumps.template(cfg, SHAPE).tolist(), ours["n_kernels"], (p["length_mm"], p["width_mm"], p["fill_height_mm"]),
         material, ours["dt_s"], ours["settled"]["steps"], out / "liggghts")

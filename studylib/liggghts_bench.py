@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from yade_scripts import clumps
+
 INSERT_FRACTION = 0.15   # solid fraction of the insertion column (dilute enough for insert/pack)
 KE_STOP = 1e-4           # [J/kg] bed settled when translational KE / mass is below this
 CHECK_S = 0.01           # [s] settling check interval
@@ -84,7 +86,7 @@ def parse_log(text, steps):
 def input_script(template, n_kernels, box_mm, m, dt, steps):
     """The LIGGGHTS input: box, walls, materials, multisphere insertion, settling loop, timed run."""
     L, W, H = (x * 1e-3 for x in box_mm)
-    h_ins = max(H, n_kernels * sphere_volume(template) / (INSERT_FRACTION * L * W))
+    h_ins = max(H, n_kernels * clumps.naive_volume(template) / (INSERT_FRACTION * L * W))
     pad, top = template[:, 3].max(), 1.1 * h_ins
     chunk, expected = max(1, round(CHECK_S / dt)), n_kernels * len(template)
     spheres = " ".join(f"{x:.6g} {y:.6g} {z:.6g} {r:.6g}" for x, y, z, r in template)
@@ -110,7 +112,7 @@ neigh_modify delay 0
 pair_style gran model hertz tangential history rolling_friction cdt
 pair_coeff * *
 timestep {dt:.9g}
-fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix gravi all gravity {m['gravity_m_s2']:.6g} vector 0.0 0.0 -1.0
 """ + "".join(f"fix wall_{name} all wall/gran model hertz tangential history rolling_friction cdt "
               f"primitive type 2 {plane}\n" for name, plane in walls) + f"""
 fix kernel all particletemplate/multisphere {SEEDS[0]} atom_type 1 density constant {m['density_kg_m3']:.6g} &
@@ -159,6 +161,3 @@ def materials(m):
     ])
 
 
-def sphere_volume(template):
-    """Sum of the member sphere volumes [m^3] (>= the clump's, so the column is never too short)."""
-    return float(4.0 / 3.0 * np.pi * (template[:, 3] ** 3).sum())

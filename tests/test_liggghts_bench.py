@@ -8,7 +8,7 @@ from studylib import liggghts_bench
 KERNEL = [[0.0, 0.0, -2.285e-3, 4e-3], [0.0, 0.0, 3.745e-3, 2.54e-3]]
 CORN = dict(young_pa=3.0e6, poisson=0.4, density_kg_m3=1280.0, restitution=0.2, friction=0.169,
             rolling_friction=0.0045, wall_young_pa=2.97e9, wall_poisson=0.35, wall_restitution=0.67,
-            wall_friction=0.145, wall_rolling_friction=0.1)
+            wall_friction=0.145, wall_rolling_friction=0.1, gravity_m_s2=9.81)
 DT = 3.5e-5
 
 

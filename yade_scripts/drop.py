@@ -16,13 +16,13 @@ sys.path.insert(0, str(pathlib.Path(sys.argv[0]).resolve().parents[1]))
 from yade import O  # noqa: E402
 
 from geometry import meshes  # noqa: E402
-from yade_scripts import scene  # noqa: E402
+from yade_scripts import clumps, scene  # noqa: E402
 from studylib.params import SURFACE_PAIR  # noqa: E402
 
 RUN = scene.Run("drop")
 p = RUN.p
 target = p["target"]
-bed_r = 4.0e-3                                       # bed kernels: the 1-sphere template
+bed_r = float(clumps.template(RUN.cfg, 1)[0, 3])     # bed kernels: the 1-sphere template [m]
 RUN.setup_contacts(extra_radii=[bed_r] if target == "bed" else [])
 
 if target == "bed":
