@@ -7,7 +7,8 @@ come from [paper_dem] and [lab] and are labelled as such. A part whose input fil
 is replaced by a note naming them ("validation not run" without validation/validation.json).
 
 summary.json: profile, config_hash, generated (ISO date), best_shape, optimum {cc_stat, cc_roll,
-ca_stat, ca_roll}, optimum_method, metamodels {bucket|anchor: {terms, r2, rmse, cv_rmse}},
+ca_stat, ca_roll}, optimum_method, optimum_desirability (null when neither meta-model has a term),
+responses_without_terms, metamodels {bucket|anchor: {terms, r2, rmse, cv_rmse}},
 verification {bucket_aor_deg, bucket_rel_err_pct, anchor_aor_deg, anchor_rel_err_pct},
 validation {mass_flow_kg_s {rpm}, mass_flow_rel_err_pct {rpm}, pile_aor_deg {rpm: {pile kg}},
 pile_rel_err_pct {rpm: {pile kg}}, mass_flow_ratio_450_250}, validation_run (bool), scale {rig:
@@ -493,6 +494,8 @@ def summary(study, info, drawn):
             "best_shape": o["best_shape"] if o else None,
             "optimum": o["optimum"] if o else dict.fromkeys(study.cfg["doe"]["bounds"]),
             "optimum_method": o["method"] if o else None,
+            "optimum_desirability": o["desirability"] if o else None,
+            "responses_without_terms": o.get("responses_without_terms", []) if o else [],
             "metamodels": {t: {k: models.get(t, {}).get(k) for k in ("terms", "r2", "rmse", "cv_rmse")} for t in TESTS},
             "verification": _verification_summary(study.files["validation"]),
             "validation": _validation_summary(study),

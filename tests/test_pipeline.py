@@ -22,6 +22,10 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     optimum = json.loads((root / "analysis" / "optimum.json").read_text())
     assert summary["best_shape"] == optimum["best_shape"]
     assert summary["optimum"] == optimum["optimum"]
+    models = json.loads((root / "analysis" / "metamodels.json").read_text())[str(optimum["best_shape"])]
+    for test in ("bucket", "anchor"):
+        assert summary["metamodels"][test]["r2"] == models[test]["r2"]
+        assert summary["metamodels"][test]["terms"] == models[test]["terms"]
     verify = json.loads((root / "validation" / "verify_bucket" / "result.json").read_text())
     assert summary["verification"]["bucket_aor_deg"] == verify["aor_deg"]
     auger = json.loads((root / "validation" / "auger_450" / "result.json").read_text())
