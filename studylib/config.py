@@ -89,6 +89,8 @@ def check_rig(cfg, key, r):
                               "shaft_diameter_mm < flight_diameter_mm < tube_inner_diameter_mm")
         if r["intake_length_mm"] >= r["length_mm"]:
             raise ConfigError(name("intake_length_mm"), r["intake_length_mm"], f"< length_mm ({r['length_mm']})")
+    if r.get("screw_stl") and not data_path(cfg, r["screw_stl"]).is_file():
+        raise ConfigError(name("screw_stl"), r["screw_stl"], f"an STL file (relative to {cfg.get('_dir', CONFIG_DIR)})")
     if "anchor_side_mm" in r and r["anchor_side_mm"] * 2 ** 0.5 >= r["cylinder_diameter_mm"]:
         raise ConfigError(name("anchor_side_mm"), r["anchor_side_mm"],
                           f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")

@@ -154,7 +154,8 @@ RIGS = {
                     "shaft_diameter_mm": POS, "pitch_mm": POS, "length_mm": POS, "intake_length_mm": POS,
                     "rpm": NONNEG, "feed_rate_kg_s": POS, "hopper_height_mm": POS, "plate_drop_mm": POS,
                     "plate_size_mm": POS, "sample_hz": POS, "keep_pile": Str(("yes", "no")),
-                    "pile_masses_kg": Vec(POS), "time_cap_s": POS}),
+                    "pile_masses_kg": Vec(POS), "time_cap_s": POS,
+                    "screw_stl": Str(), "stl_scale": POS}),
 }
 
 PROFILE = Table({"description": SRC, "shapes": Vec(Num(1, None, integer=True)),

@@ -1,10 +1,13 @@
 """Auger rig at smoke scale: corn is conveyed when the screw turns, not when it stands;
 the steady-flow fit on synthetic series."""
+import meshio
 import numpy as np
 import pytest
 
 from conftest import run_rig
+from geometry import auger, export
 from postproc import massflow
+from studylib import config
 
 
 def test_turning_screw_conveys_corn(tmp_path):
@@ -16,6 +19,20 @@ def test_turning_screw_conveys_corn(tmp_path):
     assert r["n_clumps_max"] > 0 and r["scale"]["tube_inner_diameter_mm"] == [100.0, 60.0]
     assert set(r["pile_aor_deg"]) <= {"0.02", "0.05"}
     assert any(a is not None and 0.0 <= a < 60.0 for a in r["pile_aor_deg"].values())   # a pile formed
+
+
+def test_screw_from_a_users_stl_in_mm_conveys_corn(tmp_path):
+    """The screw can come from an STL (here the smoke screw written in mm) instead of the dimensions."""
+    cfg = config.load()
+    parts, _ = auger.build(config.rig_values(cfg, "auger", "smoke"))
+    points, triangles = parts["screw"]
+    stl = tmp_path / "screw_mm.stl"
+    export.write_mesh(stl, points * 1e3, triangles)
+    r = run_rig(tmp_path / "u", "auger", "rpm=250", f"screw_stl={stl}", "stl_scale=0.001", "time_cap_s=0.8", shape=1)
+    assert r["mass_discharged_kg"] > 0.01
+    used = meshio.read(tmp_path / "u" / "geometry_screw.vtk")
+    assert len(used.cells_dict["triangle"]) == len(triangles)
+    assert np.abs(used.points).max() == pytest.approx(np.abs(points).max(), rel=1e-6)     # metres again
 
 
 def test_standing_screw_conveys_nothing(tmp_path):

@@ -2,8 +2,9 @@
 simulation, Fig. 3, Table 4).
 
 Horizontal auger (geometry.auger): tube, helical flight and shaft of smooth
-steel; the screw turns at `rpm` about the axis so that grain moves to the open
-outlet, which discharges onto a steel plate. Flood feed: every 20 ms the top
+steel (the screw, or the user's STL given as screw_stl); the screw turns at
+`rpm` about the axis so that grain moves to the open outlet, which discharges
+onto a steel plate. Flood feed: every 20 ms the top
 slab of the hopper over the intake is refilled (random sequential addition
 clear of the grain already there) with at most feed_rate_kg_s worth of
 kernels, so the intake never runs empty. The hopper is only as deep as
@@ -34,6 +35,7 @@ from yade import O, RotationEngine  # noqa: E402
 from geometry import auger as auger_mesh  # noqa: E402
 from geometry import export  # noqa: E402
 from postproc import angles, massflow  # noqa: E402
+from studylib.config import data_path  # noqa: E402
 from yade_scripts import bed, scene  # noqa: E402
 
 FEED_S = 0.02                # [s] hopper refill and bookkeeping interval
@@ -46,6 +48,8 @@ RUN.setup_contacts()
 hopper_top = p["hopper_height_mm"] * 1e-3
 parts, info = auger_mesh.build(p, hopper_height=hopper_top, plate_drop=p["plate_drop_mm"] * 1e-3,
                                plate_size=p["plate_size_mm"] * 1e-3)
+if p["screw_stl"]:                                      # the user's screw replaces the built one
+    parts["screw"] = auger_mesh.from_stl(data_path(RUN.cfg, p["screw_stl"]), p["stl_scale"])
 screw = RUN.add_mesh(*parts["screw"], "smooth_steel")
 RUN.add_mesh(*parts["tube"], "smooth_steel")
 RUN.add_mesh(*parts["hopper"], "smooth_steel")
