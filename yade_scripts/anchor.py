@@ -21,8 +21,10 @@ import numpy as np  # noqa: E402
 from yade import O, TranslationEngine  # noqa: E402
 
 from geometry import export, rigs  # noqa: E402
-from postproc import angles, mse  # noqa: E402
+from postproc import angles, mse, surface  # noqa: E402
 from yade_scripts import bed, fill, scene  # noqa: E402
+
+FILL_CELL_M = 5e-3           # [m] ring width of the fill-height reading (the bucket's cell)
 
 RUN = scene.Run("anchor")
 p = RUN.p
@@ -54,7 +56,8 @@ lift = RUN.compact("anchor")
 fill_mass = bed.total_mass(kernels)
 n_filled = len(kernels)
 c, r = bed.spheres(kernels)
-fill_height = float(np.percentile(c[:, 2] + r, 95))   # bed surface (95th percentile of sphere tops)
+rings = np.append(np.arange(r_tube, R, FILL_CELL_M), R)   # fill height as in the bucket: the mean top surface
+fill_height = float(np.average(surface.radial_surface(c, r, (0.0, 0.0), rings), weights=np.diff(rings ** 2)))
 
 # ---- lift the anchor clear of the bed
 lift.velocity = p["lift_speed_m_s"]
