@@ -52,7 +52,6 @@ lift = TranslationEngine(ids=list(anchor), translationAxis=(0, 0, 1), velocity=0
 RUN.start(before_newton=[lift])
 
 kernels, fill_stop = bed.settle_and_strike(RUN, kernels, H_fill)
-lift = RUN.compact("anchor")
 fill_mass = bed.total_mass(kernels)
 n_filled = len(kernels)
 c, r = bed.spheres(kernels)

@@ -56,7 +56,6 @@ class Bucket:
     def loose_fill(self):
         """Settle the poured kernels, strike off at the fill height, settle again; returns the fill record."""
         self.kernels, stop = bed.settle_and_strike(self.run, self.kernels, self.H_fill)
-        self.lift = self.run.compact("gate")
         c, r = bed.spheres(self.kernels)
         height = float(np.mean(surface.top_surface(c, r, self.x_edges, (0.0, self.W))))
         mass = bed.total_mass(self.kernels)

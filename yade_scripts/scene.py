@@ -115,16 +115,6 @@ class Run:
         self.derived.update(wall_mu_r_native=native, wall_mu_r_hooked={s: m for s, m in mu.items() if m != native})
         self.write_params()
 
-    @staticmethod
-    def compact(label):
-        """Save the scene to memory and load it back: after a fill whose strike-off erased
-        kernels, bodies and contacts lie contiguous in memory again (steps ~6 % faster on the
-        paper bucket, README Performance). Engines are new objects after the reload: returns
-        the one labelled `label`."""
-        O.saveTmp("compact")
-        O.loadTmp("compact")
-        return next(e for e in O.engines if e.label == label)
-
     def write_params(self):
         """params.json: every parameter used, what was derived from them, versions."""
         runio.write_json(self.out / "params.json", {
