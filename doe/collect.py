@@ -10,7 +10,9 @@ def state(job, cfg):
     """Why a run does not count: 'not run', 'stale' (another row or physics config) or 'failed'."""
     if not (job.run_dir / "params.json").exists():
         return "not run"
-    return "failed" if runio.same_params(job.run_dir, *wanted(job, cfg)) else "stale: params.json differs from its table row or physics config"
+    if runio.same_params(job.run_dir, *wanted(job, cfg)):
+        return "failed"
+    return "stale: params.json differs from its table row or physics config"
 
 
 def collect(cfg, jobs):

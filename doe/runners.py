@@ -27,7 +27,6 @@ from studylib.params import NOT_COMPARED
 from studylib.runone import STALE, run_yade, yade_command
 
 
-
 @dataclass
 class Job:
     """One table row: the run it describes and where it lives."""

@@ -171,7 +171,9 @@ def cmd_analyze(cfg, args):
         print(f"{test} meta-model ({summary['best_shape']}-sphere): terms {m.terms or ['(intercept only)']}, "
               f"R2 {m.r2:.3f}, RMSE {m.rmse:.3g}, CV RMSE {cv}")
     opt = ", ".join(f"{k} {v:.4g}" for k, v in summary["optimum"].items())
-    print(f"optimum (desirability {summary['desirability']:.3f}): {opt} -> {root / 'analysis'}")
+    d = summary["desirability"]
+    how = summary["method"] if d is None else f"desirability {d:.3f}"
+    print(f"optimum ({how}): {opt} -> {root / 'analysis'}")
     return 0
 
 
