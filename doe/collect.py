@@ -1,4 +1,4 @@
-"""Gather finished runs into runs.csv (one row per run), checked against their table rows."""
+"""Gather finished runs into runs.csv (one row per run, shared fills apart), checked against their table rows."""
 import pandas as pd
 
 from doe.design import FACTORS
@@ -24,6 +24,8 @@ def collect(cfg, jobs):
     """
     rows, missing = [], []
     for j in jobs:
+        if j.is_fill:
+            continue
         if not is_done(j, cfg):
             missing.append(f"{j.name} ({state(j, cfg)})")
             continue
@@ -40,9 +42,20 @@ def collect(cfg, jobs):
     return pd.DataFrame(rows), missing
 
 
-def cost_table(runs):
-    """CPU hours per simulation by test and shape (the paper's 'h per simulation')."""
+def fill_cpu_hours(cfg, jobs):
+    """{(test, shape): CPU hours} of the finished shared fills."""
+    return {(j.test, int(j.row["shape"])): runio.read_json(j.run_dir / "result.json")["cpu_s"] / 3600.0
+            for j in jobs if j.is_fill and is_done(j, cfg)}
+
+
+def cost_table(runs, fills=None):
+    """CPU hours per simulation by test and shape (the paper's 'h per simulation'), the shared
+    fill's CPU hours (`fills`: {(test, shape): h}, 0 without one) and the total of both."""
+    cols = ["test", "shape", "runs", "cpu_h_mean", "fill_cpu_h", "cpu_h_total"]
     if runs.empty:
-        return pd.DataFrame(columns=["test", "shape", "runs", "cpu_h_mean", "cpu_h_total"])
+        return pd.DataFrame(columns=cols)
     g = runs.groupby(["test", "shape"])["cpu_h"]
-    return pd.DataFrame({"runs": g.size(), "cpu_h_mean": g.mean(), "cpu_h_total": g.sum()}).reset_index()
+    out = pd.DataFrame({"runs": g.size(), "cpu_h_mean": g.mean(), "cpu_h_total": g.sum()}).reset_index()
+    out["fill_cpu_h"] = [(fills or {}).get((t, int(s)), 0.0) for t, s in zip(out.test, out["shape"])]
+    out["cpu_h_total"] += out.fill_cpu_h
+    return out[cols]

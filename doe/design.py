@@ -34,29 +34,45 @@ def run_id(test, shape, point):
     return f"{test}_s{shape}_{point}"
 
 
-def table_rows(design, test, shape, profile, seed, density=None):
-    """yade-batch rows of one (test, shape) table; density [kg/m3] when not the config's."""
+def fill_row(test, shape, profile, seed, density=None):
+    """yade-batch row of the fill shared by a (test, shape) table: made with the config's pair friction."""
+    extra = {} if density is None else {"density_kg_m3": float(density)}
+    return {"description": f"{test}_s{shape}_fill", "shape": int(shape), "profile": profile, "seed": int(seed),
+            **extra, "save_fill": 1, "out": f"fills/{test}_s{shape}_fill"}
+
+
+def table_rows(design, test, shape, profile, seed, density=None, fill=None):
+    """yade-batch rows of one (test, shape) table; density [kg/m3] when not the config's;
+    fill: the fill.npz every row starts from (relative to the results folder), None = each pours its own."""
     rows = []
     for rec in design.to_dict("records"):
         rid = run_id(test, shape, rec["point"])
         extra = {} if density is None else {"density_kg_m3": float(density)}
+        if fill:
+            extra["fill_file"] = fill
         rows.append({"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
                      **{f: float(rec[f]) for f in FACTORS}, **extra, "out": f"runs/{rid}"})
     return rows
 
 
 def write(cfg, profile, root):
-    """design.csv and batch/<test>_s<shape>.table under `root`; returns {table path: rows}."""
+    """design.csv and batch/<test>_s<shape>.table under `root` (and with doe.fill = "shared" the
+    fill each of them starts from, batch/fills/<test>_s<shape>.table); returns {table path: rows}."""
     prof, root = cfg["profiles"][profile], Path(root)
     design = sample(cfg["doe"]["bounds"], prof["doe_points"], cfg["doe"]["seed"])
     density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}   # fails first
     root.mkdir(parents=True, exist_ok=True)
     design.to_csv(root / "design.csv", index=False)
-    for old in (root / "batch").glob("*_s*.table"):      # a shape dropped from the profile must not run
-        old.unlink()
-    tables = {}
+    for old in [*(root / "batch").glob("*_s*.table"), *(root / "batch" / "fills").glob("*_s*.table")]:
+        old.unlink()                                    # a shape dropped from the profile must not run
+    tables, seed, shared = {}, cfg["doe"]["seed"], cfg["doe"]["fill"] == "shared"
     for test in TESTS:
         for shape in prof["shapes"]:
-            rows = table_rows(design, test, shape, profile, cfg["doe"]["seed"], density[shape])
+            fill = None
+            if shared:
+                row = fill_row(test, shape, profile, seed, density[shape])
+                write_table(root / "batch" / "fills" / f"{test}_s{shape}.table", [row])
+                fill = f"{row['out']}/fill.npz"
+            rows = table_rows(design, test, shape, profile, seed, density[shape], fill)
             tables[write_table(root / "batch" / f"{test}_s{shape}.table", rows)] = rows
     return design, tables

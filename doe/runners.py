@@ -4,9 +4,10 @@
 * DaskRunner: a Dask distributed client; each task runs one YADE simulation as
   a subprocess in its run folder (a LocalCluster when no scheduler is given).
 
-Shared rules: a run whose result.json exists (free of NaN) and whose
-params.json matches its table row and the current physics config
-(config.physics_hash) is skipped; any other run is (re)run. A
+Shared rules: the shared fills (batch/fills, doe.fill = "shared") run first.
+A run whose result.json exists (free of NaN) and whose params.json matches
+its table row and the current physics config (config.physics_hash) is
+skipped; any other run is (re)run. A
 crashed, timed-out or NaN run is retried `retries` times with its log kept
 (log.attempt<k>.txt), then reported as failed: never counted. Ctrl-C loses
 only the runs in flight; the next `./study run` picks up where it stopped.
@@ -44,11 +45,23 @@ class Job:
     def run_dir(self):
         return self.root / self.row["out"]
 
+    @property
+    def is_fill(self):
+        """A shared fill (save_fill = 1), made before the runs that start from it."""
+        return bool(self.row.get("save_fill"))
+
+    @property
+    def fill_file(self):
+        """The saved fill this run starts from, or None."""
+        return self.root / self.row["fill_file"] if self.row.get("fill_file") else None
+
 
 def load_jobs(root):
-    """Every row of every table in root/batch (a malformed row raises ValueError naming file:line)."""
+    """Every row of every table in root/batch/fills and root/batch, fills first (a malformed row
+    raises ValueError naming file:line)."""
     jobs = []
-    for table in sorted((Path(root) / "batch").glob("*_s*.table")):
+    batch = Path(root) / "batch"
+    for table in sorted((batch / "fills").glob("*_s*.table")) + sorted(batch.glob("*_s*.table")):
         test = table.name.split("_s")[0]
         if test not in TESTS:
             raise ValueError(f"{table}: table name must start with one of {TESTS}")
@@ -89,8 +102,8 @@ def run_job(test, table, line, root, run_dir, timeout):
 class Progress:
     """Prints runs done / failed / total, elapsed time and ETA."""
 
-    def __init__(self, total, stream=sys.stdout):
-        self.total, self.t0, self.stream = total, time.time(), stream
+    def __init__(self, total, stream=sys.stdout, label="run"):
+        self.total, self.t0, self.stream, self.label = total, time.time(), stream, label
         self.last = None
 
     def show(self, done, failed):
@@ -99,7 +112,7 @@ class Progress:
         self.last = (done, failed)
         el = time.time() - self.t0
         eta = el / done * (self.total - done - failed) if done else float("nan")
-        self.stream.write(f"[run] {done}/{self.total} done, {failed} failed, elapsed {el / 60:.1f} min, "
+        self.stream.write(f"[{self.label}] {done}/{self.total} done, {failed} failed, elapsed {el / 60:.1f} min, "
                           f"ETA {'?' if eta != eta else f'{eta / 60:.1f} min'}\n")
         self.stream.flush()
 
@@ -118,7 +131,8 @@ class LocalRunner:
                 continue
             root = batch[0].root
             table = write_table(root / "batch" / f"pending_{test}.table", [j.row for j in batch])
-            cmd = ["yade-batch", "-j", str(self.jobs_n), "--job-threads", "1", "--log", "runs/@/log.txt",
+            logs = str(Path(batch[0].row["out"]).parent / "@" / "log.txt")     # out = <folder>/<description>
+            cmd = ["yade-batch", "-j", str(self.jobs_n), "--job-threads", "1", "--log", logs,
                    "--disable-pynotify", str(table), str(Path(yade_command(test)[-1]))]
             with open(root / "batch" / f"yade-batch_{test}.log", "w") as log:
                 proc = subprocess.Popen(cmd, cwd=root, stdout=log, stderr=subprocess.STDOUT,
@@ -157,17 +171,30 @@ class DaskRunner:
 
 
 def run_design(cfg, jobs, runner, retries, out=sys.stdout):
-    """Run every job not yet done, retrying failures; returns the jobs that still failed."""
+    """Run every job not yet done, the shared fills first, retrying failures; returns the jobs
+    that still failed (a run whose fill failed is not started and is among them)."""
+    fills = [j for j in jobs if j.is_fill]
+    failed = run_stage(cfg, fills, runner, retries, out, "fill") if fills else []
+    lost = {j.run_dir / "fill.npz" for j in failed}
+    runs = [j for j in jobs if not j.is_fill]
+    blocked = [j for j in runs if j.fill_file in lost]
+    if blocked:
+        out.write(f"[run] {len(blocked)} runs not started: their fill failed\n")
+    return failed + blocked + run_stage(cfg, [j for j in runs if j not in blocked], runner, retries, out, "run")
+
+
+def run_stage(cfg, jobs, runner, retries, out, label):
+    """Run the `jobs` not yet done, retrying failures; returns the jobs that still failed."""
     pending = [j for j in jobs if not is_done(j, cfg)]
-    out.write(f"[run] {len(jobs)} runs in the design, {len(jobs) - len(pending)} already done, "
-              f"{len(pending)} to run\n")
-    bar = Progress(len(pending), out)
+    what = "runs in the design" if label == "run" else "shared fills"
+    out.write(f"[{label}] {len(jobs)} {what}, {len(jobs) - len(pending)} already done, {len(pending)} to run\n")
+    bar = Progress(len(pending), out, label)
     finished = set()
     for attempt in range(retries + 1):
         if not pending:
             break
         if attempt:
-            out.write(f"[run] retry {attempt}/{retries}: {', '.join(j.name for j in pending)}\n")
+            out.write(f"[{label}] retry {attempt}/{retries}: {', '.join(j.name for j in pending)}\n")
         for j in pending:
             prepare(j, attempt)
 

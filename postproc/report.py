@@ -273,9 +273,9 @@ def design(study):
     planned = points * len(prof["shapes"]) * len(TESTS)
     return (para(f"{points} design points (design.csv), shapes {sorted(runs['shape'].unique().tolist())}, "
                  f"{len(runs)} finished runs of {planned} planned (runs.csv).")
-            + table(["Test", "Shape", "Runs", "CPU h per simulation", "CPU h total"],
-                    [(r.test, int(r.shape), int(r.runs), r.cpu_h_mean, r.cpu_h_total) for r in cost.itertuples()],
-                    "CPU time per simulation (cost.csv)")
+            + table(["Test", "Shape", "Runs", "CPU h per simulation", "CPU h of the shared fill", "CPU h total"],
+                    [(r.test, int(r.shape), int(r.runs), r.cpu_h_mean, getattr(r, "fill_cpu_h", 0.0), r.cpu_h_total)
+                     for r in cost.itertuples()], "CPU time per simulation (cost.csv)")
             + para(f"Paper: {fmt(cfg['paper_dem']['h_per_simulation_1_sphere'])} h per simulation for the "
                    "1-sphere model; 5- and 13-sphere bucket runs about twice and three times the 2-sphere effort."))
 

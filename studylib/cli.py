@@ -69,6 +69,10 @@ def cmd_run_one(cfg, args):
     explicit["profile"] = args.profile
     if args.shape is not None:
         explicit["shape"] = args.shape
+    if explicit.get("fill_file"):                  # the run's folder is its working directory
+        explicit["fill_file"] = str(Path(str(explicit["fill_file"])).resolve())
+        if not Path(explicit["fill_file"]).is_file():
+            raise ConfigError("fill_file", explicit["fill_file"], "the fill.npz of a save_fill=1 run")
     rc = run_one(cfg, args.rig, explicit, args.out, timeout=cfg["runner"]["run_timeout_s"])
     out = Path(args.out)
     if rc != 0 or not runio.is_finished(out):
@@ -145,14 +149,14 @@ def cmd_collect(cfg, args):
     jobs = load_jobs(root)
     runs, missing = collect.collect(cfg, jobs)
     if missing and not args.allow_missing:
-        print(f"collect: {len(missing)} of {len(jobs)} runs are not finished: " + ", ".join(missing[:10])
+        print(f"collect: {len(missing)} of {sum(not j.is_fill for j in jobs)} runs are not finished: " + ", ".join(missing[:10])
               + (" ..." if len(missing) > 10 else "") + "\n  run ./study run first (or --allow-missing)",
               file=sys.stderr)
         return 1
     tmp = root / "runs.csv.tmp"
     runs.to_csv(tmp, index=False)
     tmp.replace(root / "runs.csv")
-    costs = collect.cost_table(runs)
+    costs = collect.cost_table(runs, collect.fill_cpu_hours(cfg, jobs))
     costs.to_csv(root / "cost.csv", index=False)
     print(f"collect: {len(runs)} runs -> {root / 'runs.csv'}")
     print(costs.to_string(index=False, float_format=lambda v: f"{v:.4f}"))

@@ -13,6 +13,11 @@ SUFFIX = {"stat": "static", "roll": "rolling", "rest": "restitution"}
 SURFACE_PAIR = {"acrylic": "ca", "smooth_steel": "cs", "steel_plate": "cp", "bed": "cc"}
 RIG_NAMES = tuple(RIGS)
 NOT_COMPARED = ("out",)  # run location, not physics: ignored when a run is matched to its table row
+FILL_RIGS = ("bucket", "anchor")
+FILL = {                 # bucket and anchor: make a fill and stop (save_fill = 1), or start from a saved one
+    "save_fill": Num(0, 1, integer=True),
+    "fill_file": Str(),  # fill.npz of a save_fill run; "" = pour a fill of its own
+}
 
 COMMON = {
     "shape": Num(1, None, integer=True),
@@ -28,7 +33,8 @@ def spec(rig):
     """{key: checker} of every parameter the rig accepts."""
     if rig not in RIGS:
         raise ConfigError("rig", rig, f"one of {list(RIG_NAMES)}")
-    return {**COMMON, **{k: v for k, v in RIGS[rig].fields.items() if k != "source"}}
+    return {**COMMON, **{k: v for k, v in RIGS[rig].fields.items() if k != "source"},
+            **(FILL if rig in FILL_RIGS else {})}
 
 
 def defaults(cfg, rig, profile):
@@ -41,7 +47,20 @@ def defaults(cfg, rig, profile):
             d[f"{p}_{s}"] = cfg["pairs"][pair][field]
     d.update(rig_values(cfg, rig, profile) if rig in ("bucket", "anchor", "auger")
              else {k: v for k, v in cfg["rigs"][rig].items() if k != "source"})
+    if rig in FILL_RIGS:
+        d.update(save_fill=0, fill_file="")
     return d
+
+
+def after_fill(key):
+    """Parameters a saved fill may differ in from the run that loads it: the pair properties
+    (friction is applied after filling) and the fill keys themselves."""
+    return key.split("_")[0] in PAIRS or key in FILL
+
+
+def fill_mismatch(made_with, params):
+    """[(key, fill's value, run's value)] of the parameters that define a fill and differ."""
+    return [(k, made_with.get(k), v) for k, v in params.items() if not after_fill(k) and made_with.get(k) != v]
 
 
 def parse_value(text):

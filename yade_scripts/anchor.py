@@ -47,7 +47,7 @@ def in_cylinder(pts, r):
 
 
 n = fill.kernel_count(np.pi * R * R * H_fill, RUN.derived["clump_volume_m3"])
-kernels = bed.pour(RUN, in_cylinder, (-R, -R, rim_top), (R, R, H_col), n)
+kernels = bed.pour_or_load(RUN, in_cylinder, (-R, -R, rim_top), (R, R, H_col), n)
 lift = TranslationEngine(ids=list(anchor), translationAxis=(0, 0, 1), velocity=0.0, label="anchor")
 RUN.start(before_newton=[lift])
 
@@ -57,6 +57,10 @@ n_filled = len(kernels)
 c, r = bed.spheres(kernels)
 rings = np.append(np.arange(r_tube, R, FILL_CELL_M), R)   # fill height as in the bucket: the mean top surface
 fill_height = float(np.average(surface.radial_surface(c, r, (0.0, 0.0), rings), weights=np.diff(rings ** 2)))
+filled = {"fill_mass_kg": fill_mass, "n_clumps_filled": n_filled, "fill_height_mm": fill_height * 1e3,
+          "fill_bulk_density_kg_m3": fill_mass / (np.pi * (R * R - r_tube * r_tube) * fill_height),
+          "fill_stopped_by": fill_stop, "fill_sim_time_s": O.time}
+bed.stop_if_fill_only(RUN, kernels, filled)
 
 # ---- lift the anchor clear of the bed
 lift.velocity = p["lift_speed_m_s"]
@@ -92,7 +96,5 @@ RUN.finish({
     "aor_deg": fit["mean_deg"], "aor_positions_deg": fit["angles_deg"],
     "aor_fit_methods": [f["method"] for f in fit["fits"]],
     "mse_deg2": mse.anchor_mse(fit["angles_deg"], lab["anchor_aor_deg"]),
-    "heap_mass_kg": bed.total_mass(heap), "n_clumps": len(heap), "n_clumps_filled": n_filled,
-    "fill_mass_kg": fill_mass, "fill_height_mm": fill_height * 1e3,
-    "fill_bulk_density_kg_m3": fill_mass / (np.pi * (R * R - r_tube * r_tube) * fill_height), "fill_stopped_by": fill_stop,
+    "heap_mass_kg": bed.total_mass(heap), "n_clumps": len(heap), **filled,
     "lift_sim_time_s": lift_time, "heap_stopped_by": stopped_by})

@@ -1,8 +1,11 @@
-"""Granular bed operations in a YADE scene: pour, settle, strike off, remove,
-and read back the particles for measuring (numpy arrays for postproc)."""
+"""Granular bed operations in a YADE scene: pour (or load a saved fill), settle,
+strike off, remove, and read back the particles for measuring (numpy arrays for postproc)."""
+import json
+
 import numpy as np
 from yade import O, Quaternion
 
+from studylib import params as P
 from yade_scripts import fill
 
 COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enough for random addition)
@@ -13,6 +16,45 @@ def pour(run, inside, lo, hi, n, existing=None):
     of the `existing` (centres, radii) spheres, and append them; returns their ids."""
     pos, quats = fill.place(run.template, inside, lo, hi, n, run.rng, existing)
     return [run.add_clump(tuple(p), Quaternion(*map(float, q))) for p, q in zip(pos, quats)]
+
+
+def pour_or_load(run, inside, lo, hi, n):
+    """Kernels of the rig's fill: `n` poured (pour) or, when run.p["fill_file"] names a
+    saved fill, that fill's kernels where they settled (load_fill)."""
+    return load_fill(run, run.p["fill_file"]) if run.p["fill_file"] else pour(run, inside, lo, hi, n)
+
+
+def save_fill(run, ids, path):
+    """Write the settled kernels `ids` (member sphere centres [m], radii [m], kernel index) and the
+    parameters they were made with to `path` (.npz, atomic)."""
+    c, r = spheres(ids)
+    owner = np.concatenate([np.full(len(O.bodies[i].shape.members) if O.bodies[i].isClump else 1, k)
+                            for k, i in enumerate(ids)])
+    tmp = path.with_name(path.stem + ".tmp.npz")
+    np.savez_compressed(tmp, centres=c, radii=r, kernel=owner, params=json.dumps(run.p))
+    tmp.replace(path)
+
+
+def load_fill(run, path):
+    """Append the kernels of a fill saved by save_fill, at rest; returns their ids.
+    Exits with code 2 when the fill was made for another rig, kernel, seed or density."""
+    data = np.load(path)
+    made_with = json.loads(str(data["params"]))
+    bad = P.fill_mismatch(made_with, run.p)
+    if bad:
+        print(f"fill_file {path}: made with " + ", ".join(f"{k} = {a!r} where this run has {b!r}" for k, a, b in bad))
+        raise SystemExit(2)
+    c, r, owner = data["centres"], data["radii"], data["kernel"]
+    cuts = np.flatnonzero(np.diff(owner)) + 1
+    return [run.add_kernel(zip(cc, rr)) for cc, rr in zip(np.split(c, cuts), np.split(r, cuts))]
+
+
+def stop_if_fill_only(run, ids, record):
+    """A save_fill run ends here: fill.npz in the run folder, result.json = the fill `record`, exit 0."""
+    if run.p["save_fill"]:
+        save_fill(run, ids, run.out / "fill.npz")
+        run.finish(dict(record, fill_file=str(run.out / "fill.npz")))
+        raise SystemExit(0)
 
 
 def settle(run, ids, ke_stop, cap_s, check_s=0.01, min_s=0.0):
@@ -30,9 +72,10 @@ def settle(run, ids, ke_stop, cap_s, check_s=0.01, min_s=0.0):
 
 def settle_and_strike(run, kernels, fill_height):
     """Settle poured `kernels` (KE criterion after 0.1 s, run.p ke_stop_j_per_kg / fill_time_cap_s),
-    strike off those above `fill_height` [m], settle again; returns (kept ids, what stopped the first settling)."""
+    strike off those above `fill_height` [m], settle again; returns (kept ids, what stopped the first settling).
+    A loaded fill (run.p fill_file) settles under this run's friction from its first step on."""
     ke_stop, cap = run.p["ke_stop_j_per_kg"], run.p["fill_time_cap_s"]
-    stop = settle(run, kernels, ke_stop, cap, min_s=0.1)
+    stop = settle(run, kernels, ke_stop, cap, min_s=0.0 if run.p["fill_file"] else 0.1)
     kept, excess = split(kernels, lambda x, y, z: z <= fill_height)
     remove(excess)
     settle(run, kept, ke_stop, cap)

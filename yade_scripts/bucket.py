@@ -43,7 +43,7 @@ class Bucket:
         run.add_mesh(*self.parts["box"], "acrylic")
         self.gate = run.add_mesh(*self.parts["gate"], "acrylic")
         n = fill.kernel_count(self.L * self.W * self.H_fill, run.derived["clump_volume_m3"])
-        self.kernels = bed.pour(run, self.in_box, (0, 0, 0), (self.L, self.W, self.H_col), n)
+        self.kernels = bed.pour_or_load(run, self.in_box, (0, 0, 0), (self.L, self.W, self.H_col), n)
         self.lift = TranslationEngine(ids=list(self.gate), translationAxis=(0, 0, 1), velocity=0.0, label="gate")
         run.start(before_newton=[self.lift])
         self.x_edges = np.arange(0.0, self.L + 1e-9, p["cell_mm"] * 1e-3)
@@ -129,6 +129,7 @@ if __name__ == "__main__":
     RUN = scene.Run("bucket")
     rig = Bucket(RUN)
     filled = rig.loose_fill()
+    bed.stop_if_fill_only(RUN, rig.kernels, filled)
     rig.open_gate()
     stopped_by = rig.discharge()
     RUN.finish({**rig.measure(), **filled, "n_clumps": len(rig.kernels),

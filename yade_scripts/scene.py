@@ -74,13 +74,17 @@ class Run:
         return ids
 
     def add_clump(self, pos, ori=None, template=None):
-        """Append one kernel at centre `pos` [m] with orientation `ori` (Quaternion);
-        member masses are set to the clump mass so that contact damping uses the
-        particle's mass (as EDEM does) and restitution comes out as set."""
+        """Append one kernel of the template (default: the run's) at centre `pos` [m] with orientation `ori`."""
         tpl = self.template if template is None else template
         ori = Quaternion((1, 0, 0), 0) if ori is None else ori
         c = Vector3(*pos)
-        spheres = [utils.sphere(c + ori * Vector3(x, y, z), r, material=self.mat["corn"]) for x, y, z, r in tpl]
+        return self.add_kernel([(c + ori * Vector3(x, y, z), r) for x, y, z, r in tpl])
+
+    def add_kernel(self, members):
+        """Append one kernel made of `members` [(centre [m], radius [m])], clumped if more than one;
+        member masses are set to the clump mass so that contact damping uses the
+        particle's mass (as EDEM does) and restitution comes out as set."""
+        spheres = [utils.sphere(tuple(c), float(r), material=self.mat["corn"]) for c, r in members]
         if len(spheres) == 1:
             return O.bodies.append(spheres[0])
         cid, members = O.bodies.appendClumped(spheres, discretization=self.cfg["numerics"]["clump_discretization"])
