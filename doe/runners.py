@@ -117,24 +117,29 @@ class Progress:
         self.stream.flush()
 
 
+def batches(jobs):
+    """Jobs grouped for one yade-batch table each: same test, same columns, same run folder parent."""
+    groups = {}
+    for j in jobs:
+        groups.setdefault((j.test, tuple(sorted(j.row)), str(Path(j.row["out"]).parent)), []).append(j)
+    return list(groups.values())
+
+
 class LocalRunner:
-    """yade-batch on this machine (one combined pending table per test). yade-batch has no
-    per-job timeout: the YADE scripts stop themselves after runner.run_timeout_s (exit 124)."""
+    """yade-batch on this machine (one combined pending table per test and column set). yade-batch
+    has no per-job timeout: the YADE scripts stop themselves after runner.run_timeout_s (exit 124)."""
 
     def __init__(self, jobs=None):
         self.jobs_n = jobs or os.cpu_count() or 1
 
     def run(self, jobs, progress):
-        for test in TESTS:
-            batch = [j for j in jobs if j.test == test]
-            if not batch:
-                continue
-            root = batch[0].root
-            table = write_table(root / "batch" / f"pending_{test}.table", [j.row for j in batch])
+        for k, batch in enumerate(batches(jobs)):
+            test, root = batch[0].test, batch[0].root
+            table = write_table(root / "batch" / f"pending_{test}_{k}.table", [j.row for j in batch])
             logs = str(Path(batch[0].row["out"]).parent / "@" / "log.txt")     # out = <folder>/<description>
             cmd = ["yade-batch", "-j", str(self.jobs_n), "--job-threads", "1", "--log", logs,
                    "--disable-pynotify", str(table), str(Path(yade_command(test)[-1]))]
-            with open(root / "batch" / f"yade-batch_{test}.log", "w") as log:
+            with open(root / "batch" / f"yade-batch_{test}_{k}.log", "w") as log:
                 proc = subprocess.Popen(cmd, cwd=root, stdout=log, stderr=subprocess.STDOUT,
                                         env=dict(os.environ, OMP_NUM_THREADS="1"))
                 try:

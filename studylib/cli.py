@@ -240,6 +240,30 @@ def cmd_bench(cfg, args):
     return 0
 
 
+def cmd_fill_bias(cfg, args):
+    from doe import fill_bias, runners
+    from postproc.density import profile_density
+    if str(args.shape) not in cfg["clumps"]:
+        raise ConfigError("--shape", args.shape, f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
+    if len(set(args.seeds)) < 2 or min(args.seeds) < 0:
+        raise ConfigError("--seeds", args.seeds, "at least 2 different seeds >= 0 (the scatter needs them)")
+    root = config.results_dir(args.profile) / "fill_bias"
+    try:
+        density = profile_density(cfg, args.profile, args.shape, config.results_dir(args.profile))
+    except ValueError as e:
+        raise ConfigError(f"profiles.{args.profile}.particle_density", "adjusted", str(e)) from None
+    fill_bias.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
+    jobs = runners.load_jobs(root)
+    failed = runners.run_design(cfg, jobs, runners.LocalRunner(args.jobs), cfg["runner"]["retries"])
+    runs = fill_bias.angles(cfg, jobs)
+    runs.to_csv(root / "runs.csv", index=False)
+    verdict = fill_bias.verdict(runs)
+    verdict.to_csv(root / "fill_bias.csv", index=False)
+    print(verdict.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    print(f"fill-bias: {root / 'fill_bias.csv'}" + (f"; {len(failed)} runs FAILED" if failed else ""))
+    return 1 if failed else 0
+
+
 def cmd_density(cfg, args):
     from postproc import density
     target = args.target or cfg["kernel"]["loose_fill_bulk_density_kg_m3"]
@@ -295,6 +319,12 @@ def build_parser():
     s = command("density", "adjust the particle density so the loose fill reaches a bulk density", cmd_density)
     s.add_argument("--shape", type=int, help="one shape (default: the profile's shapes)")
     s.add_argument("--target", type=float, help="bulk density [kg/m3] (default kernel.loose_fill_bulk_density_kg_m3)")
+
+    s = command("fill-bias", "does a shared fill bias the angles? corners of the bounds, shared vs own fill",
+                cmd_fill_bias)
+    s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
+    s.add_argument("--seeds", type=int, nargs="+", default=[11, 12, 13], help="fill seeds (default 11 12 13)")
+    s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")
     s.add_argument("--steps", type=int, default=2000, help="timed steps per phase (default 2000)")

@@ -1,0 +1,76 @@
+"""Does a shared fill bias the calibration tests? (`./study fill-bias`)
+
+For each seed, one fill is made with the config's pair friction (as `./study
+design` makes the shared fills), then both corners of the friction bounds
+(all four factors at their low, then at their high bound) run twice on each
+test: from that shared fill and from a fill of their own poured with the
+corner's friction. The shared fill is accepted at a corner when the mean
+paired difference of the angle (shared - own) is smaller than the
+seed-to-seed standard deviation of the own-fill angles.
+"""
+from pathlib import Path
+
+import pandas as pd
+
+from doe.design import FACTORS, TESTS, fill_row
+from doe.runners import is_done
+from doe.tables import write_table
+from studylib import runio
+
+MODES = ("own", "shared")
+
+
+def corners(cfg):
+    """{corner: {factor: value}} of the design bounds."""
+    b = cfg["doe"]["bounds"]
+    return {"low": {f: float(b[f][0]) for f in FACTORS}, "high": {f: float(b[f][1]) for f in FACTORS}}
+
+
+def write(cfg, profile, shape, seeds, root, density=None):
+    """Fill and run tables under `root`/batch (batch/fills: one fill per test and seed);
+    density [kg/m3] when not the config's."""
+    root, extra_density = Path(root), {} if density is None else {"density_kg_m3": float(density)}
+    for old in [*(root / "batch").glob("*_s*.table"), *(root / "batch" / "fills").glob("*_s*.table")]:
+        old.unlink()
+    for test in TESTS:
+        fills = [dict(fill_row(test, shape, profile, seed, density), description=f"{test}_s{shape}_seed{seed}_fill",
+                      out=f"fills/{test}_s{shape}_seed{seed}_fill") for seed in seeds]
+        write_table(root / "batch" / "fills" / f"{test}_s{shape}.table", fills)
+        for mode in MODES:
+            rows = []
+            for seed, fill in zip(seeds, fills):
+                for corner, values in corners(cfg).items():
+                    rid = f"{test}_s{shape}_{corner}_seed{seed}_{mode}"
+                    extra = {"fill_file": f"{fill['out']}/fill.npz"} if mode == "shared" else {}
+                    rows.append({"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
+                                 **values, **extra_density, **extra, "out": f"runs/{rid}"})
+            write_table(root / "batch" / f"{test}_s{shape}_{mode}.table", rows)
+
+
+def angles(cfg, jobs):
+    """One row per finished run: test, corner, seed, mode, aor_deg, fill bulk density, CPU s."""
+    rows = []
+    for j in jobs:
+        if j.is_fill or not is_done(j, cfg):
+            continue
+        _, _, corner, seed, mode = j.name.split("_")
+        res = runio.read_json(j.run_dir / "result.json")
+        rows.append({"test": j.test, "corner": corner, "seed": int(seed[4:]), "mode": mode, "aor_deg": res["aor_deg"],
+                     "fill_bulk_density_kg_m3": res["fill_bulk_density_kg_m3"], "cpu_s": res["cpu_s"]})
+    return pd.DataFrame(rows)
+
+
+def verdict(runs):
+    """Per test and corner: own-fill mean and seed sd, shared-fill mean, mean and sd of the paired
+    difference, CPU ratio shared / own, and whether |mean difference| < own sd."""
+    out = []
+    for (test, corner), g in runs.groupby(["test", "corner"], sort=False):
+        w = g.pivot(index="seed", columns="mode", values="aor_deg").dropna()
+        cpu = g.groupby("mode").cpu_s.mean()
+        diff = w["shared"] - w["own"]
+        sd = w["own"].std(ddof=1)
+        out.append({"test": test, "corner": corner, "seeds": len(w), "own_mean_deg": w["own"].mean(),
+                    "own_seed_sd_deg": sd, "shared_mean_deg": w["shared"].mean(), "diff_mean_deg": diff.mean(),
+                    "diff_sd_deg": diff.std(ddof=1), "cpu_shared_over_own": cpu.get("shared") / cpu.get("own"),
+                    "within_scatter": bool(abs(diff.mean()) < sd)})
+    return pd.DataFrame(out)
