@@ -3,7 +3,8 @@
 cost = sphere-seconds simulated / dt / throughput, with
   spheres = kernels poured (yade_scripts.fill.kernel_count) x spheres per kernel,
   dt = dt_rayleigh_fraction x Rayleigh time of the smallest sphere,
-  sphere-seconds: pour + settle (0.3 s) with all spheres, then
+  sphere-seconds: pour + settle (0.3 s) with all spheres (once per test and shape with a
+    shared fill, doe.fill = "shared", and then 0.02 s of settling again per run), then
     bucket: 0.5 s of outflow with all of them and the rest of the discharge (2.5 s in all at
             100 mm fill height, scaled with sqrt(height)) with the 35 % left in the box,
     anchor: the lift ((fill + clearance) / speed) with all spheres, 0.5 s settling of the heap,
@@ -20,6 +21,7 @@ from yade_scripts.fill import kernel_count
 DEFAULT_THROUGHPUT = 6e5          # sphere-steps / s / core of a small (quick-scale) bed on a 2-core machine;
                                   # a paper-scale bed runs ~3x slower (README, Performance): run ./study bench
 FILL_S = 0.3
+RESETTLE_S = 0.02                 # a run from a shared fill settles it again under its own friction (fill-bias runs)
 OUTFLOW_S = 0.5
 RETAINED = 0.35
 
@@ -34,8 +36,8 @@ def throughput():
     return DEFAULT_THROUGHPUT
 
 
-def run_core_hours(cfg, profile, test, shape, rate=None):
-    """Estimated core-hours of one run."""
+def core_hours(cfg, profile, test, shape, rate=None):
+    """Estimated core-hours of (one fill, one run after the fill)."""
     r = rig_values(cfg, test, profile)
     tpl = clumps.template(cfg, shape)
     corn = cfg["materials"]["corn"]
@@ -45,16 +47,24 @@ def run_core_hours(cfg, profile, test, shape, rate=None):
     if test == "bucket":
         fill = r["length_mm"] * r["width_mm"] * r["fill_height_mm"] * 1e-9
         discharge = 2.5 * math.sqrt(r["fill_height_mm"] / 100.0)
-        t = FILL_S + OUTFLOW_S + RETAINED * (discharge - OUTFLOW_S)
+        t = OUTFLOW_S + RETAINED * (discharge - OUTFLOW_S)
     else:
         fill = math.pi * (r["cylinder_diameter_mm"] / 2) ** 2 * r["fill_height_mm"] * 1e-9
-        t = FILL_S + (r["fill_height_mm"] + r["lift_clearance_mm"]) * 1e-3 / r["lift_speed_m_s"] + 0.5
-    spheres = kernel_count(fill, vol) * len(tpl)
-    return spheres * t / dt / (rate or throughput()) / 3600.0
+        t = (r["fill_height_mm"] + r["lift_clearance_mm"]) * 1e-3 / r["lift_speed_m_s"] + 0.5
+    per_s = kernel_count(fill, vol) * len(tpl) / dt / (rate or throughput()) / 3600.0
+    return FILL_S * per_s, t * per_s
+
+
+def run_core_hours(cfg, profile, test, shape, rate=None):
+    """Estimated core-hours of one design run (with its fill, or its share: doe.fill)."""
+    fill, run = core_hours(cfg, profile, test, shape, rate)
+    if cfg["doe"]["fill"] == "shared":
+        return run + RESETTLE_S / FILL_S * fill + fill / cfg["profiles"][profile]["doe_points"]
+    return fill + run
 
 
 def design_core_hours(cfg, profile):
-    """{(test, shape): core-hours per run} and the total over the design."""
+    """{(test, shape): core-hours per run} and the total over the design (shared fills included)."""
     prof = cfg["profiles"][profile]
     rate = throughput()
     per_run = {(t, s): run_core_hours(cfg, profile, t, s, rate) for t in ("bucket", "anchor") for s in prof["shapes"]}

@@ -51,46 +51,66 @@ def liggghts(cfg, profile, ours, out):
 
 
 def measured_core_hours(cfg, rate):
-    """{test: {shape: core-h per run}} of the paper design: measured paper runs
-    (results/paper/cost.csv) where they exist, else the doe.cost estimate at `rate`
-    (sphere-steps/s/core); and the source of each."""
+    """{test: {shape: core-h per run}} of the paper design, its share of a shared fill included:
+    measured paper runs (results/paper/cost.csv) where they exist, else the doe.cost estimate
+    at `rate` (sphere-steps/s/core); and the source of each."""
     import pandas as pd
 
     from studylib.config import results_dir
     costs = results_dir("paper") / "cost.csv"
     measured = pd.read_csv(costs) if costs.is_file() else pd.DataFrame(columns=["test", "shape", "cpu_h_mean"])
+    points = cfg["profiles"]["paper"]["doe_points"]
     out, source = {}, {}
     for test in ("bucket", "anchor"):
         for shape in cfg["profiles"]["paper"]["shapes"]:
             row = measured[(measured.test == test) & (measured["shape"] == shape)]
             key = f"{shape}"
             if len(row):
-                out.setdefault(test, {})[key], source[f"{test}_{shape}"] = float(row.cpu_h_mean.iloc[0]), "measured"
+                fill = float(row.fill_cpu_h.iloc[0]) if "fill_cpu_h" in row else 0.0
+                out.setdefault(test, {})[key] = float(row.cpu_h_mean.iloc[0]) + fill / points
+                source[f"{test}_{shape}"] = "measured"
             else:
                 out.setdefault(test, {})[key] = cost.run_core_hours(cfg, "paper", test, shape, rate)
                 source[f"{test}_{shape}"] = "estimated"
     return out, source
 
 
+def bench_run(cfg, out, profile, timeout, **extra):
+    """yade_scripts/bench.py on the 2-sphere bucket into `out`; returns its result.json."""
+    rc = run_one(cfg, "bucket", {"profile": profile, "shape": SHAPE, **extra}, out, timeout=timeout, script="bench")
+    if rc != 0:
+        raise RuntimeError(f"bench run failed (exit {rc}); log: {out / 'log.txt'}")
+    return runio.read_json(out / "result.json")
+
+
 def run_bench(cfg, out, steps, timeout, profile="paper"):
-    """Run all parts on the `profile` bucket (paper: the full rig); write and return bench.json."""
+    """Run all parts on the `profile` bucket (paper: the full rig); write and return bench.json.
+
+    The bed is timed twice: in the process that poured it ("poured", how every run ran before
+    shared fills) and in a fresh process that loaded it ("from_fill", how a run from a shared fill
+    runs). "ours" is the way the config's doe.fill runs; the bare scene reloads the latter's bed."""
     out.mkdir(parents=True, exist_ok=True)
     os.environ["STUDY_BENCH_STEPS"] = str(steps)
-    rc = run_one(cfg, "bucket", {"profile": profile, "shape": SHAPE}, out / "ours", timeout=timeout, script="bench")
-    if rc != 0:
-        raise RuntimeError(f"bench run failed (exit {rc}); log: {out / 'ours' / 'log.txt'}")
-    ours = runio.read_json(out / "ours" / "result.json")
-    bare = bare_yade(out / "ours" / "bed.yade.gz", ours["settled"]["steps"], timeout)
+    poured = bench_run(cfg, out / "poured", profile, timeout)
+    from_fill = bench_run(cfg, out / "from_fill", profile, timeout, fill_file=str(out / "poured" / "fill.npz"))
+    ours = from_fill if cfg["doe"]["fill"] == "shared" else poured
+    bare = bare_yade(out / "from_fill" / "bed.yade.gz", ours["settled"]["steps"], timeout)
     lig = liggghts(cfg, profile, ours, out)
     settled = ours["settled"]["sphere_steps_per_s"]
     st = ours["settled"]
     settled_wall = 0.5 * (st["spheres_start"] + st["spheres_end"]) * st["steps"] / st["wall_s"]
     per_run, source = measured_core_hours(cfg, settled)
     design = cfg["profiles"]["paper"]["doe_points"] * sum(h for t in per_run.values() for h in t.values())
+    fill_cpu = {k: r["cpu_s"] - r["settled"]["cpu_s"] - r["discharge"]["cpu_s"]
+                for k, r in (("poured", poured), ("from_fill", from_fill))}
     result = {
         "sphere_steps_per_s_core": {"settled": settled, "discharge": ours["discharge"]["sphere_steps_per_s"]},
         "bare_yade_sphere_steps_per_s_core": bare["sphere_steps_per_s"],
         "overhead_ratio": bare["sphere_steps_per_s"] / settled,
+        "fill": cfg["doe"]["fill"],
+        "overhead_ratio_by_start": {k: bare["sphere_steps_per_s"] / r["settled"]["sphere_steps_per_s"]
+                                    for k, r in (("poured", poured), ("from_fill", from_fill))},
+        "fill_cpu_s_by_start": fill_cpu,
         "per_step_rolling_hook_cpu_ratio": bare["per_step_hook_cpu_ratio"],
         "liggghts_sphere_steps_per_s_core": lig and lig["sphere_steps_per_s"],
         # LIGGGHTS reports wall time only: the ratio compares wall-time rates of both engines
@@ -99,10 +119,9 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
         "core_h_per_run": per_run, "core_h_source": source, "paper_design_core_h": design,
         "paper_design_h_on_2_cores": design / 2, "paper_design_h_on_64_cores": design / 64,
         "bed": {"kernels": ours["n_kernels"], "shape": SHAPE, "profile": profile, "dt_s": ours["dt_s"],
-                "steps": ours["settled"]["steps"], "spheres": ours["settled"]["spheres_start"],
-                "fill_cpu_s": ours["cpu_s"] - ours["settled"]["cpu_s"] - ours["discharge"]["cpu_s"]},
-        "ours": ours, "bare": bare,
+                "steps": ours["settled"]["steps"], "spheres": ours["settled"]["spheres_start"]},
+        "poured": poured, "from_fill": from_fill, "bare": bare,
         "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
-        "versions": {**runio.versions(), "yade": runio.read_json(out / "ours" / "params.json")["versions"]["yade"]}}
+        "versions": {**runio.versions(), "yade": runio.read_json(out / "poured" / "params.json")["versions"]["yade"]}}
     runio.write_json(out / "bench.json", result)
     return result

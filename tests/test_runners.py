@@ -53,6 +53,10 @@ def test_run_and_collect_complete_runs_csv(tmp_path, config_copy, backend):
     assert p.returncode == 0, p.stderr
     runs = pd.read_csv(root / "runs.csv")
     assert sorted(runs.run_id) == ["anchor_s1_p01", "anchor_s1_p02", "bucket_s1_p01", "bucket_s1_p02"]
+    for test in ("bucket", "anchor"):                  # doe.fill = "shared": one fill per test and shape, made first
+        assert (root / "fills" / f"{test}_s1_fill" / "fill.npz").is_file()
+    assert (runs.fill_sim_time_s < 0.1).all()
+    assert (pd.read_csv(root / "cost.csv").fill_cpu_h > 0).all()
     assert runs[["aor_deg", "cpu_h"]].notna().all().all()
     assert runs.loc[runs.test == "bucket", "mse_mm2"].notna().all()
     again = study("run", "--profile", "smoke", "--backend", backend, env=env)     # nothing left to do

@@ -1,7 +1,8 @@
 """`./study bench`, YADE part: the project's own bucket rig (the same Bucket
 code a run uses) timed for STUDY_BENCH_STEPS steps in the settled bed and the
-same number right after the gate opens; the settled bed is saved (bed.yade.gz)
-for the bare-YADE comparison (bench_bare.py).
+same number right after the gate opens. The bed is poured here (and saved as
+fill.npz), or loaded from fill_file as a run from a shared fill does; the
+settled bed is saved (bed.yade.gz) for the bare-YADE comparison (bench_bare.py).
 """
 import os
 import pathlib
@@ -41,6 +42,8 @@ def discharge_steps():
 RUN = scene.Run("bucket")
 rig = Bucket(RUN)
 filled = rig.loose_fill()
+if not RUN.p["fill_file"]:
+    bed.save_fill(RUN, rig.kernels, RUN.out / "fill.npz")
 O.save(str(RUN.out / "bed.yade.gz"))
 settled = timed(rig, lambda: bed.settle(RUN, rig.kernels, 0.0, STEPS * O.dt * (1 - 1e-9)))
 start = O.iter
