@@ -77,3 +77,16 @@ def test_one_sphere_has_geometric_mean_diameter():
     k = CFG["kernel"]
     dg = (k["height_mm"][0] * k["large_width_mm"][0] * k["small_width_mm"][0]) ** (1 / 3)
     assert clumps.bounding_dims_mm(clumps.template(CFG, 1))["height_mm"] == pytest.approx(dg, rel=0.01)
+
+
+def test_spatial_order_keeps_neighbours_together():
+    from yade_scripts.fill import spatial_order
+    rng = np.random.default_rng(3)
+    grid = np.array([(x, y, z) for x in range(4) for y in range(4) for z in range(4)], float)
+    pts = grid[rng.permutation(64)] + 0.25                  # one point per cell of side 1
+    order = spatial_order(pts, 1.0)
+    assert sorted(order) == list(range(64))
+    pts = pts[order]
+    for block in range(8):                  # Z-order: each run of 8 fills one 2x2x2 block of cells
+        cells = np.floor(pts[8 * block:8 * block + 8] / 2.0)
+        assert (cells == cells[0]).all()

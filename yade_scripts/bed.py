@@ -26,7 +26,11 @@ def pour_or_load(run, inside, lo, hi, n):
 
 def save_fill(run, ids, path):
     """Write the settled kernels `ids` (member sphere centres [m], radii [m], kernel index) and the
-    parameters they were made with to `path` (.npz, atomic)."""
+    parameters they were made with to `path` (.npz, atomic). Kernels are written in space-filling
+    curve order (fill.spatial_order): a run that loads them steps faster than in pouring order
+    (README, Performance)."""
+    centre = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
+    ids = [ids[k] for k in fill.spatial_order(centre, 2 * run.template[:, 3].max())]
     c, r = spheres(ids)
     owner = np.concatenate([np.full(len(O.bodies[i].shape.members) if O.bodies[i].isClump else 1, k)
                             for k, i in enumerate(ids)])

@@ -26,6 +26,18 @@ def rotation_matrix(q):
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
+def spatial_order(points, cell):
+    """Indices that sort `points` (n, 3) [m] along a Z-order (Morton) curve of cubes of side `cell` [m]:
+    points close in space come close in the order (a reloaded bed then has neighbours at nearby
+    body ids, which keeps YADE's contact loop in cache)."""
+    g = np.floor((points - points.min(axis=0)) / cell).astype(np.int64)
+    code = np.zeros(len(points), np.int64)
+    for bit in range(21):
+        for axis in range(3):
+            code |= ((g[:, axis] >> bit) & 1) << (3 * bit + axis)
+    return np.argsort(code, kind="stable")
+
+
 def kernel_count(fill_volume, clump_volume, packing_fraction=0.6, margin=1.1):
     """Kernels to insert so that the settled bed overfills `fill_volume` [m3] by `margin`."""
     return int(math.ceil(fill_volume * packing_fraction * margin / clump_volume))
