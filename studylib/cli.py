@@ -94,9 +94,10 @@ def cmd_design(cfg, args):
         raise ConfigError(f"profiles.{args.profile}.particle_density", "adjusted", str(e)) from None
     prof = cfg["profiles"][args.profile]
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
-    print(f"tables: {len(tables)} x {len(dsg)} runs -> {root / 'batch'}")
+    fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
+    print(f"tables: {len(tables)} x {len(dsg)} runs{fills} -> {root / 'batch'}")
     per_run, total = cost.design_core_hours(cfg, args.profile)
-    print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core):")
+    print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core; per run: its share of a shared fill included):")
     for (test, shape), h in per_run.items():
         print(f"  {test:6s} {shape:>2}-sphere: {h:6.3f} core-h per run x {prof['doe_points']}")
     cores = os.cpu_count() or 1
