@@ -86,9 +86,11 @@ def bench_run(cfg, out, profile, timeout, **extra):
 def run_bench(cfg, out, steps, timeout, profile="paper"):
     """Run all parts on the `profile` bucket (paper: the full rig); write and return bench.json.
 
-    The bed is timed twice: in the process that poured it ("poured", how every run ran before
-    shared fills) and in a fresh process that loaded it ("from_fill", how a run from a shared fill
-    runs). "ours" is the way the config's doe.fill runs; the bare scene reloads the latter's bed."""
+    The bed is timed twice: in the process that poured it ("poured", how a run with doe.fill =
+    "per_run" runs) and in a fresh process that loaded it ("from_fill", a run from a shared fill).
+    The throughput reported is the one of the config's doe.fill; the overhead compares the
+    bare scene with "from_fill": the same saved bed, each in a fresh process, so that only the
+    study code differs."""
     out.mkdir(parents=True, exist_ok=True)
     os.environ["STUDY_BENCH_STEPS"] = str(steps)
     poured = bench_run(cfg, out / "poured", profile, timeout)
@@ -106,10 +108,11 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
     result = {
         "sphere_steps_per_s_core": {"settled": settled, "discharge": ours["discharge"]["sphere_steps_per_s"]},
         "bare_yade_sphere_steps_per_s_core": bare["sphere_steps_per_s"],
-        "overhead_ratio": bare["sphere_steps_per_s"] / settled,
+        "overhead_ratio": bare["sphere_steps_per_s"] / from_fill["settled"]["sphere_steps_per_s"],
         "fill": cfg["doe"]["fill"],
-        "overhead_ratio_by_start": {k: bare["sphere_steps_per_s"] / r["settled"]["sphere_steps_per_s"]
-                                    for k, r in (("poured", poured), ("from_fill", from_fill))},
+        # the same code on the same bed, reloaded in a fresh process vs still in the process that poured it
+        "fresh_process_speedup": {k: from_fill[k]["sphere_steps_per_s"] / poured[k]["sphere_steps_per_s"]
+                                  for k in ("settled", "discharge")},
         "fill_cpu_s_by_start": fill_cpu,
         "per_step_rolling_hook_cpu_ratio": bare["per_step_hook_cpu_ratio"],
         "liggghts_sphere_steps_per_s_core": lig and lig["sphere_steps_per_s"],

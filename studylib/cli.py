@@ -226,12 +226,13 @@ def cmd_bench(cfg, args):
     r = bench.run_bench(cfg, out, args.steps, cfg["runner"]["run_timeout_s"], args.profile)
     rate = r["sphere_steps_per_s_core"]
     print(f"ours      {rate['settled']:.3g} sphere-steps/s/core settled, {rate['discharge']:.3g} discharging "
-          f"({r['bed']['spheres']} spheres, dt {r['bed']['dt_s']:.3g} s)")
+          f"({r['bed']['spheres']} spheres, dt {r['bed']['dt_s']:.3g} s, doe.fill = {r['fill']})")
     print(f"bare YADE {r['bare_yade_sphere_steps_per_s_core']:.3g} -> overhead ratio {r['overhead_ratio']:.3f} "
-          f"(1.0 = none; doe.fill = {r['fill']})")
-    by = r["overhead_ratio_by_start"]
-    print(f"          overhead of a run from a shared fill {by['from_fill']:.3f}, in the process that poured "
-          f"{by['poured']:.3f}; fill or reload CPU s: " + ", ".join(f"{k} {v:.0f}" for k, v in r["fill_cpu_s_by_start"].items()))
+          f"(1.0 = none; the same saved bed, each in a fresh process)")
+    sp = r["fresh_process_speedup"]
+    print(f"          the bed reloaded in a fresh process vs in the process that poured it: {sp['settled']:.2f}x "
+          f"settled, {sp['discharge']:.2f}x discharging; CPU s of the fill: "
+          + ", ".join(f"{k} {v:.0f}" for k, v in r["fill_cpu_s_by_start"].items()))
     if r["liggghts_sphere_steps_per_s_core"]:
         print(f"LIGGGHTS  {r['liggghts_sphere_steps_per_s_core']:.3g} -> YADE/LIGGGHTS {r['yade_over_liggghts']:.3f}")
     else:

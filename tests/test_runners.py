@@ -36,16 +36,16 @@ def test_table_round_trip_and_malformed_rows(tmp_path):
         tables.read_table(path)
 
 
-def design_small(tmp_path, config_copy):
-    env = {"STUDY_CONFIG": str(config_copy(SMALL)), "STUDY_RESULTS": str(tmp_path / "results")}
+def design_small(tmp_path, config_copy, *replacements):
+    env = {"STUDY_CONFIG": str(config_copy(SMALL, *replacements)), "STUDY_RESULTS": str(tmp_path / "results")}
     p = study("design", "--profile", "smoke", env=env)
     assert p.returncode == 0, p.stderr
     return env, tmp_path / "results" / "smoke"
 
 
-@pytest.mark.parametrize("backend", ["local", "dask"])
-def test_run_and_collect_complete_runs_csv(tmp_path, config_copy, backend):
-    env, root = design_small(tmp_path, config_copy)
+@pytest.mark.parametrize("backend, fill", [("local", "shared"), ("dask", "per_run")])
+def test_run_and_collect_complete_runs_csv(tmp_path, config_copy, backend, fill):
+    env, root = design_small(tmp_path, config_copy, ('fill = "per_run"', f'fill = "{fill}"'))
     p = study("run", "--profile", "smoke", "--backend", backend, env=env)
     assert p.returncode == 0, p.stdout + p.stderr
     assert "[run] 4/4 done, 0 failed" in p.stdout
@@ -53,10 +53,11 @@ def test_run_and_collect_complete_runs_csv(tmp_path, config_copy, backend):
     assert p.returncode == 0, p.stderr
     runs = pd.read_csv(root / "runs.csv")
     assert sorted(runs.run_id) == ["anchor_s1_p01", "anchor_s1_p02", "bucket_s1_p01", "bucket_s1_p02"]
-    for test in ("bucket", "anchor"):                  # doe.fill = "shared": one fill per test and shape, made first
-        assert (root / "fills" / f"{test}_s1_fill" / "fill.npz").is_file()
-    assert (runs.fill_sim_time_s < 0.1).all()
-    assert (pd.read_csv(root / "cost.csv").fill_cpu_h > 0).all()
+    shared = fill == "shared"                          # one fill per test and shape, made first, else none
+    for test in ("bucket", "anchor"):
+        assert (root / "fills" / f"{test}_s1_fill" / "fill.npz").is_file() == shared
+    assert ((runs.fill_sim_time_s < 0.1) == shared).all()
+    assert ((pd.read_csv(root / "cost.csv").fill_cpu_h > 0) == shared).all()
     assert runs[["aor_deg", "cpu_h"]].notna().all().all()
     assert runs.loc[runs.test == "bucket", "mse_mm2"].notna().all()
     again = study("run", "--profile", "smoke", "--backend", backend, env=env)     # nothing left to do

@@ -64,6 +64,6 @@ def test_bench_writes_its_keys(tmp_path):
                 "liggghts_sphere_steps_per_s_core", "yade_over_liggghts", "paper_design_core_h", "machine", "versions"):
         assert key in b, key
     assert b["sphere_steps_per_s_core"]["settled"] > 0 and b["overhead_ratio"] > 0
-    assert set(b["overhead_ratio_by_start"]) == {"poured", "from_fill"}
+    assert set(b["fresh_process_speedup"]) == {"settled", "discharge"}
     assert (b["liggghts_sphere_steps_per_s_core"] is None) == (shutil.which("liggghts") is None)
     assert b["paper_design_core_h"] == sum(h for t in b["core_h_per_run"].values() for h in t.values()) * 27
