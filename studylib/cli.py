@@ -97,7 +97,8 @@ def cmd_design(cfg, args):
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
     print(f"tables: {len(tables)} x {len(dsg)} runs{fills} -> {root / 'batch'}")
     per_run, total = cost.design_core_hours(cfg, args.profile)
-    print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core; per run: its share of a shared fill included):")
+    print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core; "
+          "per run: its share of a shared fill included):")
     for (test, shape), h in per_run.items():
         print(f"  {test:6s} {shape:>2}-sphere: {h:6.3f} core-h per run x {prof['doe_points']}")
     cores = os.cpu_count() or 1
@@ -150,7 +151,8 @@ def cmd_collect(cfg, args):
     jobs = load_jobs(root)
     runs, missing = collect.collect(cfg, jobs)
     if missing and not args.allow_missing:
-        print(f"collect: {len(missing)} of {sum(not j.is_fill for j in jobs)} runs are not finished: " + ", ".join(missing[:10])
+        runs_n = sum(not j.is_fill for j in jobs)
+        print(f"collect: {len(missing)} of {runs_n} runs are not finished: " + ", ".join(missing[:10])
               + (" ..." if len(missing) > 10 else "") + "\n  run ./study run first (or --allow-missing)",
               file=sys.stderr)
         return 1

@@ -41,7 +41,8 @@ def save_fill(run, ids, path):
 
 def load_fill(run, path):
     """Append the kernels of a fill saved by save_fill, at rest; returns their ids.
-    Exits with code 2 when the fill was made for another rig, kernel, seed or density."""
+    Exits with code 2 when the fill was made with other parameters than the pair properties
+    (another rig size, kernel, seed, density, time step, ...)."""
     data = np.load(path)
     made_with = json.loads(str(data["params"]))
     bad = P.fill_mismatch(made_with, run.p)
