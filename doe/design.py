@@ -34,11 +34,22 @@ def run_id(test, shape, point):
     return f"{test}_s{shape}_{point}"
 
 
+def density_column(density):
+    """Table column of a particle density [kg/m3] that is not the config's (None: no column)."""
+    return {} if density is None else {"density_kg_m3": float(density)}
+
+
+def clear_tables(root):
+    """Remove the tables under root/batch and root/batch/fills (a shape dropped from a profile must not run)."""
+    batch = Path(root) / "batch"
+    for old in [*batch.glob("*_s*.table"), *(batch / "fills").glob("*_s*.table")]:
+        old.unlink()
+
+
 def fill_row(test, shape, profile, seed, density=None):
     """yade-batch row of the fill shared by a (test, shape) table: made with the config's pair friction."""
-    extra = {} if density is None else {"density_kg_m3": float(density)}
     return {"description": f"{test}_s{shape}_fill", "shape": int(shape), "profile": profile, "seed": int(seed),
-            **extra, "save_fill": 1, "out": f"fills/{test}_s{shape}_fill"}
+            **density_column(density), "save_fill": 1, "out": f"fills/{test}_s{shape}_fill"}
 
 
 def table_rows(design, test, shape, profile, seed, density=None, fill=None):
@@ -47,7 +58,7 @@ def table_rows(design, test, shape, profile, seed, density=None, fill=None):
     rows = []
     for rec in design.to_dict("records"):
         rid = run_id(test, shape, rec["point"])
-        extra = {} if density is None else {"density_kg_m3": float(density)}
+        extra = density_column(density)
         if fill:
             extra["fill_file"] = fill
         rows.append({"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
@@ -63,8 +74,7 @@ def write(cfg, profile, root):
     density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}   # fails first
     root.mkdir(parents=True, exist_ok=True)
     design.to_csv(root / "design.csv", index=False)
-    for old in [*(root / "batch").glob("*_s*.table"), *(root / "batch" / "fills").glob("*_s*.table")]:
-        old.unlink()                                    # a shape dropped from the profile must not run
+    clear_tables(root)
     tables, seed, shared = {}, cfg["doe"]["seed"], cfg["doe"]["fill"] == "shared"
     for test in TESTS:
         for shape in prof["shapes"]:

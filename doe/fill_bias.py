@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from doe.design import FACTORS, TESTS, fill_row
+from doe.design import FACTORS, TESTS, clear_tables, density_column, fill_row
 from doe.runners import is_done
 from doe.tables import write_table
 from studylib import runio
@@ -29,9 +29,8 @@ def corners(cfg):
 def write(cfg, profile, shape, seeds, root, density=None):
     """Fill and run tables under `root`/batch (batch/fills: one fill per test and seed);
     density [kg/m3] when not the config's."""
-    root, extra_density = Path(root), {} if density is None else {"density_kg_m3": float(density)}
-    for old in [*(root / "batch").glob("*_s*.table"), *(root / "batch" / "fills").glob("*_s*.table")]:
-        old.unlink()
+    root = Path(root)
+    clear_tables(root)
     for test in TESTS:
         fills = [dict(fill_row(test, shape, profile, seed, density), description=f"{test}_s{shape}_seed{seed}_fill",
                       out=f"fills/{test}_s{shape}_seed{seed}_fill") for seed in seeds]
@@ -43,7 +42,7 @@ def write(cfg, profile, shape, seeds, root, density=None):
                     rid = f"{test}_s{shape}_{corner}_seed{seed}_{mode}"
                     extra = {"fill_file": f"{fill['out']}/fill.npz"} if mode == "shared" else {}
                     rows.append({"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
-                                 **values, **extra_density, **extra, "out": f"runs/{rid}"})
+                                 **values, **density_column(density), **extra, "out": f"runs/{rid}"})
             write_table(root / "batch" / f"{test}_s{shape}_{mode}.table", rows)
 
 

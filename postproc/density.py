@@ -12,6 +12,7 @@ from pathlib import Path
 
 from studylib import runio
 from studylib.runone import run_one
+from studylib.schema import ConfigError
 
 
 def fill(cfg, profile, shape, density, out):
@@ -45,12 +46,12 @@ def adjust(cfg, profile, shapes, target, root, log=print):
 
 def profile_density(cfg, profile, shape, root):
     """Particle density [kg/m3] a profile's runs use for `shape`: None = Table 3 (the config's),
-    else the adjusted one from density.json (ValueError if `./study density` has not run)."""
+    else the adjusted one from density.json (ConfigError if `./study density` has not run)."""
     if cfg["profiles"][profile]["particle_density"] == "table3":
         return None
     path = Path(root) / "density" / "density.json"
     table = runio.read_json(path) if path.is_file() else {}
     if str(shape) not in table:
-        raise ValueError(f"profiles.{profile}.particle_density = 'adjusted' needs {path} for shape {shape}: "
-                         f"run ./study density --profile {profile} first")
+        raise ConfigError(f"profiles.{profile}.particle_density", "adjusted",
+                          f"only with {path} for shape {shape}: run ./study density --profile {profile} first")
     return table[str(shape)]["adjusted_particle_density_kg_m3"]

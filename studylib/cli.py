@@ -88,10 +88,7 @@ def cmd_run_one(cfg, args):
 def cmd_design(cfg, args):
     from doe import cost, design
     root = config.results_dir(args.profile)
-    try:
-        dsg, tables = design.write(cfg, args.profile, root)
-    except ValueError as e:
-        raise ConfigError(f"profiles.{args.profile}.particle_density", "adjusted", str(e)) from None
+    dsg, tables = design.write(cfg, args.profile, root)
     prof = cfg["profiles"][args.profile]
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
@@ -190,10 +187,7 @@ def cmd_validate(cfg, args):
     root = config.results_dir(args.profile)
     need(root / "analysis" / "optimum.json", args.profile, "analyze")
     opt = runio.read_json(root / "analysis" / "optimum.json")
-    try:
-        specs = validation.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
-    except ValueError as e:
-        raise ConfigError(f"profiles.{args.profile}.particle_density", "adjusted", str(e)) from None
+    specs = validation.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
     codes = validation.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
     failed = [n for n, c in codes.items() if c != 0]
     if failed:
@@ -255,10 +249,7 @@ def cmd_fill_bias(cfg, args):
     if len(set(args.seeds)) < 2 or min(args.seeds) < 0:
         raise ConfigError("--seeds", args.seeds, "at least 2 different seeds >= 0 (the scatter needs them)")
     root = config.results_dir(args.profile) / "fill_bias"
-    try:
-        density = profile_density(cfg, args.profile, args.shape, config.results_dir(args.profile))
-    except ValueError as e:
-        raise ConfigError(f"profiles.{args.profile}.particle_density", "adjusted", str(e)) from None
+    density = profile_density(cfg, args.profile, args.shape, config.results_dir(args.profile))
     fill_bias.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
     jobs = runners.load_jobs(root)
     failed = runners.run_design(cfg, jobs, runners.LocalRunner(args.jobs), cfg["runner"]["retries"])

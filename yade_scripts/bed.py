@@ -32,8 +32,7 @@ def save_fill(run, ids, path):
     centre = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
     ids = [ids[k] for k in fill.spatial_order(centre, 2 * run.template[:, 3].max())]
     c, r = spheres(ids)
-    owner = np.concatenate([np.full(len(O.bodies[i].shape.members) if O.bodies[i].isClump else 1, k)
-                            for k, i in enumerate(ids)])
+    owner = np.repeat(np.arange(len(ids)), member_counts(ids))
     tmp = path.with_name(path.stem + ".tmp.npz")
     np.savez_compressed(tmp, centres=c, radii=r, kernel=owner, params=json.dumps(run.p))
     tmp.replace(path)
@@ -127,6 +126,11 @@ def touching(i):
     return any(it.isReal for m in (b.shape.members if b.isClump else [i]) for it in O.interactions.withBody(m))
 
 
+def member_counts(ids):
+    """Number of spheres of each kernel in `ids` (1 for a lone sphere)."""
+    return [len(O.bodies[i].shape.members) if O.bodies[i].isClump else 1 for i in ids]
+
+
 def spheres(ids):
     """Member sphere centres (n, 3) [m] and radii (n,) [m] of kernels `ids`."""
     members = []
@@ -145,8 +149,4 @@ def snapshot(path, ids):
     if not ids:
         return
     c, r = spheres(ids)
-    owner = []
-    for i in ids:
-        b = O.bodies[i]
-        owner.extend([i] * (len(b.shape.members) if b.isClump else 1))
-    write_spheres(path, c, r, kernel=np.array(owner, float))
+    write_spheres(path, c, r, kernel=np.repeat(np.array(ids, float), member_counts(ids)))
