@@ -52,18 +52,18 @@ def fill_row(test, shape, profile, seed, density=None):
             **density_column(density), "save_fill": 1, "out": f"fills/{test}_s{shape}_fill"}
 
 
+def run_row(rid, shape, profile, seed, factors, density=None, fill=None):
+    """yade-batch row of run `rid` at `factors` {factor: value}; density [kg/m3] when not the config's;
+    fill: the fill.npz it starts from (relative to the results folder), None = it pours its own."""
+    return {"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
+            **{f: float(factors[f]) for f in FACTORS}, **density_column(density),
+            **({"fill_file": fill} if fill else {}), "out": f"runs/{rid}"}
+
+
 def table_rows(design, test, shape, profile, seed, density=None, fill=None):
-    """yade-batch rows of one (test, shape) table; density [kg/m3] when not the config's;
-    fill: the fill.npz every row starts from (relative to the results folder), None = each pours its own."""
-    rows = []
-    for rec in design.to_dict("records"):
-        rid = run_id(test, shape, rec["point"])
-        extra = density_column(density)
-        if fill:
-            extra["fill_file"] = fill
-        rows.append({"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
-                     **{f: float(rec[f]) for f in FACTORS}, **extra, "out": f"runs/{rid}"})
-    return rows
+    """yade-batch rows of one (test, shape) table, one per design point (run_row)."""
+    return [run_row(run_id(test, shape, rec["point"]), shape, profile, seed, rec, density, fill)
+            for rec in design.to_dict("records")]
 
 
 def write(cfg, profile, root):

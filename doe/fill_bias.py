@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from doe.design import FACTORS, TESTS, clear_tables, density_column, fill_row
+from doe.design import FACTORS, TESTS, clear_tables, fill_row, run_row
 from doe.runners import is_done
 from doe.tables import write_table
 from studylib import runio
@@ -39,10 +39,8 @@ def write(cfg, profile, shape, seeds, root, density=None):
             rows = []
             for seed, fill in zip(seeds, fills):
                 for corner, values in corners(cfg).items():
-                    rid = f"{test}_s{shape}_{corner}_seed{seed}_{mode}"
-                    extra = {"fill_file": f"{fill['out']}/fill.npz"} if mode == "shared" else {}
-                    rows.append({"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
-                                 **values, **density_column(density), **extra, "out": f"runs/{rid}"})
+                    rows.append(run_row(f"{test}_s{shape}_{corner}_seed{seed}_{mode}", shape, profile, seed, values,
+                                        density, f"{fill['out']}/fill.npz" if mode == "shared" else None))
             write_table(root / "batch" / f"{test}_s{shape}_{mode}.table", rows)
 
 
