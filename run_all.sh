@@ -19,8 +19,8 @@ while [ $# -gt 0 ]; do
 done
 ./install_deps.sh || exit 1
 PY=/usr/bin/python3
-$PY ./study check-config --profile "$profile" || exit 2
-hash=$($PY -c 'import sys; sys.path.insert(0, "."); from studylib import config; print(config.load()["_hash"])') || exit 2
+./study check-config --profile "$profile" || exit 2
+hash=$($PY -c 'import sys; sys.path.insert(0, "."); from core import config; print(config.load()["_hash"])') || exit 2
 root="${STUDY_RESULTS:-results}/$profile"
 logs="$root/logs"
 mkdir -p "$logs"
@@ -42,10 +42,10 @@ step() {  # step NAME COMMAND...: run once per config, log to its own file
   fi
 }
 
-step design   $PY ./study design   --profile "$profile"
-step run      $PY ./study run      --profile "$profile" "${run_args[@]}"
-step collect  $PY ./study collect  --profile "$profile"
-step analyze  $PY ./study analyze  --profile "$profile"
-step validate $PY ./study validate --profile "$profile"
-step report   $PY ./study report   --profile "$profile"
+step design   ./study design   --profile "$profile"
+step run      ./study run      --profile "$profile" "${run_args[@]}"
+step collect  ./study collect  --profile "$profile"
+step analyze  ./study analyze  --profile "$profile"
+step validate ./study validate --profile "$profile"
+step report   ./study report   --profile "$profile"
 echo "Report: $root/report/index.html (summary: $root/report/summary.json)"

@@ -3,4 +3,4 @@
 # pytest exits 5 when it collects nothing; that is passed on as a failure.
 cd "${0%/*}" || exit 1
 ./install_deps.sh || exit 1
-exec /usr/bin/python3 -m pytest -q -p no:cacheprovider -n "$(nproc)" tests "$@"
+exec .venv/bin/python3 -m pytest -q -p no:cacheprovider -n "$(nproc)" tests "$@"

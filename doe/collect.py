@@ -1,18 +1,12 @@
 """Gather finished runs into runs.csv (one row per run, shared fills apart), checked against their table rows."""
 import pandas as pd
 
-from doe.design import FACTORS
-from doe.runners import is_done, wanted
-from studylib import runio
+from core import names
+from core.jsonio import read_json
+from core.names import FACTORS
+from runs.runners import is_done, state
 
-
-def state(job, cfg):
-    """Why a run does not count: 'not run', 'stale' (another row or physics config) or 'failed'."""
-    if not (job.run_dir / "params.json").exists():
-        return "not run"
-    if runio.same_params(job.run_dir, *wanted(job, cfg)):
-        return "failed"
-    return "stale: params.json differs from its table row or physics config"
+BOOKKEEPING = ("run_token",)     # result.json values that are not results
 
 
 def collect(cfg, jobs):
@@ -29,11 +23,11 @@ def collect(cfg, jobs):
         if not is_done(j, cfg):
             missing.append(f"{j.name} ({state(j, cfg)})")
             continue
-        res = runio.read_json(j.run_dir / "result.json")
+        res = read_json(j.run_dir / names.RESULT)
         row = {"run_id": j.name, "test": j.test, "shape": int(j.row["shape"]),
                "point": j.name.rsplit("_", 1)[-1], **{f: j.row[f] for f in FACTORS}}
         for k, v in res.items():
-            if isinstance(v, (int, float, str, bool)):
+            if isinstance(v, (int, float, str, bool)) and k not in BOOKKEEPING:
                 row[k] = v
         for k, a in enumerate(res.get("aor_positions_deg", []), 1):
             row[f"aor_pos{k}"] = a
@@ -44,7 +38,7 @@ def collect(cfg, jobs):
 
 def fill_cpu_hours(cfg, jobs):
     """{(test, shape): CPU hours} of the finished shared fills."""
-    return {(j.test, int(j.row["shape"])): runio.read_json(j.run_dir / "result.json")["cpu_s"] / 3600.0
+    return {(j.test, int(j.row["shape"])): read_json(j.run_dir / names.RESULT)["cpu_s"] / 3600.0
             for j in jobs if j.is_fill and is_done(j, cfg)}
 
 

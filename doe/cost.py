@@ -14,9 +14,10 @@ The constants are what the quick runs showed; `./study collect` reports the meas
 import json
 import math
 
-from studylib.config import results_dir, rig_values
-from yade_scripts import clumps, elastic
-from yade_scripts.fill import kernel_count
+from core.config import rig_values
+from core.layout import results_dir
+from physics import clumps, elastic
+from physics.fill import kernel_count
 
 DEFAULT_THROUGHPUT = 6e5          # sphere-steps / s / core of a small (quick-scale) bed on a 2-core machine;
                                   # a paper-scale bed runs ~3x slower (README, Performance): run ./study bench

@@ -7,11 +7,11 @@ from pathlib import Path
 import pandas as pd
 from scipy.stats import qmc
 
-from doe.tables import write_table
-from postproc.density import profile_density
+from core import layout
+from core.names import FACTORS, TESTS
+from doe.density import profile_density
+from runs.tables import write_table
 
-FACTORS = ("cc_stat", "cc_roll", "ca_stat", "ca_roll")
-TESTS = ("bucket", "anchor")
 DECIMALS = 6
 
 
@@ -41,8 +41,8 @@ def density_column(density):
 
 def clear_tables(root):
     """Remove the tables under root/batch and root/batch/fills (a shape dropped from a profile must not run)."""
-    batch = Path(root) / "batch"
-    for old in [*batch.glob("*_s*.table"), *(batch / "fills").glob("*_s*.table")]:
+    batch = Path(root) / layout.BATCH
+    for old in [*batch.glob("*_s*.table"), *(batch / layout.FILLS).glob("*_s*.table")]:
         old.unlink()
 
 
@@ -57,7 +57,7 @@ def run_row(rid, shape, profile, seed, factors, density=None, fill=None):
     fill: the fill.npz it starts from (relative to the results folder), None = it pours its own."""
     return {"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
             **{f: float(factors[f]) for f in FACTORS}, **density_column(density),
-            **({"fill_file": fill} if fill else {}), "out": f"runs/{rid}"}
+            **({"fill_file": fill} if fill else {}), "out": f"{layout.RUNS}/{rid}"}
 
 
 def table_rows(design, test, shape, profile, seed, density=None, fill=None):
@@ -73,7 +73,7 @@ def write(cfg, profile, root):
     design = sample(cfg["doe"]["bounds"], prof["doe_points"], cfg["doe"]["seed"])
     density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}   # fails first
     root.mkdir(parents=True, exist_ok=True)
-    design.to_csv(root / "design.csv", index=False)
+    design.to_csv(root / layout.DESIGN_CSV, index=False)
     clear_tables(root)
     tables, seed, shared = {}, cfg["doe"]["seed"], cfg["doe"]["fill"] == "shared"
     for test in TESTS:
@@ -81,8 +81,8 @@ def write(cfg, profile, root):
             fill = None
             if shared:
                 row = fill_row(test, shape, profile, seed, density[shape])
-                write_table(root / "batch" / "fills" / f"{test}_s{shape}.table", [row])
+                write_table(root / layout.BATCH / layout.FILLS / f"{test}_s{shape}.table", [row])
                 fill = f"{row['out']}/fill.npz"
             rows = table_rows(design, test, shape, profile, seed, density[shape], fill)
-            tables[write_table(root / "batch" / f"{test}_s{shape}.table", rows)] = rows
+            tables[write_table(root / layout.BATCH / f"{test}_s{shape}.table", rows)] = rows
     return design, tables

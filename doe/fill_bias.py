@@ -12,10 +12,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from doe.design import FACTORS, TESTS, clear_tables, fill_row, run_row
-from doe.runners import is_done
-from doe.tables import write_table
-from studylib import runio
+from core import layout, names
+from core.jsonio import read_json
+from core.names import FACTORS, TESTS
+from doe.design import clear_tables, fill_row, run_row
+from runs.runners import is_done
+from runs.tables import write_table
 
 MODES = ("own", "shared")
 
@@ -34,14 +36,14 @@ def write(cfg, profile, shape, seeds, root, density=None):
     for test in TESTS:
         fills = [dict(fill_row(test, shape, profile, seed, density), description=f"{test}_s{shape}_seed{seed}_fill",
                       out=f"fills/{test}_s{shape}_seed{seed}_fill") for seed in seeds]
-        write_table(root / "batch" / "fills" / f"{test}_s{shape}.table", fills)
+        write_table(root / layout.BATCH / layout.FILLS / f"{test}_s{shape}.table", fills)
         for mode in MODES:
             rows = []
             for seed, fill in zip(seeds, fills):
                 for corner, values in corners(cfg).items():
                     rows.append(run_row(f"{test}_s{shape}_{corner}_seed{seed}_{mode}", shape, profile, seed, values,
                                         density, f"{fill['out']}/fill.npz" if mode == "shared" else None))
-            write_table(root / "batch" / f"{test}_s{shape}_{mode}.table", rows)
+            write_table(root / layout.BATCH / f"{test}_s{shape}_{mode}.table", rows)
 
 
 def angles(cfg, jobs):
@@ -51,7 +53,7 @@ def angles(cfg, jobs):
         if j.is_fill or not is_done(j, cfg):
             continue
         _, _, corner, seed, mode = j.name.split("_")
-        res = runio.read_json(j.run_dir / "result.json")
+        res = read_json(j.run_dir / names.RESULT)
         rows.append({"test": j.test, "corner": corner, "seed": int(seed[4:]), "mode": mode, "aor_deg": res["aor_deg"],
                      "fill_bulk_density_kg_m3": res["fill_bulk_density_kg_m3"], "cpu_s": res["cpu_s"]})
     return pd.DataFrame(rows)

@@ -18,16 +18,15 @@ not identify an optimum: the design point with the best desirability of the
 observed MSEs is reported instead, and optimum.json says so ('method').
 Shape rule: see `shape_rule` (scales and tie from config [analysis]).
 """
-import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from doe.design import FACTORS
+from core.names import FACTORS
 from postproc import desirability, mse, stepwise
-from studylib import runio
-from studylib.config import data_path
+from core import jsonio, layout, names
+from core.config import data_path
 
 RESPONSE = {"bucket": "mse_mm2", "anchor": "mse_deg2"}
 PERCENTILES = (10, 20, 50, 80, 90)
@@ -51,14 +50,14 @@ def run_errors(cfg, root, runs):
     for r in runs.to_dict("records"):
         out = {k: r[k] for k in ("run_id", "test", "shape", "point", *FACTORS)}
         if r["test"] == "bucket":
-            prof = pd.read_csv(Path(root) / "runs" / r["run_id"] / "profile.csv")
+            prof = pd.read_csv(Path(root) / layout.RUNS / r["run_id"] / names.PROFILE_CSV)
             cell = float(prof.x_mm.iloc[1] - prof.x_mm.iloc[0])
             length = float(prof.x_mm.iloc[-1] + cell / 2)
             _, h_ref = mse.profile_for_rig(x_lab, h_lab, lab_len, length, cell)
             out["mse"] = mse.bucket_mse(prof.h_sim_mm.to_numpy(), h_ref)
             out["mean_abs_error"] = float(np.mean(np.abs(prof.h_sim_mm.to_numpy() - h_ref)))
         else:
-            res = runio.read_json(Path(root) / "runs" / r["run_id"] / "result.json")
+            res = jsonio.read_json(Path(root) / layout.RUNS / r["run_id"] / names.RESULT)
             angles = np.asarray(res["aor_positions_deg"])
             out["mse"] = mse.anchor_mse(angles, cfg["lab"]["anchor_aor_deg"])
             out["mean_abs_error"] = float(np.mean(np.abs(angles - cfg["lab"]["anchor_aor_deg"])))
@@ -129,7 +128,7 @@ def analyze(cfg, root):
     shapes, best = compare_shapes(cfg, errors)
     shapes.to_csv(out / "shapes.csv", index=False)
     models = fit_metamodels(cfg, errors)
-    runio.write_json(out / "metamodels.json", {str(s): {t: m.to_dict() for t, m in tm.items()}
+    jsonio.write_json(out / "metamodels.json", {str(s): {t: m.to_dict() for t, m in tm.items()}
                                                for s, tm in models.items()})
     an, bounds = cfg["analysis"], factor_bounds(cfg)
     chosen = [models[best]["bucket"], models[best]["anchor"]]
@@ -150,5 +149,5 @@ def analyze(cfg, root):
                "free_factors": opt["free_factors"] if identified else [],
                "targets": {k: [float(a), float(b)] for k, (a, b) in opt["targets"].items()},
                "n_random": an["n_random"], "seed": an["seed"]}
-    runio.write_json(out / "optimum.json", summary)
+    jsonio.write_json(out / "optimum.json", summary)
     return summary, shapes, models

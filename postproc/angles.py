@@ -17,10 +17,18 @@
   wall when the slope meets the top of the fill is excluded by the top
   margin; plateau_cells counts the cells lying wholly on the wall side of the
   knee, where the fitted slope reaches the crest height (0 for a plain slope).
+  flank_too_short flags a fit on too few sloping cells (bucket_angle doc).
+- Flank extent (diagnostics only, they never change an angle): flank_cells =
+  the flank's sloping cells (between the top and toe margins: the fitted cells
+  of method 'flank', fewer than 3 otherwise); flank_len_kernels = their total
+  width / kernel_d. A drained profile (fewer than 2 non-empty cells) is never
+  "too short": angle 0 is its result. Method 'flat' alone is not drained: on a
+  flat top the crest may be the last cell, leaving a flank of one cell.
 - heap_angles (anchor test): side-view silhouette (surface.silhouette over
   the plate's whole width, as a side camera sees it) along each side
   direction from the tube wall to the plate edge, one flank fit per side;
-  floor = plate top.
+  floor = plate top. heap_saturation flags a material-limited heap (a flat
+  top reaching the plate edge instead of a heap: the angle then reads the top).
 - pile_angle (auger pile): ring profile (surface.radial_surface) around the
   volume-weighted (= mass-weighted, one density) xy centroid; base radius =
   where the fitted flank meets the floor (the grain's extent for a flat pile). Heights read the highest point of
@@ -36,21 +44,24 @@ SIDES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
 
 
 def slope_angle(s, h, exclude_top=KERNEL_DIAMETER_M, exclude_toe=KERNEL_DIAMETER_M):
-    """Fit the sloping part of h(s) [m]; return dict(angle_deg, slope, intercept, r2, used, method).
+    """Fit the sloping part of h(s) [m]; return dict(angle_deg, slope, intercept, r2, used, sloping, method).
 
-    used: bool mask of the fitted cells; method: 'flank', 'all_cells' or 'flat' (module doc).
+    used: bool mask of the fitted cells; sloping: mask of the cells between the margins (= used
+    for method 'flank'); method: 'flank', 'all_cells' or 'flat' (module doc).
     """
     s, h = np.asarray(s, float), np.asarray(h, float)
-    used, method = (h < h.max() - exclude_top) & (h > exclude_toe), "flank"
+    sloping = (h < h.max() - exclude_top) & (h > exclude_toe)
+    used, method = sloping, "flank"
     if used.sum() < 3:
         used, method = h > 0, "all_cells"
     if used.sum() < 2:
-        return dict(angle_deg=0.0, slope=0.0, intercept=float(h.mean()), r2=0.0, used=used, method="flat")
+        return dict(angle_deg=0.0, slope=0.0, intercept=float(h.mean()), r2=0.0, used=used, sloping=sloping,
+                    method="flat")
     slope, intercept = np.polyfit(s[used], h[used], 1)
     resid = h[used] - (slope * s[used] + intercept)
     r2 = 1.0 - np.sum(resid ** 2) / np.sum((h[used] - h[used].mean()) ** 2)
     return dict(angle_deg=float(np.degrees(np.arctan(abs(slope)))), slope=float(slope),
-                intercept=float(intercept), r2=float(r2), used=used, method=method)
+                intercept=float(intercept), r2=float(r2), used=used, sloping=sloping, method=method)
 
 
 def _flank_fit(s, h):
@@ -64,19 +75,49 @@ def _flank_fit(s, h):
     return dict(slope_angle(s, np.where(flank, h, 0.0), margin, margin), s=np.asarray(s, float), h=h)
 
 
-def bucket_angle(x, h, x_gate):
+def _drained(fit):
+    """True when the whole profile of a _flank_fit dict has fewer than 2 non-empty cells (module doc)."""
+    return np.count_nonzero(fit["h"]) < 2
+
+
+def _flank_extent(fit, kernel_d, min_cells, min_kernels):
+    """dict(flank_cells, flank_len_kernels, flank_too_short) of a _flank_fit dict (module doc).
+
+    Too short: not drained, and fewer than min_cells sloping cells or shorter than min_kernels kernel
+    diameters kernel_d [m].
+    """
+    cells = int(fit["sloping"].sum())
+    width = fit["s"][1] - fit["s"][0] if cells else 0.0         # a sloping cell implies >= 2 cells
+    kernels = float(cells * width / kernel_d)
+    short = not _drained(fit) and (cells < min_cells or kernels < min_kernels)
+    return dict(flank_cells=cells, flank_len_kernels=kernels, flank_too_short=bool(short))
+
+
+def _plateau_cells(fit):
+    """Cells wholly on the wall side of the knee of a bucket fit (module doc)."""
+    if fit["slope"] == 0.0:                      # drained or flat: no slope, so no plateau above one
+        return 0
+    x_knee = (fit["h"].max() - fit["intercept"]) / fit["slope"]
+    half_cell = 0.5 * (fit["s"][1] - fit["s"][0])
+    return int(np.sum(fit["s"] + half_cell < x_knee))
+
+
+def bucket_angle(x, h, x_gate, kernel_d=KERNEL_DIAMETER_M, min_flank_cells=4, min_flank_kernels=2.0):
     """Bucket AOR from cell centres x [m] (back wall -> gate at x_gate) and heights h [m].
 
-    Returns the slope_angle dict (+ s, h: the cells inside the bucket) and plateau_cells.
+    Returns the slope_angle dict (+ s, h: the cells inside the bucket), plateau_cells, flank_cells,
+    flank_len_kernels (in kernel diameters kernel_d [m]) and flank_too_short: the flank has fewer than
+    min_flank_cells sloping cells or spans less than min_flank_kernels kernel diameters (module doc);
+    reason: why it is too short (None if not). The angle does not depend on these keywords.
     """
     x, h = np.asarray(x, float), np.asarray(h, float)
     inside = x <= x_gate
     fit = _flank_fit(x[inside], h[inside])
-    if fit["slope"] == 0.0:                      # drained or flat: no slope, so no plateau above one
-        return dict(fit, plateau_cells=0)
-    x_knee = (fit["h"].max() - fit["intercept"]) / fit["slope"]
-    half_cell = 0.5 * (fit["s"][1] - fit["s"][0])
-    return dict(fit, plateau_cells=int(np.sum(fit["s"] + half_cell < x_knee)))
+    flank = _flank_extent(fit, kernel_d, min_flank_cells, min_flank_kernels)
+    reason = (f"sloping cells: {flank['flank_cells']} ({flank['flank_len_kernels']:.1f} kernel diameters); "
+              f"needs >= {min_flank_cells} cells and >= {min_flank_kernels:g} kernel diameters"
+              if flank["flank_too_short"] else None)
+    return dict(fit, plateau_cells=_plateau_cells(fit), **flank, reason=reason)
 
 
 def _edges(start, stop, cell):
@@ -90,18 +131,59 @@ def _centres(edges):
     return 0.5 * (edges[:-1] + edges[1:])
 
 
+def heap_saturation(fits, kernel_d=KERNEL_DIAMETER_M, fill_height_m=None, edge_frac=0.6, min_flank_cells=4,
+                    min_flank_kernels=1.0, min_sides=2, fill_frac=0.9, flat_frac=0.5):
+    """Is the heap material-limited, i.e. its angle read on a flat top rather than a flank?
+
+    fits: heap_angles' flank fits, one per side (cells tube -> plate edge, heights above the floor [m]);
+    apex = the highest cell of all sides [m]. A side reads a flat top reaching the plate edge when it is
+    not drained (module doc) and either its flank is too short (fewer than min_flank_cells sloping
+    cells or shorter than min_flank_kernels kernel diameters kernel_d [m], module doc) or its outermost
+    cell stands at >= edge_frac of the apex. Saturated when
+      (1) at least min_sides sides read a flat top reaching the plate edge, or
+      (2) fill_height_m [m] is given (the material available: the depth of fill above the rim top
+          before the lift, on the datum of the heights), the apex is >= fill_frac of it and the top
+          (non-empty cells within kernel_d / 2 of the apex) covers >= flat_frac of all sides' cells.
+    Returns dict(apex_height_m, top_flat_frac, saturated, saturation_reason (None if not saturated))
+    and per side: flank_cells, flank_len_kernels, edge_height_frac (outermost cell / apex), flat_top_sides.
+    """
+    apex = max(float(f["h"].max()) for f in fits)
+    flanks = [_flank_extent(f, kernel_d, min_flank_cells, min_flank_kernels) for f in fits]
+    edge = [float(f["h"][-1]) / apex if apex > 0 else 0.0 for f in fits]
+    flat = [fl["flank_too_short"] or (e >= edge_frac and not _drained(f))
+            for f, fl, e in zip(fits, flanks, edge)]
+    h = np.concatenate([f["h"] for f in fits])
+    top_flat = float(np.mean((h > 0) & (h >= apex - 0.5 * kernel_d)))
+    reasons = []
+    if sum(flat) >= min_sides:
+        on = np.flatnonzero(flat)
+        reasons.append(f"flat top reaches the plate edge on {on.size} of {len(fits)} sides (edge height "
+                       f"{np.mean(np.take(edge, on)):.0%} of apex, "
+                       f"{np.mean([flanks[i]['flank_cells'] for i in on]):.1f} sloping cells)")
+    if fill_height_m is not None and apex >= fill_frac * fill_height_m and top_flat >= flat_frac:
+        reasons.append(f"apex at {apex / fill_height_m:.0%} of the fill height with the top flat over "
+                       f"{top_flat:.0%} of the span")
+    return dict(apex_height_m=apex, flank_cells=[fl["flank_cells"] for fl in flanks],
+                flank_len_kernels=[fl["flank_len_kernels"] for fl in flanks], edge_height_frac=edge,
+                flat_top_sides=flat, top_flat_frac=top_flat, saturated=bool(reasons),
+                saturation_reason="; ".join(reasons) or None)
+
+
 def heap_angles(centers, radii, center_xy, half_side, directions=SIDES, floor=0.0,
-                tube_radius=LAB_TUBE_RADIUS_M, cell=2.5e-3):
+                tube_radius=LAB_TUBE_RADIUS_M, cell=2.5e-3, kernel_d=KERNEL_DIAMETER_M, fill_height_m=None,
+                **criteria):
     """Anchor AOR per side of a square plate (side 2 * half_side [m], top at floor [m]).
 
-    Returns dict(angles_deg: one per direction, mean_deg, fits: flank fit dicts).
+    Returns dict(angles_deg: one per direction, mean_deg, fits: flank fit dicts) and the keys of
+    heap_saturation(fits, kernel_d, fill_height_m, **criteria) (criteria: its threshold keywords).
     """
     edges = _edges(tube_radius, half_side, cell)
     fits = [_flank_fit(_centres(edges), surface.silhouette(centers, radii, center_xy, d, edges, floor,
                                                            half_width=half_side))
             for d in directions]
     angles = [f["angle_deg"] for f in fits]
-    return dict(angles_deg=angles, mean_deg=float(np.mean(angles)), fits=fits)
+    return dict(angles_deg=angles, mean_deg=float(np.mean(angles)), fits=fits,
+                **heap_saturation(fits, kernel_d, fill_height_m, **criteria))
 
 
 def pile_angle(centers, radii, axis_xy=None, floor=0.0, cell=5e-3):

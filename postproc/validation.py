@@ -1,51 +1,21 @@
-"""`./study validate`: verification runs at the optimum (bucket, anchor) and the
-auger at the study speeds, summarised with relative errors beside the lab's
-and the paper's numbers (§Sensitivity..., §Validation of DEM corn model, T4).
-
-Runs go to results/<profile>/validation/<name>/ (skipped when finished with
-the same parameters); the summary to validation/validation.json.
+"""Summary of the validation runs (doe.validate): verification at the optimum and the
+auger at the study speeds with relative errors beside the lab's and the paper's
+numbers (§Sensitivity..., §Validation of DEM corn model, T4) -> validation/validation.json.
 """
 from pathlib import Path
 
-from postproc.density import profile_density
-from studylib import runio
-from studylib.config import physics_hash
-from studylib.params import steel_from_acrylic
-from studylib.runone import run_one
+from core import layout, names
+from core.jsonio import read_json
 
-RPMS = ("250", "450")
+
+def speeds(cfg):
+    """The auger speeds of the validation [rpm, as text]: the keys of [lab].mass_flow_kg_s, slowest first."""
+    return sorted(cfg["lab"]["mass_flow_kg_s"], key=float)
 
 
 def rel_err_pct(ours, ref):
     """100 (ours - ref) / ref, None when either is missing."""
     return None if ours is None or ref is None else 100.0 * (ours - ref) / ref
-
-
-def run_specs(cfg, profile, optimum, shape, seed, root):
-    """{run name: (rig, explicit parameters)} of the validation runs."""
-    rho = profile_density(cfg, profile, shape, root)
-    base = {"profile": profile, "shape": int(shape), "seed": int(seed), **optimum,
-            **({} if rho is None else {"density_kg_m3": rho})}
-    specs = {"verify_bucket": ("bucket", base), "verify_anchor": ("anchor", base)}
-    steel = steel_from_acrylic(cfg, optimum["ca_stat"], optimum["ca_roll"])
-    for rpm in RPMS:
-        specs[f"auger_{rpm}"] = ("auger", {**base, **steel, "rpm": float(rpm)})
-    return specs
-
-
-def run_all(cfg, root, specs, log=print):
-    """Run the validation runs not yet finished; returns {name: exit code}."""
-    codes = {}
-    for k, (name, (rig, explicit)) in enumerate(specs.items(), 1):
-        out = Path(root) / "validation" / name
-        if runio.made_with(out, explicit, physics_hash(cfg, explicit["profile"], rig)):
-            log(f"[validate] {k}/{len(specs)} {name}: done already")
-            codes[name] = 0
-            continue
-        log(f"[validate] {k}/{len(specs)} {name}: running {rig} ...")
-        codes[name] = run_one(cfg, rig, explicit, out, timeout=cfg["runner"]["run_timeout_s"])
-        log(f"[validate] {k}/{len(specs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}")
-    return codes
 
 
 def summarise(cfg, root, shape, optimum):
@@ -54,7 +24,7 @@ def summarise(cfg, root, shape, optimum):
     lab, paper = cfg["lab"], cfg["paper_dem"]
 
     def result(name):
-        return runio.read_json(root / "validation" / name / "result.json")
+        return read_json(root / layout.VALIDATION / name / names.RESULT)
 
     b, a = result("verify_bucket"), result("verify_anchor")
     verification = {
@@ -69,7 +39,8 @@ def summarise(cfg, root, shape, optimum):
                    "paper_rel_err_pct": paper["anchor_rel_err_pct"], "run_dir": "validation/verify_anchor"}}
     lab_masses = [f"{m:.6g}" for m in cfg["rigs"]["auger"]["pile_masses_kg"]]
     auger = {}
-    for rpm in RPMS:
+    rpms = speeds(cfg)
+    for rpm in rpms:
         r = result(f"auger_{rpm}")
         ours = r["pile_aor_deg"]
         lab_pile = dict(zip(lab_masses, lab["pile_aor_deg"][rpm]))
@@ -83,8 +54,12 @@ def summarise(cfg, root, shape, optimum):
             "lab_pile_aor_deg": lab_pile, "paper_pile_aor_deg": dict(zip(lab_masses, paper["pile_aor_deg"][rpm])),
             "pile_rel_err_pct": {m: rel_err_pct(ours.get(m), lab_pile[m]) for m in lab_masses},
             "run_dir": f"validation/auger_{rpm}"}
-    low, high = auger["250"]["mass_flow_kg_s"], auger["450"]["mass_flow_kg_s"]
+    slow, fast = rpms[0], rpms[-1]
+    low, high = auger[slow]["mass_flow_kg_s"], auger[fast]["mass_flow_kg_s"]
+    ratio = {"ours": high / low if low else None,
+             "lab": lab["mass_flow_kg_s"][fast] / lab["mass_flow_kg_s"][slow],
+             "paper_dem": (paper["mass_flow_kg_s"][fast] / paper["mass_flow_kg_s"][slow]
+                           if {slow, fast} <= set(paper["mass_flow_kg_s"]) else None)}
+    # ratio_450_250: the fastest over the slowest speed (450 / 250 rpm in the paper), named as before
     return {"shape": int(shape), "optimum": optimum, "verification": verification, "auger": auger,
-            "ratio_450_250": {"ours": high / low if low else None,
-                              "lab": lab["mass_flow_kg_s"]["450"] / lab["mass_flow_kg_s"]["250"],
-                              "paper_dem": paper["mass_flow_kg_s"]["450"] / paper["mass_flow_kg_s"]["250"]}}
+            "ratio_450_250": ratio, "ratio_speeds_rpm": [slow, fast]}

@@ -13,9 +13,9 @@ sys.path.insert(0, str(ROOT))
 
 
 def study(*args, env=None, timeout=1800):
-    """Run `./study ARGS` with Debian's python; return the CompletedProcess."""
+    """Run `./study ARGS`; return the CompletedProcess."""
     full_env = dict(os.environ, **(env or {}))
-    return subprocess.run(["/usr/bin/python3", str(ROOT / "study"), *map(str, args)], capture_output=True,
+    return subprocess.run([str(ROOT / "study"), *map(str, args)], capture_output=True,
                           text=True, env=full_env, cwd=ROOT, timeout=timeout)
 
 

@@ -7,7 +7,7 @@ import pytest
 from conftest import run_rig
 from geometry import auger, export
 from postproc import massflow
-from studylib import config
+from core import config
 
 
 def test_turning_screw_conveys_corn(tmp_path):

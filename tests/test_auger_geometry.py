@@ -8,7 +8,7 @@ import pytest
 
 from geometry import auger
 from geometry.meshes import merge
-from studylib import config
+from core import config
 
 PAPER = {"tube_inner_diameter_mm": 100.0, "flight_diameter_mm": 90.0, "shaft_diameter_mm": 50.0,
          "pitch_mm": 100.0, "length_mm": 327.0, "intake_length_mm": 206.0, "plate_drop_mm": 150.0}

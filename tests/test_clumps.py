@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from studylib import config
-from yade_scripts import clumps
+from core import config
+from physics import clumps
 
 CFG = config.load()
 RHO = CFG["materials"]["corn"]["density_kg_m3"]
@@ -80,7 +80,7 @@ def test_one_sphere_has_geometric_mean_diameter():
 
 
 def test_spatial_order_keeps_neighbours_together():
-    from yade_scripts.fill import spatial_order
+    from physics.fill import spatial_order
     rng = np.random.default_rng(3)
     grid = np.array([(x, y, z) for x in range(4) for y in range(4) for z in range(4)], float)
     pts = grid[rng.permutation(64)] + 0.25                  # one point per cell of side 1

@@ -63,20 +63,3 @@ def test_bad_run_parameters_write_nothing(tmp_path, sets, key):
 def test_unknown_shape_is_rejected(tmp_path):
     p = study("run-one", "drop", "--shape", "3", "--out", tmp_path / "r")
     assert p.returncode == 2 and "shape" in p.stderr and "[1, 2, 5, 13]" in p.stderr
-
-
-def test_physics_hash_covers_a_rigs_own_config_only():
-    """Editing the auger must not make bucket runs stale; editing the bucket or a contact pair must."""
-    import copy
-
-    from studylib import config
-    cfg = config.load()
-    base = config.physics_hash(cfg, "quick", "bucket")
-    auger = copy.deepcopy(cfg)
-    auger["rigs"]["auger"]["plate_size_mm"] += 100.0
-    assert config.physics_hash(auger, "quick", "bucket") == base
-    assert config.physics_hash(auger, "quick", "auger") != config.physics_hash(cfg, "quick", "auger")
-    for section, key, field in (("rigs", "bucket", "gate_speed_m_s"), ("pairs", "corn-corn", "restitution")):
-        edited = copy.deepcopy(cfg)
-        edited[section][key][field] *= 0.9
-        assert config.physics_hash(edited, "quick", "bucket") != base, (section, key)

@@ -2,29 +2,35 @@
 constant-torque rolling law, Coulomb sliding on an incline (real YADE runs)."""
 import json
 import math
-import os
 import subprocess
 
 import pytest
 
 from conftest import ROOT, run_rig
-from studylib import config
-from yade_scripts import clumps
+from core import config
+from physics import clumps
+from runs import folder, launch
+from runs.inputs import child_input
 
 CFG = config.load()
 
 
-def yade_json(script, cwd, **env):
-    """Run tests/yade/<script> under YADE in `cwd`; return the JSON it prints last."""
-    p = subprocess.run(["yade", "-j1", "-n", "-x", str(ROOT / "tests" / "yade" / script)], cwd=cwd,
-                       capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1", **env), timeout=300)
+def yade_json(script, run_dir, rig, all_clumps=False, **explicit):
+    """Run tests/yade/<script> under YADE in `run_dir`, prepared as a `rig` run with `explicit`
+    parameters (all clump templates in its set-up with `all_clumps`); return the JSON it prints last."""
+    doc = child_input(CFG, rig, {"profile": "smoke", **explicit}, "t")
+    if all_clumps:
+        doc["setup"]["clumps_mm"] = {s: c["spheres_mm"] for s, c in CFG["clumps"].items()}
+    folder.prepare(run_dir, doc)
+    p = subprocess.run(["yade", "-j1", "-n", "-x", str(ROOT / "tests" / "yade" / script)], cwd=run_dir,
+                       capture_output=True, text=True, env=launch.child_env(), timeout=300)
     line = [ln for ln in p.stdout.splitlines() if ln.startswith("JSON")]
     assert line, p.stdout + p.stderr
     return json.loads(line[-1][4:])
 
 
 def test_yade_clump_mass_counts_overlaps_once(tmp_path):
-    got = yade_json("clump_props.py", tmp_path)
+    got = yade_json("clump_props.py", tmp_path, "drop", all_clumps=True)
     rho = CFG["materials"]["corn"]["density_kg_m3"]
     for shape, g in got.items():
         mp = clumps.mass_properties(clumps.template(CFG, int(shape)), rho)
@@ -89,8 +95,7 @@ def test_incline_stays_below_and_slides_above_friction_angle(tmp_path, target, k
 
 def test_two_wall_surfaces_keep_their_own_rolling_friction(tmp_path):
     """The second surface's mu_r goes through the per-step hook; both must follow 5/7 mu_r g."""
-    (tmp_path / "t.table").write_text("description cp_roll ca_roll\nt 0.03 0.1\n")
-    got = yade_json("two_surfaces.py", tmp_path, YADE_BATCH=f"{tmp_path / 't.table'}:2")
+    got = yade_json("two_surfaces.py", tmp_path, "roll", cp_roll=0.03, ca_roll=0.1)
     g = CFG["numerics"]["gravity_m_s2"]
     assert got["hooked"] == {"steel_plate": 0.03} and "PyRunner" in got["engines"]
     assert got["decel_m_s2"]["acrylic"] == pytest.approx(5 / 7 * 0.1 * g, rel=0.05)

@@ -3,7 +3,7 @@ import shutil
 
 import pytest
 
-from studylib import liggghts_bench
+from bench import liggghts as liggghts_bench
 
 KERNEL = [[0.0, 0.0, -2.285e-3, 4e-3], [0.0, 0.0, 3.745e-3, 2.54e-3]]
 CORN = dict(young_pa=3.0e6, poisson=0.4, density_kg_m3=1280.0, restitution=0.2, friction=0.169,

@@ -10,8 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.report import Study, build_report, fmt, pile_curves
-from studylib import config, runio
+from postproc.html import fmt
+from postproc.report import build_report
+from postproc.report_data import Study, pile_curves
+from core import config, jsonio
 
 FACTORS = ("cc_stat", "cc_roll", "ca_stat", "ca_roll")
 
@@ -33,8 +35,8 @@ def make_results(root, cfg, validation=False):
                          for t, s, (k, d) in product(("bucket", "anchor"), (1, 2), design.iterrows())])
     for r in runs.itertuples():
         (root / "runs" / r.run_id).mkdir(parents=True)
-        runio.write_json(root / "runs" / r.run_id / "params.json", {"config_hash": cfg["_hash"],
-                                                                    "versions": {"yade": "2023.02a"}})
+        jsonio.write_json(root / "runs" / r.run_id / "params.json", {"config_hash": cfg["_hash"]})
+        jsonio.write_json(root / "runs" / r.run_id / "result.json", {"versions": {"yade": "2023.02a"}})
     (root / "analysis").mkdir()
     design.to_csv(root / "design.csv", index=False)
     runs.to_csv(root / "runs.csv", index=False)
@@ -47,12 +49,12 @@ def make_results(root, cfg, validation=False):
                                                                                        index=False)
     model = {"terms": ["cc_stat"], "coefficients": {"Intercept": 300.0, "cc_stat": 55.5},
              "pvalues": {"Intercept": 0.001, "cc_stat": 0.0321}, "r2": 0.8765, "rmse": 12.3, "cv_rmse": 20.1, "n": 3}
-    runio.write_json(root / "analysis/metamodels.json", {str(s): {"bucket": {**model, "r2": 0.1 * s},
+    jsonio.write_json(root / "analysis/metamodels.json", {str(s): {"bucket": {**model, "r2": 0.1 * s},
                                                                   "anchor": model} for s in (1, 2)})
     optimum = {"best_shape": 2, "optimum": dict(zip(FACTORS, (0.2, 0.01, 0.3, 0.05))),
                "method": "desirability on the meta-models", "predicted_mse": {"mse_mm2": 90.0, "mse_deg2": 40.0},
                "desirability": 0.9, "n_random": 5000, "seed": 7}
-    runio.write_json(root / "analysis/optimum.json", optimum)
+    jsonio.write_json(root / "analysis/optimum.json", optimum)
     pd.concat([pd.DataFrame({**optimum["optimum"], f: [0.0, 0.2, 0.5], "pred_mse_mm2": [1.0, 2.0, 3.0],
                              "pred_mse_deg2": [3.0, 2.0, 1.0], "D": [0.5, 1.0, 0.5], "factor": f})
                for f in FACTORS]).to_csv(root / "analysis/profiles.csv", index=False)
@@ -68,7 +70,7 @@ def make_results(root, cfg, validation=False):
         for f in files:
             meshio.write_points_cells(folder / f, np.c_[x, y, z][keep], [("vertex", np.arange(keep.sum())[:, None])],
                                       point_data={"radius": np.full(keep.sum(), 4e-3)})
-        runio.write_json(folder / "result.json", {"cpu_s": 360.0, **result})
+        jsonio.write_json(folder / "result.json", {"cpu_s": 360.0, **result})
         return f"validation/{name}"
 
     masses = [str(float(m)) for m in config.rig_values(cfg, "auger", root.name)["pile_masses_kg"]]
@@ -96,7 +98,7 @@ def make_results(root, cfg, validation=False):
                                         mass_flow_kg_s=flow, fit_window_s=[0.5, 1.5],
                                         pile_snapshots={f"{float(m):.6g}": f"pile_{m}.vtk" for m in masses})}
                    for rpm, flow in (("250", 1.45), ("450", 2.33))}}
-    runio.write_json(root / "validation/validation.json", v)
+    jsonio.write_json(root / "validation/validation.json", v)
     return v
 
 
@@ -169,8 +171,8 @@ def test_numbers_in_the_html_are_those_of_the_analysis_files(tmp_path, cfg):
     page = build_report(cfg, root).read_text()
     shapes = pd.read_csv(root / "analysis/shapes.csv")
     best = int(shapes.loc[shapes["best"], "shape"].iloc[0])
-    model = runio.read_json(root / "analysis/metamodels.json")[str(best)]["bucket"]
-    optimum = runio.read_json(root / "analysis/optimum.json")
+    model = jsonio.read_json(root / "analysis/metamodels.json")[str(best)]["bucket"]
+    optimum = jsonio.read_json(root / "analysis/optimum.json")
     assert f"Best shape: {best} " in page
     fit = dict((row[0], row[1:]) for row in table_starting(page, "Bucket MSE meta-model: ours"))
     assert fit["R²"] == [fmt(model["r2"]), fmt(cfg["paper_dem"]["bucket_metamodel"]["r2"])]

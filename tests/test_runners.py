@@ -10,7 +10,8 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT, study
-from doe import design, tables
+from doe import design
+from runs import tables
 
 BOUNDS = {"cc_stat": [0.1, 0.55], "cc_roll": [0.0, 0.1], "ca_stat": [0.1, 0.55], "ca_roll": [0.0, 0.1]}
 SMALL = ("shapes = [1, 2]\ndoe_points = 3", "shapes = [1]\ndoe_points = 2")   # smoke: 1 shape x 2 points

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from postproc import angles, mse, surface
-from studylib import config
+from core import config
 
 R = 4e-3                                          # sphere radius [m]
 BUCKET_L = 0.25                                   # lab bucket length [m]
@@ -183,6 +183,124 @@ def test_pile_angle_of_a_cone(angle_deg):
     assert res["height_m"] == pytest.approx(base * t, abs=2e-3)
     assert res["base_radius_m"] == pytest.approx(base, abs=CELL)
     assert angles.pile_angle(c, r, axis_xy=axis)["angle_deg"] == pytest.approx(res["angle_deg"], abs=0.2)
+
+
+# ---------------------------------------------------------------- saturation, flank length
+
+QUICK_HALF = 40e-3                                # quick-profile anchor plate half side [m]
+QUICK_FILL = 27e-3                                # quick profile: fill depth above the rim top [m]
+RIM = 12.5e-3
+FLOOR = 0.06                                      # rim top after the lift [m]
+
+
+def quick_heap(centers, radii, fill_height_m=QUICK_FILL, **kw):
+    """heap_angles on the quick-profile plate."""
+    return angles.heap_angles(centers, radii, (0.0, 0.0), QUICK_HALF, floor=FLOOR, fill_height_m=fill_height_m,
+                              **kw)
+
+
+def cone(angle_deg, cap=np.inf):
+    """Surface layer of a cone, toe at the plate edge (sphere tops on it), cut flat at height cap [m]."""
+    t = math.tan(math.radians(angle_deg))
+
+    def top(x, y):
+        return np.minimum((QUICK_HALF - np.hypot(x, y)) * t, cap)
+
+    def centre(x, y):
+        return FLOOR + top(x, y) - np.where(top(x, y) < cap, R / math.cos(math.atan(t)), R)
+
+    g = np.arange(-QUICK_HALF + R, QUICK_HALF - R + 1e-9, 3e-3)
+    return layer(g, g, centre, keep=lambda x, y: outside_tube(x, y) & (np.hypot(x, y) <= QUICK_HALF))
+
+
+def column():
+    """The lifted fill that did not slump: touching spheres over the whole plate, rim bottom to a flat top."""
+    g = np.arange(-QUICK_HALF + R, QUICK_HALF - R + 1e-9, 2 * R)
+    z = np.arange(FLOOR + QUICK_FILL - R, FLOOR - RIM, -2 * R)
+    X, Y, Z = (a.ravel() for a in np.meshgrid(g, g, z, indexing="ij"))
+    Z = Z + np.random.default_rng(0).uniform(-5e-4, 5e-4, Z.size)
+    keep = outside_tube(X, Y)
+    return np.column_stack([X, Y, Z])[keep], np.full(keep.sum(), R)
+
+
+@pytest.mark.parametrize("angle_deg", [20.0, 30.0, 40.0])
+def test_cone_on_the_quick_plate_is_not_saturated(angle_deg):
+    res = quick_heap(*cone(angle_deg))
+    assert res["mean_deg"] == pytest.approx(angle_deg, abs=TOL_DEG)
+    assert not res["saturated"] and res["saturation_reason"] is None
+    assert not any(res["flat_top_sides"]) and max(res["edge_height_frac"]) < 0.3
+    assert res["apex_height_m"] < 0.9 * QUICK_FILL
+    assert min(res["flank_cells"]) >= 4 and min(res["flank_len_kernels"]) >= 1.0
+
+
+def test_lab_pyramids_are_not_saturated():
+    for faces in ([29.8] * 4, [25.0, 30.0, 35.0, 28.0]):
+        res = heap(np.array(faces), outside_tube)
+        assert not res["saturated"] and res["saturation_reason"] is None
+
+
+def test_flat_topped_column_is_saturated():
+    c, r = column()
+    res = quick_heap(c, r)
+    assert max(res["angles_deg"]) < 5.0                          # the angle reads the flat top
+    assert res["saturated"] and res["flat_top_sides"] == [True] * 4
+    assert res["apex_height_m"] == pytest.approx(QUICK_FILL, abs=1e-3)
+    assert min(res["edge_height_frac"]) > 0.9 and res["top_flat_frac"] > 0.9
+    assert "flat top reaches the plate edge on 4 of 4 sides" in res["saturation_reason"]
+    assert "of the fill height" in res["saturation_reason"]
+    without_fill = quick_heap(c, r, fill_height_m=None)
+    assert without_fill["saturated"] and "fill height" not in without_fill["saturation_reason"]
+
+
+def test_saturation_criteria_are_keywords():
+    c, r = column()
+    fill_only = quick_heap(c, r, min_sides=5)                    # side criterion off: the fill criterion alone
+    assert fill_only["saturated"] and fill_only["saturation_reason"].startswith(
+        f"apex at {fill_only['apex_height_m'] / QUICK_FILL:.0%} of the fill height")
+    assert not quick_heap(c, r, min_sides=5, fill_height_m=2 * QUICK_FILL)["saturated"]
+    assert not quick_heap(c, r, min_sides=5, flat_frac=1.01)["saturated"]
+
+
+def test_flat_top_near_the_plate_edge_is_saturated():
+    # steep flank on the outer quarter only: the edge is low, but too few sloping cells remain on each side
+    res = quick_heap(*cone(60.0, cap=QUICK_FILL), fill_height_m=None)
+    assert max(res["edge_height_frac"]) < 0.6 and max(res["flank_cells"]) < 4
+    assert res["saturated"] and "4 of 4 sides" in res["saturation_reason"]
+    # cut at the fill depth but with a long flank: the angle is read on the flank, not saturated
+    long_flank = quick_heap(*cone(50.0, cap=QUICK_FILL))
+    assert long_flank["mean_deg"] == pytest.approx(50.0, abs=2.0) and not long_flank["saturated"]
+
+
+@pytest.mark.parametrize("cap, method", [(0.015, "all_cells"), (0.02, "flank")])
+def test_bucket_short_flank_is_flagged(cap, method):
+    x, h = bucket_profile(35.0, cap=cap)                         # the fill top meets the slope near the gate
+    fit = angles.bucket_angle(x, h, BUCKET_L)
+    assert fit["method"] == method and fit["flank_cells"] < 4 and fit["flank_too_short"]
+    assert fit["flank_len_kernels"] == pytest.approx(fit["flank_cells"] * CELL / angles.KERNEL_DIAMETER_M)
+    assert fit["reason"].startswith(f"sloping cells: {fit['flank_cells']} ")
+
+
+def test_bucket_that_did_not_flow_is_flagged():
+    x = np.arange(CELL / 2, BUCKET_L, CELL)
+    h = np.full_like(x, 0.1)
+    h[-1] += 1e-4                                                # crest at the gate cell: a flank of one cell
+    fit = angles.bucket_angle(x, h, BUCKET_L)
+    assert fit["method"] == "flat" and fit["angle_deg"] == 0.0
+    assert fit["flank_cells"] == 0 and fit["flank_too_short"]
+
+
+def test_bucket_long_flank_is_not_flagged():
+    fit = angles.bucket_angle(*bucket_profile(21.1), BUCKET_L)
+    assert not fit["flank_too_short"] and fit["reason"] is None
+    assert fit["flank_cells"] == fit["used"].sum() and fit["flank_len_kernels"] > 20
+    x, h = bucket_profile(35.0, cap=0.03)                        # 6 sloping cells = 3.75 kernel diameters
+    default = angles.bucket_angle(x, h, BUCKET_L)
+    stricter = angles.bucket_angle(x, h, BUCKET_L, min_flank_kernels=4.0)
+    assert not default["flank_too_short"] and stricter["flank_too_short"]
+    assert stricter["angle_deg"] == default["angle_deg"]
+    drained = np.zeros(50)
+    drained[10] = 2 * R                                          # angle 0 is the result, not a short flank
+    assert not angles.bucket_angle(np.arange(CELL / 2, BUCKET_L, CELL), drained, BUCKET_L)["flank_too_short"]
 
 
 # ---------------------------------------------------------------- MSE

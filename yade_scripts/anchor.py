@@ -12,89 +12,103 @@ eq. 2 against the lab mean (postproc.mse.anchor_mse).
 
 Run: ./study run-one anchor --shape 2 --profile quick --out DIR
 """
-import pathlib
-import sys
+import numpy as np
+from yade import O, TranslationEngine
 
-sys.path.insert(0, str(pathlib.Path(sys.argv[0]).resolve().parents[1]))
-
-import numpy as np  # noqa: E402
-from yade import O, TranslationEngine  # noqa: E402
-
-from geometry import export, rigs  # noqa: E402
-from postproc import angles, mse, surface  # noqa: E402
-from yade_scripts import bed, fill, scene  # noqa: E402
+from geometry import export, rigs
+from physics import fill
+from postproc import angles, mse, surface
+from yade_scripts import bed, scene
 
 FILL_CELL_M = 5e-3           # [m] ring width of the fill-height reading (the bucket's cell)
 
-RUN = scene.Run("anchor")
-p = RUN.p
-RUN.setup_contacts()
-R = p["cylinder_diameter_mm"] * 0.5e-3
-H_fill = p["fill_height_mm"] * 1e-3
-H_col = bed.COLUMN_FACTOR * H_fill
-half = p["anchor_side_mm"] * 0.5e-3
-r_tube = p["anchor_tube_diameter_mm"] * 0.5e-3
-rim_top = rigs.ANCHOR_PLATE_Z + p["anchor_wall_mm"] * 1e-3
-lift_to = H_fill + p["lift_clearance_mm"] * 1e-3        # plate height at the end of the lift
-parts = rigs.anchor(p, wall_height=H_col, tube_height=H_col + lift_to)
-RUN.add_mesh(*parts["cylinder"], "acrylic")
-anchor = RUN.add_mesh(*parts["anchor"], "acrylic")
+
+class Anchor(scene.Rig):
+    """The rig in the scene: acrylic cylinder, anchor (plate, rim, tube) and its lift engine, the kernels."""
+
+    def build(self):
+        run, p = self.scene, self.p
+        run.setup_contacts()
+        self.R = p["cylinder_diameter_mm"] * 0.5e-3
+        self.H_fill = p["fill_height_mm"] * 1e-3
+        self.H_col = bed.COLUMN_FACTOR * self.H_fill
+        self.half = p["anchor_side_mm"] * 0.5e-3
+        self.r_tube = p["anchor_tube_diameter_mm"] * 0.5e-3
+        self.rim_top = rigs.ANCHOR_PLATE_Z + p["anchor_wall_mm"] * 1e-3
+        self.lift_to = self.H_fill + p["lift_clearance_mm"] * 1e-3        # plate height at the end of the lift
+        self.parts = rigs.anchor(p, wall_height=self.H_col, tube_height=self.H_col + self.lift_to)
+        run.add_mesh(*self.parts["cylinder"], "acrylic")
+        anchor = run.add_mesh(*self.parts["anchor"], "acrylic")
+        R = self.R
+        n = fill.kernel_count(np.pi * R * R * self.H_fill, run.derived["clump_volume_m3"])
+        self.kernels = bed.pour_or_load(run, self.in_cylinder, (-R, -R, self.rim_top), (R, R, self.H_col), n)
+        self.lift = TranslationEngine(ids=list(anchor), translationAxis=(0, 0, 1), velocity=0.0, label="anchor")
+        run.start(before_newton=[self.lift])
+
+    def in_cylinder(self, pts, r):
+        rad = np.hypot(pts[:, 0], pts[:, 1])
+        return bool(((rad + r < self.R) & (rad - r > self.r_tube) & (pts[:, 2] - r > self.rim_top)
+                     & (pts[:, 2] + r < self.H_col)).all())
+
+    def loose_fill(self):
+        """Settle, strike off, settle again; returns the fill record (height: the area-weighted
+        mean top surface on 5 mm rings, as the bucket's)."""
+        R, r_tube = self.R, self.r_tube
+        self.kernels, fill_stop = bed.settle_and_strike(self.scene, self.kernels, self.H_fill)
+        fill_mass = bed.total_mass(self.kernels)
+        c, r = bed.spheres(self.kernels)
+        rings = np.append(np.arange(r_tube, R, FILL_CELL_M), R)
+        height = float(np.average(surface.radial_surface(c, r, (0.0, 0.0), rings), weights=np.diff(rings ** 2)))
+        return {"fill_mass_kg": fill_mass, "n_clumps_filled": len(self.kernels), "fill_height_mm": height * 1e3,
+                "fill_bulk_density_kg_m3": fill_mass / (np.pi * (R * R - r_tube * r_tube) * height),
+                "fill_stopped_by": fill_stop, "fill_sim_time_s": O.time}
+
+    def lift_anchor(self):
+        """Lift the anchor at lift_speed_m_s until its plate is lift_clearance_mm above the fill."""
+        run, speed = self.scene, self.p["lift_speed_m_s"]
+        self.lift.velocity = speed
+        t_lift = O.time
+        chunk = max(1, int(0.01 / O.dt))
+        self.plate_z = rigs.ANCHOR_PLATE_Z
+        while self.plate_z < self.lift_to:
+            run.advance(chunk)
+            run.check_time("lifting")
+            self.plate_z = rigs.ANCHOR_PLATE_Z + (O.time - t_lift) * speed
+        self.lift.velocity = 0.0
+        self.lift_time = O.time - t_lift
+
+    def on_anchor(self, x, y, z):
+        return abs(x) < self.half + 0.01 and abs(y) < self.half + 0.01 and z > self.plate_z
+
+    def run(self):
+        """Loose fill (a save_fill run stops after it), lift, the bed off the anchor removed, the heap settled."""
+        self.filled = self.loose_fill()
+        bed.stop_if_fill_only(self.scene, self.kernels, self.filled)
+        self.lift_anchor()
+        heap, rest = bed.split(self.kernels, self.on_anchor)
+        bed.remove(rest)
+        self.stopped_by = bed.settle(self.scene, heap, self.p["ke_stop_j_per_kg"], self.p["time_cap_s"], min_s=0.1)
+        self.heap, fallen = bed.split(heap, self.on_anchor)              # kernels that rolled off the plate since
+        bed.remove(fallen)
+
+    def measure(self):
+        """Angles at the 4 sides from the silhouettes above the rim, eq. 2 against the lab AOR of params.json."""
+        c, r = bed.spheres(self.heap)
+        rim = self.p["anchor_wall_mm"] * 1e-3                       # heights are read above the rim: the heap proper
+        fit = angles.heap_angles(c, r, (0.0, 0.0), self.half, floor=self.plate_z + rim, tube_radius=self.r_tube)
+        return {"aor_deg": fit["mean_deg"], "aor_positions_deg": fit["angles_deg"],
+                "aor_fit_methods": [f["method"] for f in fit["fits"]],
+                "mse_deg2": mse.anchor_mse(fit["angles_deg"], self.scene.lab["anchor_aor_deg"]),
+                "heap_mass_kg": bed.total_mass(self.heap), "n_clumps": len(self.heap), **self.filled,
+                "lift_sim_time_s": self.lift_time, "heap_stopped_by": self.stopped_by}
+
+    def save(self, result):
+        """Particle and rig VTK files, result.json."""
+        bed.snapshot(self.scene.out / "particles.vtk", self.heap)
+        for name, mesh in self.parts.items():
+            export.write_mesh(self.scene.out / f"geometry_{name}.vtk", *mesh)
+        return super().save(result)
 
 
-def in_cylinder(pts, r):
-    rad = np.hypot(pts[:, 0], pts[:, 1])
-    return bool(((rad + r < R) & (rad - r > r_tube) & (pts[:, 2] - r > rim_top) & (pts[:, 2] + r < H_col)).all())
-
-
-n = fill.kernel_count(np.pi * R * R * H_fill, RUN.derived["clump_volume_m3"])
-kernels = bed.pour_or_load(RUN, in_cylinder, (-R, -R, rim_top), (R, R, H_col), n)
-lift = TranslationEngine(ids=list(anchor), translationAxis=(0, 0, 1), velocity=0.0, label="anchor")
-RUN.start(before_newton=[lift])
-
-kernels, fill_stop = bed.settle_and_strike(RUN, kernels, H_fill)
-fill_mass = bed.total_mass(kernels)
-n_filled = len(kernels)
-c, r = bed.spheres(kernels)
-rings = np.append(np.arange(r_tube, R, FILL_CELL_M), R)   # fill height as in the bucket: the mean top surface
-fill_height = float(np.average(surface.radial_surface(c, r, (0.0, 0.0), rings), weights=np.diff(rings ** 2)))
-filled = {"fill_mass_kg": fill_mass, "n_clumps_filled": n_filled, "fill_height_mm": fill_height * 1e3,
-          "fill_bulk_density_kg_m3": fill_mass / (np.pi * (R * R - r_tube * r_tube) * fill_height),
-          "fill_stopped_by": fill_stop, "fill_sim_time_s": O.time}
-bed.stop_if_fill_only(RUN, kernels, filled)
-
-# ---- lift the anchor clear of the bed
-lift.velocity = p["lift_speed_m_s"]
-t_lift = O.time
-chunk = max(1, int(0.01 / O.dt))
-plate_z = rigs.ANCHOR_PLATE_Z
-while plate_z < lift_to:
-    RUN.advance(chunk)
-    RUN.check_time("lifting")
-    plate_z = rigs.ANCHOR_PLATE_Z + (O.time - t_lift) * p["lift_speed_m_s"]
-lift.velocity = 0.0
-lift_time = O.time - t_lift
-
-
-def on_anchor(x, y, z):
-    return abs(x) < half + 0.01 and abs(y) < half + 0.01 and z > plate_z
-
-
-heap, rest = bed.split(kernels, on_anchor)
-bed.remove(rest)
-stopped_by = bed.settle(RUN, heap, p["ke_stop_j_per_kg"], p["time_cap_s"], min_s=0.1)
-heap, fallen = bed.split(heap, on_anchor)              # kernels that rolled off the plate since
-bed.remove(fallen)
-
-bed.snapshot(RUN.out / "particles.vtk", heap)
-for name, mesh in parts.items():
-    export.write_mesh(RUN.out / f"geometry_{name}.vtk", *mesh)
-c, r = bed.spheres(heap)
-rim = p["anchor_wall_mm"] * 1e-3                       # heights are read above the rim: the heap proper
-fit = angles.heap_angles(c, r, (0.0, 0.0), half, floor=plate_z + rim, tube_radius=r_tube)
-lab = RUN.cfg["lab"]
-RUN.finish({
-    "aor_deg": fit["mean_deg"], "aor_positions_deg": fit["angles_deg"],
-    "aor_fit_methods": [f["method"] for f in fit["fits"]],
-    "mse_deg2": mse.anchor_mse(fit["angles_deg"], lab["anchor_aor_deg"]),
-    "heap_mass_kg": bed.total_mass(heap), "n_clumps": len(heap), **filled,
-    "lift_sim_time_s": lift_time, "heap_stopped_by": stopped_by})
+if __name__ == "__main__":
+    scene.main(Anchor)

@@ -5,8 +5,8 @@ import json
 import numpy as np
 from yade import O, Quaternion
 
-from studylib import params as P
-from yade_scripts import fill
+from core import params as P
+from physics import fill
 
 COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enough for random addition)
 

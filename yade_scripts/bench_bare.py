@@ -11,13 +11,9 @@ import json
 import sys
 import time
 
-import pathlib
+from yade import ForceResetter, InsertionSortCollider, InteractionLoop, NewtonIntegrator, O, PyRunner
 
-sys.path.insert(0, str(pathlib.Path(sys.argv[0]).resolve().parents[1]))
-
-from yade import ForceResetter, InsertionSortCollider, InteractionLoop, NewtonIntegrator, O, PyRunner  # noqa: E402
-
-from yade_scripts.contact import WallRolling  # noqa: E402
+from yade_scripts.contact import WallRolling
 
 bed_file, steps = sys.argv[1], int(sys.argv[2])
 O.load(bed_file)

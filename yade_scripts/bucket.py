@@ -13,28 +13,22 @@ the lab profile by eq. 1 (postproc.mse.bucket_mse).
 Run: ./study run-one bucket --shape 2 --profile quick --set cc_stat=0.3 --out DIR
 (`./study bench` drives the same functions.)
 """
-import pathlib
-import sys
+import numpy as np
+from yade import O, TranslationEngine
 
-sys.path.insert(0, str(pathlib.Path(sys.argv[0]).resolve().parents[1]))
-
-import numpy as np  # noqa: E402
-from yade import O, TranslationEngine  # noqa: E402
-
-from geometry import export, rigs  # noqa: E402
-from postproc import angles, mse, surface  # noqa: E402
-from studylib.config import data_path  # noqa: E402
-from yade_scripts import bed, fill, scene  # noqa: E402
+from geometry import export, rigs
+from physics import fill
+from postproc import angles, mse, surface
+from yade_scripts import bed, scene
 
 MIN_FLOW_S = 0.2             # [s] after the gate is clear, before the flow may count as stopped
 
 
-class Bucket:
+class Bucket(scene.Rig):
     """The rig in the scene: box and gate facets, the kernels, the gate's lift engine."""
 
-    def __init__(self, run):
-        p = run.p
-        self.run, self.p = run, p
+    def build(self):
+        run, p = self.scene, self.p
         run.setup_contacts()
         self.L, self.W = p["length_mm"] * 1e-3, p["width_mm"] * 1e-3
         self.H_fill = p["fill_height_mm"] * 1e-3
@@ -55,7 +49,7 @@ class Bucket:
 
     def loose_fill(self):
         """Settle the poured kernels, strike off at the fill height, settle again; returns the fill record."""
-        self.kernels, stop = bed.settle_and_strike(self.run, self.kernels, self.H_fill)
+        self.kernels, stop = bed.settle_and_strike(self.scene, self.kernels, self.H_fill)
         c, r = bed.spheres(self.kernels)
         height = float(np.mean(surface.top_surface(c, r, self.x_edges, (0.0, self.W))))
         mass = bed.total_mass(self.kernels)
@@ -70,12 +64,12 @@ class Bucket:
 
     def discharge_chunk(self, chunk):
         """Advance `chunk` steps; drop the gate once clear; count and remove grain past the sill."""
-        self.run.advance(chunk)
-        self.run.check_time("discharging")
+        self.scene.advance(chunk)
+        self.scene.check_time("discharging")
         if not self.gate_open and O.time - self.t_open > self.t_clear:
             for i in self.gate:
                 O.bodies.erase(i)
-            self.run.walls.remove(self.gate)
+            self.scene.walls.remove(self.gate)
             self.lift.dead, self.gate_open = True, True
         self.kernels, gone = bed.split(self.kernels, lambda x, y, z: x < self.L + 0.01 and z > -0.02)
         self.discharged += bed.remove(gone)
@@ -105,34 +99,38 @@ class Bucket:
                 return "ke"
         return "time_cap"
 
+    def run(self):
+        """Loose fill (a save_fill run stops after it), gate lifted, discharge until the flow stops."""
+        self.filled = self.loose_fill()
+        bed.stop_if_fill_only(self.scene, self.kernels, self.filled)
+        self.open_gate()
+        self.stopped_by = self.discharge()
+
     def measure(self):
-        """Height profile on the middle band, angle, eq. 1; writes profile.csv and VTK files."""
-        p, out = self.p, self.run.out
+        """Height profile on the middle band [mm], angle, eq. 1 against the lab profile of params.json."""
         h = self.band_profile()
         x_mm = 0.5 * (self.x_edges[:-1] + self.x_edges[1:]) * 1e3
         h_mm = h * 1e3
         fit = angles.bucket_angle(x_mm * 1e-3, h, self.L)
-        cfg = self.run.cfg
-        x_lab, h_lab = mse.lab_profile(data_path(cfg, cfg["lab"]["bucket_profile_csv"]))
-        _, h_ref = mse.profile_for_rig(x_lab, h_lab, cfg["rigs"]["bucket"]["length_mm"], p["length_mm"], p["cell_mm"])
-        np.savetxt(out / "profile.csv", np.column_stack([x_mm, h_mm, h_ref]), delimiter=",",
-                   header="x_mm,h_sim_mm,h_lab_mm", comments="", fmt="%.3f")
+        h_ref = np.asarray(self.scene.lab["bucket_reference_h_mm"])
+        return {"aor_deg": fit["angle_deg"], "aor_fit_r2": fit["r2"], "aor_fit_method": fit["method"],
+                "aor_plateau_cells": fit["plateau_cells"], "mse_mm2": mse.bucket_mse(h_mm, h_ref),
+                "profile_x_mm": x_mm, "profile_h_mm": h_mm, "profile_lab_mm": h_ref, **self.filled,
+                "n_clumps": len(self.kernels), "mass_in_box_kg": bed.total_mass(self.kernels),
+                "mass_discharged_kg": self.discharged, "discharge_stopped_by": self.stopped_by,
+                "discharge_sim_time_s": O.time - self.t_open, "discharge_series": self.series}
+
+    def save(self, result):
+        """profile.csv, particle and rig VTK files, result.json."""
+        out = self.scene.out
+        np.savetxt(out / "profile.csv", np.column_stack([result["profile_x_mm"], result["profile_h_mm"],
+                                                         result["profile_lab_mm"]]),
+                   delimiter=",", header="x_mm,h_sim_mm,h_lab_mm", comments="", fmt="%.3f")
         bed.snapshot(out / "particles.vtk", self.kernels)
         for name, mesh in self.parts.items():
             export.write_mesh(out / f"geometry_{name}.vtk", *mesh)
-        return {"aor_deg": fit["angle_deg"], "aor_fit_r2": fit["r2"], "aor_fit_method": fit["method"],
-                "aor_plateau_cells": fit["plateau_cells"], "mse_mm2": mse.bucket_mse(h_mm, h_ref),
-                "profile_x_mm": x_mm, "profile_h_mm": h_mm, "profile_lab_mm": h_ref}
+        return super().save(result)
 
 
 if __name__ == "__main__":
-    RUN = scene.Run("bucket")
-    rig = Bucket(RUN)
-    filled = rig.loose_fill()
-    bed.stop_if_fill_only(RUN, rig.kernels, filled)
-    rig.open_gate()
-    stopped_by = rig.discharge()
-    RUN.finish({**rig.measure(), **filled, "n_clumps": len(rig.kernels),
-                "mass_in_box_kg": bed.total_mass(rig.kernels), "mass_discharged_kg": rig.discharged,
-                "discharge_stopped_by": stopped_by, "discharge_sim_time_s": O.time - rig.t_open,
-                "discharge_series": rig.series})
+    scene.main(Bucket)

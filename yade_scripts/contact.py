@@ -39,22 +39,23 @@ from yade import (FrictMat, Ig2_Facet_Sphere_ScGeom6D, Ig2_Sphere_Sphere_ScGeom6
                   Ip2_FrictMat_FrictMat_MindlinPhys, Ip2_PartialSatMat_PartialSatMat_MindlinPhys,
                   Law2_ScGeom_MindlinPhys_Mindlin, MatchMaker, O, PartialSatMat, Vector3)
 
-from yade_scripts.elastic import young
+from core.names import SURFACE_PAIR, SURFACES
+from physics.elastic import young
 
-SURFACES = {"acrylic": "ca", "smooth_steel": "cs", "steel_plate": "cp"}
 ZERO = Vector3(0, 0, 0)
 FACET_REF_RADIUS = 1e8                   # Ig2_Facet_Sphere_ScGeom6D(hertzian=True): facet refR = 1e8 x sphere R
 FACET_ETA_SCALE = 2.0 / (1.0 + FACET_REF_RADIUS)
 
 
-def materials(cfg, params):
+def materials(props, params):
     """{name: material} for corn (PartialSatMat, see module doc) and the wall
-    materials (FrictMat), not yet in O.materials.
+    materials (FrictMat), not yet in O.materials; props: {name: {density_kg_m3,
+    shear_modulus_pa, poisson}} (params.json setup), corn's density from `params`.
 
     frictionAngle is irrelevant: every pair's friction comes from the MatchMaker.
     """
     out = {}
-    for name, m in cfg["materials"].items():
+    for name, m in props.items():
         cls, rho = (PartialSatMat, params["density_kg_m3"]) if name == "corn" else (FrictMat, m["density_kg_m3"])
         out[name] = cls(young=young(m["shear_modulus_pa"], m["poisson"]), poisson=m["poisson"],
                         density=rho, frictionAngle=0.0, label=name)
@@ -68,7 +69,7 @@ def pair_values(params, mat_ids, field):
     """
     corn = mat_ids["corn"]
     rows = [(corn, corn, params[f"cc_{field}"])]
-    rows += [(corn, mat_ids[s], params[f"{p}_{field}"]) for s, p in SURFACES.items()]
+    rows += [(corn, mat_ids[s], params[f"{SURFACE_PAIR[s]}_{field}"]) for s in SURFACES]
     if field == "stat":
         rows = [(a, b, math.atan(v)) for a, b, v in rows]
     return tuple(rows)

@@ -4,13 +4,22 @@ density to the laboratory-measured initial bulk density"): the bucket's loose
 fill only (same Bucket code as a run), recording the bulk density it reached.
 `./study density` turns that into the adjusted particle density.
 """
-import pathlib
-import sys
+from yade_scripts import scene
+from yade_scripts.bucket import Bucket
 
-sys.path.insert(0, str(pathlib.Path(sys.argv[0]).resolve().parents[1]))
 
-from yade_scripts import scene  # noqa: E402
-from yade_scripts.bucket import Bucket  # noqa: E402
+class DensityFill(Bucket):
+    """The bucket rig up to its loose fill."""
 
-RUN = scene.Run("bucket")
-RUN.finish({**Bucket(RUN).loose_fill(), "particle_density_kg_m3": RUN.p["density_kg_m3"]})
+    def run(self):
+        self.filled = self.loose_fill()
+
+    def measure(self):
+        return {**self.filled, "particle_density_kg_m3": self.p["density_kg_m3"]}
+
+    def save(self, result):
+        return scene.Rig.save(self, result)
+
+
+if __name__ == "__main__":
+    scene.main(DensityFill)

@@ -1,14 +1,18 @@
-"""What every rig script shares: parameters from the yade-batch table, the
-contact set-up, clump and wall insertion, clocks and the run folder.
+"""What every rig shares: the run's params.json, the contact set-up, clump and wall
+insertion, clocks, result.json, and the Rig interface.
 
-A rig script does::
+The parent (runs.launch) writes the run folder's params.json before YADE starts;
+the yade-batch table row names only the folder (`out`). The child reads nothing
+else: not config/study.toml. A rig script is a Rig subclass and a short main::
 
-    RUN = scene.Run("bucket")          # reads the table row, resolves the config
-    RUN.setup_contacts()               # materials, dt, rolling stiffness
-    ... build walls with RUN.add_mesh(...), clumps with RUN.add_clump(...)
-    RUN.start(extra_engines)           # engines; writes params.json
-    ... RUN.advance(n) in chunks, RUN.check_time()
-    RUN.finish({...})                  # writes result.json
+    class Bucket(scene.Rig):
+        def build(self): ...        # walls (add_mesh), kernels (add_clump), engines (start)
+        def run(self): ...          # the test itself, in chunks of steps (advance, check_time)
+        def measure(self): ...      # -> result dict (numpy measurement in postproc)
+        def save(self, result): ... # files beside result.json, then super().save(result)
+
+    if __name__ == "__main__":
+        scene.main(Bucket)
 """
 import time
 from pathlib import Path
@@ -17,33 +21,40 @@ import numpy as np
 from yade import (Bo1_Facet_Aabb, Bo1_Sphere_Aabb, ForceResetter, InsertionSortCollider, NewtonIntegrator, O,
                   PyRunner, Quaternion, Vector3, utils)
 
-from studylib import config, runio
-from studylib import params as P
-from yade_scripts import clumps, contact, elastic
+from core import names
+from core.jsonio import has_nan, read_json, write_json
+from core.versions import CHILD_PACKAGES, versions
+from physics import clumps, elastic
+from yade_scripts import contact
 
 EXIT_TIMEOUT = 124
 EXIT_NAN = 3
 
 
-class Run:
-    """One simulation: its parameters, its folder and its clocks."""
+def run_folder():
+    """The run folder named by the yade-batch table row (`out`), else the working directory."""
+    utils.readParamsFromTable(noTableOk=True, unknownOk=True, out=".")
+    from yade.params import table
+    return Path(table.out).resolve()
 
-    def __init__(self, rig):
+
+class Run:
+    """One simulation: its parameters (params.json), its folder and its clocks."""
+
+    def __init__(self, out=None):
         self.cpu0, self.wall0 = time.process_time(), time.time()
-        self.rig, self.cfg = rig, config.load()
-        keys = list(P.spec(rig)) + list(P.NOT_COMPARED)
-        utils.readParamsFromTable(noTableOk=True, **{k: None for k in keys})
-        from yade.params import table
-        explicit = {k: getattr(table, k) for k in keys if getattr(table, k) is not None}
-        self.out = Path(explicit.pop("out", ".")).resolve()
-        self.out.mkdir(parents=True, exist_ok=True)
-        self.explicit = explicit
-        self.p = P.resolve(self.cfg, rig, explicit)
+        self.out = Path(out).resolve() if out else run_folder()
+        doc = read_json(self.out / names.PARAMS)
+        self.rig, self.p, self.setup, self.lab = doc["rig"], doc["params"], doc["setup"], doc["lab"]
+        self.token, self.timeout_s, self.scale = doc["run_token"], doc["timeout_s"], doc["scale"]
         self.rng = np.random.default_rng(self.p["seed"])
-        self.template = clumps.template(self.cfg, self.p["shape"])
+        self.template = self.clump(self.p["shape"])
         self.derived, self.mat, self.surfaces = {}, {}, {}
         self.walls = None
-        self.timeout_s = self.cfg["runner"]["run_timeout_s"]
+
+    def clump(self, shape):
+        """(n, 4) sphere centres and radii [m] of clump template `shape` (one named in params.json)."""
+        return np.asarray(self.setup["clumps_mm"][str(shape)], dtype=float) * 1e-3
 
     # ------------------------------------------------------------ set-up
     def setup_contacts(self, extra_radii=()):
@@ -52,15 +63,15 @@ class Run:
         dt = dt_rayleigh_fraction x Rayleigh time of the smallest sphere in the
         scene; krot from the smallest principal inertia of the clump.
         """
-        corn = self.cfg["materials"]["corn"]
-        for name, mat in contact.materials(self.cfg, self.p).items():
+        corn = self.setup["materials"]["corn"]
+        for name, mat in contact.materials(self.setup["materials"], self.p).items():
             self.mat[name] = O.materials.append(mat)
         rmin = min([self.template[:, 3].min(), *extra_radii])
         t_r = elastic.rayleigh_time(rmin, self.p["density_kg_m3"], corn["shear_modulus_pa"], corn["poisson"])
         O.dt = self.p["dt_rayleigh_fraction"] * t_r
         mp = clumps.mass_properties(self.template, self.p["density_kg_m3"], cell=self.template[:, 3].min() / 25)
         self.clump_mass = mp["mass_kg"]
-        krot = elastic.rolling_stiffness(self.cfg["numerics"]["rolling_stiffness_factor"],
+        krot = elastic.rolling_stiffness(self.setup["numerics"]["rolling_stiffness_factor"],
                                          mp["principal_inertia_kg_m2"][0], O.dt)
         self.derived.update(dt_s=O.dt, rayleigh_time_s=t_r, min_radius_m=rmin, krot_n_m_per_rad=krot,
                             clump_mass_kg=mp["mass_kg"], clump_volume_m3=mp["volume_m3"],
@@ -87,21 +98,21 @@ class Run:
         spheres = [utils.sphere(tuple(c), float(r), material=self.mat["corn"]) for c, r in members]
         if len(spheres) == 1:
             return O.bodies.append(spheres[0])
-        cid, members = O.bodies.appendClumped(spheres, discretization=self.cfg["numerics"]["clump_discretization"])
+        cid, members = O.bodies.appendClumped(spheres, discretization=self.setup["numerics"]["clump_discretization"])
         m = O.bodies[cid].state.mass
         for i in members:
             O.bodies[i].state.mass = m
         return cid
 
     def start(self, before_newton=(), after_newton=()):
-        """Install the engine chain and write params.json.
+        """Install the engine chain.
 
         Corn-wall rolling friction is native for the first wall surface added;
         surfaces with another mu_r get the per-step WallRolling hook.
         """
         import __main__
         krot = self.derived["krot_n_m_per_rad"]
-        mu = {s: self.p[f"{contact.SURFACES[s]}_roll"] for s in self.surfaces}
+        mu = {s: self.p[f"{names.SURFACE_PAIR[s]}_roll"] for s in self.surfaces}
         native = next(iter(mu.values()), 0.0)
         self.walls = contact.WallRolling(krot)
         for s, ids in self.surfaces.items():
@@ -109,7 +120,7 @@ class Run:
                 self.walls.add(ids, mu[s])
         hook = [PyRunner(command="STUDY_WALLS.apply()", iterPeriod=1, label="wall_rolling")] if self.walls.walls else []
         __main__.STUDY_WALLS = self.walls
-        g = self.cfg["numerics"]["gravity_m_s2"]
+        g = self.setup["numerics"]["gravity_m_s2"]
         O.engines = ([ForceResetter(),
                       InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()], label="collider"),
                       contact.interaction_loop(self.p, self.mat, krot, native)]
@@ -117,21 +128,6 @@ class Run:
                      + [NewtonIntegrator(gravity=(0, 0, -g), damping=0.0, label="newton")]
                      + hook + list(after_newton))
         self.derived.update(wall_mu_r_native=native, wall_mu_r_hooked={s: m for s, m in mu.items() if m != native})
-        self.write_params()
-
-    def write_params(self):
-        """params.json: every parameter used, what was derived from them, versions."""
-        runio.write_json(self.out / "params.json", {
-            "rig": self.rig, "run_id": self.out.name, "params": self.p, "explicit": self.explicit,
-            "derived": self.derived, "scale": self.scale(), "config_hash": self.cfg["_hash"],
-            "physics_hash": config.physics_hash(self.cfg, self.p["profile"], self.rig),
-            "versions": runio.versions()})
-
-    def scale(self):
-        """Profile overrides of the full-size rig: {key: [paper, used]}."""
-        if self.rig not in ("bucket", "anchor", "auger"):
-            return {}
-        return config.scale_notes(self.cfg, self.rig, self.p["profile"])
 
     # ------------------------------------------------------------ running
     @staticmethod
@@ -153,14 +149,46 @@ class Run:
             raise SystemExit(EXIT_TIMEOUT)
 
     def finish(self, result):
-        """result.json (atomic) with clocks added; exit code 3 if any value is NaN."""
+        """result.json (atomic) with clocks, derived values, versions and the run token added;
+        exit code 3 if any value is NaN."""
         result = dict(result, sim_time_s=O.time, steps=O.iter, cpu_s=time.process_time() - self.cpu0,
-                      wall_s=time.time() - self.wall0, scale=self.scale(), profile=self.p["profile"],
-                      shape=self.p["shape"])
-        if runio.has_nan(result):
-            runio.write_json(self.out / "result.nan.json", result)
+                      wall_s=time.time() - self.wall0, scale=self.scale, profile=self.p["profile"],
+                      shape=self.p["shape"], derived=self.derived, versions=versions(CHILD_PACKAGES), run_token=self.token)
+        if has_nan(result):
+            write_json(self.out / names.RESULT_NAN, result)
             print("NaN in result: written to result.nan.json, run counts as failed")
             raise SystemExit(EXIT_NAN)
-        runio.write_json(self.out / "result.json", result)
+        write_json(self.out / names.RESULT, result)
         print("RESULT", {k: v for k, v in result.items() if not isinstance(v, (list, dict))})
         return result
+
+
+class Rig:
+    """A test rig in the scene (subclasses: one per yade_scripts/<rig>.py)."""
+
+    def __init__(self, run):
+        self.scene, self.p = run, run.p
+
+    def build(self):
+        """Walls, kernels and engines."""
+        raise NotImplementedError
+
+    def run(self):
+        """The test: advance the scene until it is done."""
+        raise NotImplementedError
+
+    def measure(self):
+        """The result of the test as a dict (result.json keys)."""
+        raise NotImplementedError
+
+    def save(self, result):
+        """result.json (files beside it are written by the subclass first)."""
+        return self.scene.finish(result)
+
+
+def main(rig_class, out=None):
+    """Build, run, measure and save one rig from its run folder's params.json."""
+    rig = rig_class(Run(out))
+    rig.build()
+    rig.run()
+    return rig.save(rig.measure())

@@ -2,17 +2,13 @@
 friction in one scene (acrylic first: native; steel plate: the per-step
 WallRolling hook) with a 1-sphere kernel rolling on each. Prints JSON."""
 import json
-import pathlib
-import sys
 
-sys.path.insert(0, str(pathlib.Path(sys.argv[0]).resolve().parents[2]))
+from yade import O
 
-from yade import O  # noqa: E402
+from geometry import meshes
+from yade_scripts import scene
 
-from geometry import meshes  # noqa: E402
-from yade_scripts import scene  # noqa: E402
-
-RUN = scene.Run("roll")
+RUN = scene.Run()
 RUN.setup_contacts()
 R = float(RUN.template[0, 3])
 RUN.add_mesh(*meshes.plate((0.3, 0.0, 0), 0.4), "acrylic")

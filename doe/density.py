@@ -10,9 +10,10 @@ adjusted density and the bulk density it reached. A profile uses it when its
 """
 from pathlib import Path
 
-from studylib import runio
-from studylib.runone import run_one
-from studylib.schema import ConfigError
+from core import names
+from core.jsonio import read_json, write_json
+from core.schema import ConfigError
+from runs.launch import run_one
 
 
 def fill(cfg, profile, shape, density, out):
@@ -21,8 +22,8 @@ def fill(cfg, profile, shape, density, out):
                 "density_kg_m3": float(density)}
     rc = run_one(cfg, "bucket", explicit, out, timeout=cfg["runner"]["run_timeout_s"], script="density")
     if rc != 0:
-        raise RuntimeError(f"density fill failed (exit {rc}); log: {Path(out) / 'log.txt'}")
-    return runio.read_json(Path(out) / "result.json")
+        raise RuntimeError(f"density fill failed (exit {rc}); log: {Path(out) / names.LOG}")
+    return read_json(Path(out) / names.RESULT)
 
 
 def adjust(cfg, profile, shapes, target, root, log=print):
@@ -40,7 +41,7 @@ def adjust(cfg, profile, shapes, target, root, log=print):
         log(f"[density] {shape}-sphere: fill {first['fill_bulk_density_kg_m3']:.0f} kg/m3 at {rho:.0f}; "
             f"adjusted particle density {adjusted:.0f} kg/m3 -> fill {check['fill_bulk_density_kg_m3']:.0f} "
             f"(target {target:.0f})")
-    runio.write_json(out / "density.json", table)
+    write_json(out / "density.json", table)
     return table
 
 
@@ -50,7 +51,7 @@ def profile_density(cfg, profile, shape, root):
     if cfg["profiles"][profile]["particle_density"] == "table3":
         return None
     path = Path(root) / "density" / "density.json"
-    table = runio.read_json(path) if path.is_file() else {}
+    table = read_json(path) if path.is_file() else {}
     if str(shape) not in table:
         raise ConfigError(f"profiles.{profile}.particle_density", "adjusted",
                           f"only with {path} for shape {shape}: run ./study density --profile {profile} first")

@@ -5,27 +5,25 @@
   a subprocess in its run folder (a LocalCluster when no scheduler is given).
 
 Shared rules: the shared fills (batch/fills, doe.fill = "shared") run first.
-A run whose result.json exists (free of NaN) and whose params.json matches
-its table row and the current physics config (config.physics_hash) is
-skipped; any other run is (re)run. A
+Before YADE starts, the parent resolves each table row and writes the run's
+params.json (runs.folder.prepare). A run that finished (runs.folder.finished)
+with the physics hash its row gives now is skipped; any other run is (re)run. A
 crashed, timed-out or NaN run is retried `retries` times with its log kept
 (log.attempt<k>.txt), then reported as failed: never counted. Ctrl-C loses
 only the runs in flight; the next `./study run` picks up where it stopped.
 """
 import os
-import shutil
-import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from doe.design import TESTS
-from doe.tables import read_table, write_table
-from studylib import runio
-from studylib.config import physics_hash
-from studylib.params import NOT_COMPARED
-from studylib.runone import STALE, run_yade, yade_command
+from core import layout
+from core.names import TESTS
+from core.params import NOT_COMPARED
+from runs import folder, launch
+from runs.inputs import child_input
+from runs.tables import read_table, write_table
 
 
 @dataclass
@@ -36,6 +34,7 @@ class Job:
     line: int
     row: dict
     root: Path
+    _doc: dict = field(default=None, repr=False, compare=False)
 
     @property
     def name(self):
@@ -44,6 +43,11 @@ class Job:
     @property
     def run_dir(self):
         return self.root / self.row["out"]
+
+    @property
+    def explicit(self):
+        """The row's parameters (without its name and folder)."""
+        return {k: v for k, v in self.row.items() if k != "description" and k not in NOT_COMPARED}
 
     @property
     def is_fill(self):
@@ -55,13 +59,19 @@ class Job:
         """The saved fill this run starts from, or None."""
         return self.root / self.row["fill_file"] if self.row.get("fill_file") else None
 
+    def doc(self, cfg):
+        """params.json content of this run (runs.inputs.child_input), resolved once."""
+        if self._doc is None:
+            self._doc = child_input(cfg, self.test, self.explicit, self.name)
+        return self._doc
+
 
 def load_jobs(root):
     """Every row of every table in root/batch/fills and root/batch, fills first (a malformed row
     raises ValueError naming file:line)."""
     jobs = []
-    batch = Path(root) / "batch"
-    for table in sorted((batch / "fills").glob("*_s*.table")) + sorted(batch.glob("*_s*.table")):
+    batch = Path(root) / layout.BATCH
+    for table in sorted((batch / layout.FILLS).glob("*_s*.table")) + sorted(batch.glob("*_s*.table")):
         test = table.name.split("_s")[0]
         if test not in TESTS:
             raise ValueError(f"{table}: table name must start with one of {TESTS}")
@@ -73,30 +83,24 @@ def load_jobs(root):
     return jobs
 
 
-def wanted(job, cfg):
-    """(explicit parameters, physics hash) a run of `job` must have been made with: its table
-    row and the current physics config of its rig (config.physics_hash)."""
-    return ({k: v for k, v in job.row.items() if k != "description" and k not in NOT_COMPARED},
-            physics_hash(cfg, job.row["profile"], job.test))
-
-
 def is_done(job, cfg):
-    return runio.made_with(job.run_dir, *wanted(job, cfg))
+    """The run finished with the physics its row and the current config give."""
+    return folder.current(job.run_dir, job.doc(cfg)["physics_hash"])
 
 
-def prepare(job, attempt):
-    """Fresh run folder; a previous attempt's log is kept as log.attempt<k>.txt."""
-    job.run_dir.mkdir(parents=True, exist_ok=True)
-    log = job.run_dir / "log.txt"
-    if log.exists():
-        shutil.move(log, job.run_dir / f"log.attempt{attempt}.txt")
-    for name in STALE:
-        (job.run_dir / name).unlink(missing_ok=True)
+def state(job, cfg):
+    """Why a run does not count: 'not run', 'failed' or 'stale' (runs.folder.state)."""
+    return folder.state(job.run_dir, job.doc(cfg)["physics_hash"])
+
+
+def prepare(job, cfg, attempt):
+    """Fresh run folder with its params.json (runs.folder.prepare)."""
+    folder.prepare(job.run_dir, job.doc(cfg), attempt)
 
 
 def run_job(test, table, line, root, run_dir, timeout):
     """Run one table row with YADE (used by Dask workers); returns (run name, exit code)."""
-    return Path(run_dir).name, run_yade(test, table, line, root, Path(run_dir) / "log.txt", timeout)
+    return Path(run_dir).name, launch.run_yade(test, table, line, root, run_dir, root, timeout)
 
 
 class Progress:
@@ -135,21 +139,12 @@ class LocalRunner:
     def run(self, jobs, progress):
         for k, batch in enumerate(batches(jobs)):
             test, root = batch[0].test, batch[0].root
-            table = write_table(root / "batch" / f"pending_{test}_{k}.table", [j.row for j in batch])
-            logs = str(Path(batch[0].row["out"]).parent / "@" / "log.txt")     # out = <folder>/<description>
-            cmd = ["yade-batch", "-j", str(self.jobs_n), "--job-threads", "1", "--log", logs,
-                   "--disable-pynotify", str(table), str(Path(yade_command(test)[-1]))]
-            with open(root / "batch" / f"yade-batch_{test}_{k}.log", "w") as log:
-                proc = subprocess.Popen(cmd, cwd=root, stdout=log, stderr=subprocess.STDOUT,
-                                        env=dict(os.environ, OMP_NUM_THREADS="1"))
-                try:
-                    while proc.poll() is None:
-                        progress(batch)
-                        time.sleep(2)
-                except BaseException:
-                    proc.terminate()
-                    proc.wait(timeout=30)
-                    raise
+            table = write_table(root / layout.BATCH / f"pending_{test}_{k}.table", [j.row for j in batch])
+            logs = Path(batch[0].row["out"]).parent / "@" / "log.txt"     # out = <folder>/<description>
+            cmd = launch.yade_batch_command(table, test, self.jobs_n, logs)
+            log = root / layout.BATCH / f"yade-batch_{test}_{k}.log"
+            log.unlink(missing_ok=True)
+            launch.start(cmd, root, log, root, poll=lambda: progress(batch))
             progress(batch)
 
 
@@ -201,7 +196,7 @@ def run_stage(cfg, jobs, runner, retries, out, label):
         if attempt:
             out.write(f"[{label}] retry {attempt}/{retries}: {', '.join(j.name for j in pending)}\n")
         for j in pending:
-            prepare(j, attempt)
+            prepare(j, cfg, attempt)
 
         def progress(batch):
             finished.update(j.name for j in batch if is_done(j, cfg))

@@ -4,12 +4,12 @@ import os
 import tomllib
 from pathlib import Path
 
-from studylib.schema import SPEC, ConfigError
+from core.names import PROFILES, SCALED_RIGS
+from core.schema import SPEC, ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG_DIR = ROOT / "config"
 CONFIG_PATH = CONFIG_DIR / "study.toml"
-PROFILES = ("smoke", "quick", "paper")
 
 
 def load(path=None):
@@ -48,7 +48,7 @@ def check(cfg):
         for s in prof["shapes"]:
             if str(s) not in cfg["clumps"]:
                 raise ConfigError(f"profiles.{name}.shapes", s, f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
-        for rig in ("bucket", "anchor", "auger"):
+        for rig in SCALED_RIGS:
             check_rig(cfg, f"profiles.{name}.{rig}", rig_values(cfg, rig, name))
     for rpm_key, table in (("lab.pile_aor_deg", cfg["lab"]["pile_aor_deg"]),
                            ("paper_dem.pile_aor_deg", cfg["paper_dem"]["pile_aor_deg"])):
@@ -94,25 +94,6 @@ def check_rig(cfg, key, r):
     if "anchor_side_mm" in r and r["anchor_side_mm"] * 2 ** 0.5 >= r["cylinder_diameter_mm"]:
         raise ConfigError(name("anchor_side_mm"), r["anchor_side_mm"],
                           f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")
-
-
-PHYSICS_SECTIONS = ("materials", "pairs", "steel_from_acrylic", "clumps", "numerics")
-
-
-def physics_hash(cfg, profile, rig):
-    """Hash of everything in the config a `rig` simulation of `profile` depends on: the shared
-    physics sections, the rig's own table and the profile's overrides of it. A run made under
-    another value is stale and is run again; editing another rig (or the analysis) is not."""
-    import json
-    part = {k: cfg[k] for k in PHYSICS_SECTIONS}
-    part["rig"] = cfg["rigs"].get(rig)
-    part["profile"] = cfg["profiles"][profile].get(rig)
-    return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:12]
-
-
-def results_dir(profile):
-    """results/<profile>, or $STUDY_RESULTS/<profile> (tests and users who keep results elsewhere)."""
-    return Path(os.environ.get("STUDY_RESULTS") or ROOT / "results") / profile
 
 
 def rig_values(cfg, rig, profile):

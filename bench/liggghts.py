@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from yade_scripts import clumps
+from physics import clumps
 
 INSERT_FRACTION = 0.15   # solid fraction of the insertion column (dilute enough for insert/pack)
 KE_STOP = 1e-4           # [J/kg] bed settled when translational KE / mass is below this

@@ -1,23 +1,29 @@
 """Run parameters: the flat key namespace shared by `run-one --set`, yade-batch
-table columns and params.json.
+table columns and params.json, and the one resolution of a run's input.
 
 Pair keys follow the paper's names: cc = corn-corn, ca = corn-acrylic,
 cs = corn-smooth steel, cp = corn-steel plate; suffix _stat = static friction,
 _roll = rolling friction, _rest = restitution.
-"""
-from studylib.config import PROFILES, check_rig, rig_values
-from studylib.schema import FRACTION, POS, RIGS, ConfigError, Num, Str
 
-PAIRS = {"cc": "corn-corn", "ca": "corn-acrylic", "cs": "corn-smooth_steel", "cp": "corn-steel_plate"}
-SUFFIX = {"stat": "static", "roll": "rolling", "rest": "restitution"}
-SURFACE_PAIR = {"acrylic": "ca", "smooth_steel": "cs", "steel_plate": "cp", "bed": "cc"}
+`resolve` gives a run's parameters, `setup` the physics set-up besides them
+(materials, numerics, clump templates); `physics_hash` hashes only what changes a
+simulation: their values, not `source` texts, lab or report-only values
+(restitution_measured), nor where the run lives.
+"""
+import hashlib
+import json
+
+from core.config import check_rig, data_path, rig_values
+from core.names import BED_SHAPE, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
+from core.schema import FRACTION, POS, RIGS, ConfigError, Num, Str
+
 RIG_NAMES = tuple(RIGS)
 NOT_COMPARED = ("out",)  # run location, not physics: ignored when a run is matched to its table row
-FILL_RIGS = ("bucket", "anchor")
 FILL = {                 # bucket and anchor: make a fill and stop (save_fill = 1), or start from a saved one
     "save_fill": Num(0, 1, integer=True),
     "fill_file": Str(),  # fill.npz of a save_fill run; "" = pour a fill of its own
 }
+PAIR_KEYS = tuple(f"{p}_{s}" for p in PAIRS for s in SUFFIX)
 
 COMMON = {
     "shape": Num(1, None, integer=True),
@@ -25,8 +31,10 @@ COMMON = {
     "profile": Str(PROFILES),
     "density_kg_m3": POS,
     "dt_rayleigh_fraction": Num(0.01, 0.5),
-    **{f"{p}_{s}": (Num(0.0, 1.0, lo_open=True) if s == "rest" else FRACTION) for p in PAIRS for s in SUFFIX},
+    **{k: (Num(0.0, 1.0, lo_open=True) if k.endswith("_rest") else FRACTION) for k in PAIR_KEYS},
 }
+PHYSICS_MATERIAL = ("density_kg_m3", "shear_modulus_pa", "poisson")
+PHYSICS_NUMERICS = ("rolling_stiffness_factor", "clump_discretization", "gravity_m_s2")
 
 
 def spec(rig):
@@ -45,7 +53,7 @@ def defaults(cfg, rig, profile):
     for p, pair in PAIRS.items():
         for s, field in SUFFIX.items():
             d[f"{p}_{s}"] = cfg["pairs"][pair][field]
-    d.update(rig_values(cfg, rig, profile) if rig in ("bucket", "anchor", "auger")
+    d.update(rig_values(cfg, rig, profile) if rig in SCALED_RIGS
              else {k: v for k, v in cfg["rigs"][rig].items() if k != "source"})
     if rig in FILL_RIGS:
         d.update(save_fill=0, fill_file="")
@@ -55,7 +63,7 @@ def defaults(cfg, rig, profile):
 def after_fill(key):
     """Parameters a saved fill may differ in from the run that loads it: the pair properties
     (friction is applied after filling) and the fill keys themselves."""
-    return key.split("_")[0] in PAIRS or key in FILL
+    return key in PAIR_KEYS or key in FILL
 
 
 def fill_mismatch(made_with, params):
@@ -94,9 +102,29 @@ def resolve(cfg, rig, explicit):
         params[k] = v
     if str(params["shape"]) not in cfg["clumps"]:
         raise ConfigError("shape", params["shape"], f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
-    if rig in ("bucket", "anchor", "auger"):
+    if rig == "roll" and len(cfg["clumps"][str(params["shape"])]["spheres_mm"]) != 1:
+        raise ConfigError("shape", params["shape"], "a 1-sphere template (the rolling prediction 5/7 mu_r g holds for a sphere)")
+    if rig in SCALED_RIGS:
         check_rig(cfg, "", params)
     return params
+
+
+def setup(cfg, rig, params):
+    """The physics set-up a run of `rig` with resolved `params` needs besides them: materials,
+    numerics and the clump templates it uses (sphere centres and radii [mm])."""
+    shapes = {str(params["shape"])} | ({str(BED_SHAPE)} if rig == "drop" else set())
+    out = {"materials": {n: {k: m[k] for k in PHYSICS_MATERIAL} for n, m in cfg["materials"].items()},
+           "numerics": {k: cfg["numerics"][k] for k in PHYSICS_NUMERICS},
+           "clumps_mm": {s: cfg["clumps"][s]["spheres_mm"] for s in sorted(shapes)}}
+    if params.get("screw_stl"):
+        out["screw_stl_path"] = str(data_path(cfg, params["screw_stl"]))
+    return out
+
+
+def physics_hash(params, physics):
+    """Hash of what changes a simulation: the resolved `params` and the `physics` set-up (values only)."""
+    part = {"params": params, "setup": physics}
+    return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:12]
 
 
 def steel_from_acrylic(cfg, ca_stat, ca_roll):

@@ -5,8 +5,9 @@ import os
 import sys
 from pathlib import Path
 
-from studylib import config
-from studylib.schema import ConfigError
+from core import config, layout, names
+from core.jsonio import read_json, write_json
+from core.schema import ConfigError
 
 EXIT_BAD_INPUT = 2
 
@@ -15,7 +16,7 @@ def cmd_check_config(cfg, args):
     prof = cfg["profiles"][args.profile]
     print(f"config OK: {cfg['_path']} (sha256 {cfg['_hash']})")
     print(f"profile {args.profile}: {prof['description']}; shapes {prof['shapes']}, {prof['doe_points']} design points")
-    for rig in ("bucket", "anchor", "auger"):
+    for rig in names.SCALED_RIGS:
         notes = config.scale_notes(cfg, rig, args.profile)
         if notes:
             print(f"  {rig} scaled: " + ", ".join(f"{k} {a} -> {b}" for k, (a, b) in notes.items()))
@@ -23,8 +24,8 @@ def cmd_check_config(cfg, args):
 
 
 def cmd_clumps(cfg, args):
-    from yade_scripts import clumps
     from geometry import export, meshes
+    from physics import clumps
     rows = [clumps.describe(cfg, s) for s in sorted(cfg["clumps"], key=int)]
     if args.export:
         for r in rows:
@@ -52,7 +53,7 @@ def cmd_clumps(cfg, args):
 
 def parse_sets(items):
     """['k=v', ...] -> {k: value}; a malformed item is a bad-input error."""
-    from studylib.params import parse_value
+    from core.params import parse_value
     out = {}
     for item in items or []:
         key, sep, value = item.partition("=")
@@ -63,8 +64,8 @@ def parse_sets(items):
 
 
 def cmd_run_one(cfg, args):
-    from studylib import runio
-    from studylib.runone import run_one
+    from runs import folder
+    from runs.launch import run_one
     explicit = parse_sets(args.set)
     explicit["profile"] = args.profile
     if args.shape is not None:
@@ -75,19 +76,19 @@ def cmd_run_one(cfg, args):
             raise ConfigError("fill_file", explicit["fill_file"], "the fill.npz of a save_fill=1 run")
     rc = run_one(cfg, args.rig, explicit, args.out, timeout=cfg["runner"]["run_timeout_s"])
     out = Path(args.out)
-    if rc != 0 or not runio.is_finished(out):
-        print(f"run-one {args.rig} FAILED (exit {rc}); log: {out / 'log.txt'}", file=sys.stderr)
-        tail = (out / "log.txt").read_text().splitlines()[-15:] if (out / "log.txt").exists() else []
+    if rc != 0 or not folder.finished(out):
+        print(f"run-one {args.rig} FAILED (exit {rc}); log: {out / names.LOG}", file=sys.stderr)
+        tail = (out / names.LOG).read_text().splitlines()[-15:] if (out / names.LOG).exists() else []
         print("\n".join(tail), file=sys.stderr)
         return rc or 1
-    res = runio.read_json(out / "result.json")
+    res = read_json(out / names.RESULT)
     print(json.dumps({k: v for k, v in res.items() if not isinstance(v, (list, dict))}, indent=1))
     return 0
 
 
 def cmd_design(cfg, args):
     from doe import cost, design
-    root = config.results_dir(args.profile)
+    root = layout.results_dir(args.profile)
     dsg, tables = design.write(cfg, args.profile, root)
     prof = cfg["profiles"][args.profile]
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
@@ -106,7 +107,7 @@ def cmd_design(cfg, args):
 
 def load_jobs(root):
     """The runs of a results folder's tables; a malformed table is a bad-input error."""
-    from doe import runners
+    from runs import runners
     try:
         return runners.load_jobs(root)
     except ValueError as e:
@@ -120,8 +121,8 @@ def need(path, profile, step):
 
 
 def cmd_run(cfg, args):
-    from doe import runners
-    root = config.results_dir(args.profile)
+    from runs import runners
+    root = layout.results_dir(args.profile)
     jobs = load_jobs(root)
     if not jobs:
         raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
@@ -136,7 +137,7 @@ def cmd_run(cfg, args):
     if failed:
         print(f"[run] {len(failed)} runs FAILED after {cfg['runner']['retries']} retries (logs kept):", file=sys.stderr)
         for j in failed:
-            print(f"  {j.name}: {j.run_dir / 'log.txt'}", file=sys.stderr)
+            print(f"  {j.name}: {j.run_dir / names.LOG}", file=sys.stderr)
         return 1
     print("[run] all runs done")
     return 0
@@ -144,7 +145,7 @@ def cmd_run(cfg, args):
 
 def cmd_collect(cfg, args):
     from doe import collect
-    root = config.results_dir(args.profile)
+    root = layout.results_dir(args.profile)
     jobs = load_jobs(root)
     runs, missing = collect.collect(cfg, jobs)
     if missing and not args.allow_missing:
@@ -155,7 +156,7 @@ def cmd_collect(cfg, args):
         return 1
     tmp = root / "runs.csv.tmp"
     runs.to_csv(tmp, index=False)
-    tmp.replace(root / "runs.csv")
+    tmp.replace(root / layout.RUNS_CSV)
     costs = collect.cost_table(runs, collect.fill_cpu_hours(cfg, jobs))
     costs.to_csv(root / "cost.csv", index=False)
     print(f"collect: {len(runs)} runs -> {root / 'runs.csv'}")
@@ -165,8 +166,8 @@ def cmd_collect(cfg, args):
 
 def cmd_analyze(cfg, args):
     from postproc import analysis
-    root = config.results_dir(args.profile)
-    need(root / "runs.csv", args.profile, "collect")
+    root = layout.results_dir(args.profile)
+    need(root / layout.RUNS_CSV, args.profile, "collect")
     summary, shapes, models = analysis.analyze(cfg, root)
     print(shapes[["shape", "bucket_p20", "anchor_p20", "cpu_h_per_sim", "score", "best"]].to_string(index=False))
     for test in ("bucket", "anchor"):
@@ -182,19 +183,19 @@ def cmd_analyze(cfg, args):
 
 
 def cmd_validate(cfg, args):
+    from doe import validate
     from postproc import validation
-    from studylib import runio
-    root = config.results_dir(args.profile)
-    need(root / "analysis" / "optimum.json", args.profile, "analyze")
-    opt = runio.read_json(root / "analysis" / "optimum.json")
-    specs = validation.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
-    codes = validation.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
+    root = layout.results_dir(args.profile)
+    need(root / layout.ANALYSIS / "optimum.json", args.profile, "analyze")
+    opt = read_json(root / layout.ANALYSIS / "optimum.json")
+    specs = validate.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
+    codes = validate.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
     failed = [n for n, c in codes.items() if c != 0]
     if failed:
         print(f"[validate] FAILED: {', '.join(failed)} (logs in {root / 'validation'})", file=sys.stderr)
         return 1
     summary = validation.summarise(cfg, root, opt["best_shape"], opt["optimum"])
-    runio.write_json(root / "validation" / "validation.json", summary)
+    write_json(root / layout.VALIDATION / "validation.json", summary)
     v = summary["verification"]
     print(f"verification ({opt['best_shape']}-sphere): bucket {v['bucket']['aor_deg']:.1f} deg "
           f"(lab {v['bucket']['lab_deg']}, paper DEM {v['bucket']['paper_dem_deg']}), anchor "
@@ -208,15 +209,15 @@ def cmd_validate(cfg, args):
 
 def cmd_report(cfg, args):
     from postproc.report import build_report
-    root = config.results_dir(args.profile)
-    need(root / "runs.csv", args.profile, "collect")
+    root = layout.results_dir(args.profile)
+    need(root / layout.RUNS_CSV, args.profile, "collect")
     print(f"report: {build_report(cfg, root)}")
     return 0
 
 
 def cmd_bench(cfg, args):
-    from studylib import bench
-    out = config.results_dir("bench")
+    from bench import rates as bench
+    out = layout.results_dir("bench")
     print(f"bench: {args.profile}-scale 2-sphere bucket, {args.steps} steps settled + {args.steps} discharging "
           f"(the fill comes first: minutes at paper scale) -> {out}", flush=True)
     r = bench.run_bench(cfg, out, args.steps, cfg["runner"]["run_timeout_s"], args.profile)
@@ -243,18 +244,18 @@ def cmd_bench(cfg, args):
 
 def cmd_fill_bias(cfg, args):
     from doe import fill_bias, runners
-    from postproc.density import profile_density
+    from doe.density import profile_density
     if str(args.shape) not in cfg["clumps"]:
         raise ConfigError("--shape", args.shape, f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
     if len(set(args.seeds)) < 2 or min(args.seeds) < 0:
         raise ConfigError("--seeds", args.seeds, "at least 2 different seeds >= 0 (the scatter needs them)")
-    root = config.results_dir(args.profile) / "fill_bias"
-    density = profile_density(cfg, args.profile, args.shape, config.results_dir(args.profile))
+    root = layout.results_dir(args.profile) / "fill_bias"
+    density = profile_density(cfg, args.profile, args.shape, layout.results_dir(args.profile))
     fill_bias.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
     jobs = runners.load_jobs(root)
     failed = runners.run_design(cfg, jobs, runners.LocalRunner(args.jobs), cfg["runner"]["retries"])
     runs = fill_bias.angles(cfg, jobs)
-    runs.to_csv(root / "runs.csv", index=False)
+    runs.to_csv(root / layout.RUNS_CSV, index=False)
     verdict = fill_bias.verdict(runs)
     verdict.to_csv(root / "fill_bias.csv", index=False)
     print(verdict.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -263,10 +264,10 @@ def cmd_fill_bias(cfg, args):
 
 
 def cmd_density(cfg, args):
-    from postproc import density
+    from doe import density
     target = args.target or cfg["kernel"]["loose_fill_bulk_density_kg_m3"]
     shapes = [args.shape] if args.shape else cfg["profiles"][args.profile]["shapes"]
-    density.adjust(cfg, args.profile, shapes, target, config.results_dir(args.profile),
+    density.adjust(cfg, args.profile, shapes, target, layout.results_dir(args.profile),
                    log=lambda m: print(m, flush=True))
     return 0
 
@@ -280,7 +281,7 @@ def build_parser():
     def command(name, help, func):
         """A subcommand running `func` with the usual --profile option."""
         s = sub.add_parser(name, help=help)
-        s.add_argument("--profile", default="quick", choices=config.PROFILES)
+        s.add_argument("--profile", default="quick", choices=names.PROFILES)
         s.set_defaults(func=func)
         return s
 
@@ -295,7 +296,7 @@ def build_parser():
     s = sub.add_parser("run-one", help="one YADE simulation into --out")
     s.add_argument("rig", choices=("drop", "roll", "slide", "bucket", "anchor", "auger"))
     s.add_argument("--shape", type=int)
-    s.add_argument("--profile", default="quick", choices=config.PROFILES)
+    s.add_argument("--profile", default="quick", choices=names.PROFILES)
     s.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one parameter (repeatable)")
     s.add_argument("--out", required=True, help="run folder")
     s.set_defaults(func=cmd_run_one)
@@ -326,7 +327,7 @@ def build_parser():
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")
     s.add_argument("--steps", type=int, default=2000, help="timed steps per phase (default 2000)")
-    s.add_argument("--profile", default="paper", choices=config.PROFILES,
+    s.add_argument("--profile", default="paper", choices=names.PROFILES,
                    help="rig scale of the bed (default paper; smaller ones only to try the command)")
     s.set_defaults(func=cmd_bench)
     return ap

@@ -9,11 +9,14 @@ import os
 import platform
 import subprocess
 
+from bench import liggghts as liggghts_bench
+from core import layout, names
+from core.jsonio import read_json, write_json
+from core.params import resolve
+from core.versions import versions
 from doe import cost
-from studylib import liggghts_bench, runio
-from studylib.params import resolve
-from studylib.runone import run_one, yade_command
-from yade_scripts import clumps, elastic
+from physics import clumps, elastic
+from runs.launch import child_env, run_one, yade_command
 
 SHAPE = 2
 
@@ -28,7 +31,7 @@ def cpu_model():
 def bare_yade(bed_file, steps, timeout):
     """sphere-steps/s of the saved bed in a bare YADE scene (yade_scripts/bench_bare.py)."""
     p = subprocess.run(yade_command("bench_bare", bed_file, steps), capture_output=True, text=True,
-                       timeout=timeout, env=dict(os.environ, OMP_NUM_THREADS="1"))
+                       timeout=timeout, env=child_env())
     line = [ln for ln in p.stdout.splitlines() if ln.startswith("JSON")]
     if p.returncode or not line:
         raise RuntimeError(f"bare YADE bench failed:\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}")
@@ -56,8 +59,7 @@ def measured_core_hours(cfg, rate):
     at `rate` (sphere-steps/s/core); and the source of each."""
     import pandas as pd
 
-    from studylib.config import results_dir
-    costs = results_dir("paper") / "cost.csv"
+    costs = layout.results_dir("paper") / "cost.csv"
     measured = pd.read_csv(costs) if costs.is_file() else pd.DataFrame(columns=["test", "shape", "cpu_h_mean"])
     points = cfg["profiles"]["paper"]["doe_points"]
     out, source = {}, {}
@@ -79,8 +81,8 @@ def bench_run(cfg, out, profile, timeout, **extra):
     """yade_scripts/bench.py on the 2-sphere bucket into `out`; returns its result.json."""
     rc = run_one(cfg, "bucket", {"profile": profile, "shape": SHAPE, **extra}, out, timeout=timeout, script="bench")
     if rc != 0:
-        raise RuntimeError(f"bench run failed (exit {rc}); log: {out / 'log.txt'}")
-    return runio.read_json(out / "result.json")
+        raise RuntimeError(f"bench run failed (exit {rc}); log: {out / names.LOG}")
+    return read_json(out / names.RESULT)
 
 
 def run_bench(cfg, out, steps, timeout, profile="paper"):
@@ -125,6 +127,6 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
                 "steps": ours["settled"]["steps"], "spheres": ours["settled"]["spheres_start"]},
         "poured": poured, "from_fill": from_fill, "bare": bare,
         "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
-        "versions": {**runio.versions(), "yade": runio.read_json(out / "poured" / "params.json")["versions"]["yade"]}}
-    runio.write_json(out / "bench.json", result)
+        "versions": {**versions(), "yade": poured["versions"]["yade"]}}
+    write_json(out / "bench.json", result)
     return result

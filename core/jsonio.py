@@ -1,0 +1,35 @@
+"""JSON files of a run or a results folder: atomic writes, NaN checks."""
+import json
+import math
+import os
+from pathlib import Path
+
+
+def write_json(path, obj):
+    """Write `obj` as JSON via a temporary file and rename, so readers never see half a file."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=1, default=_plain) + "\n")
+    os.replace(tmp, path)
+
+
+def _plain(x):
+    """JSON fallback for numpy scalars and arrays."""
+    if hasattr(x, "tolist"):
+        return x.tolist()
+    raise TypeError(f"not JSON serialisable: {type(x).__name__}")
+
+
+def read_json(path):
+    return json.loads(Path(path).read_text())
+
+
+def has_nan(obj):
+    """True if any number inside `obj` (nested dicts/lists) is NaN or infinite."""
+    if isinstance(obj, float):
+        return not math.isfinite(obj)
+    if isinstance(obj, dict):
+        return any(has_nan(v) for v in obj.values())
+    if isinstance(obj, (list, tuple)):
+        return any(has_nan(v) for v in obj)
+    return False

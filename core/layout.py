@@ -1,0 +1,20 @@
+"""Where a study's files live: results/<profile>/ and its sub-folders (one definition)."""
+import os
+from pathlib import Path
+
+from core.config import ROOT
+
+RUNS = "runs"                # one folder per design run: runs/<run_id>/
+BATCH = "batch"              # yade-batch tables (batch/fills: shared fills)
+FILLS = "fills"
+ANALYSIS = "analysis"
+VALIDATION = "validation"
+REPORT = "report"
+LOGS = "logs"
+RUNS_CSV = "runs.csv"
+DESIGN_CSV = "design.csv"
+
+
+def results_dir(profile):
+    """results/<profile>, or $STUDY_RESULTS/<profile> (tests and users who keep results elsewhere)."""
+    return Path(os.environ.get("STUDY_RESULTS") or ROOT / "results") / profile

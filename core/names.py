@@ -1,0 +1,26 @@
+"""Names the whole study shares, defined once: design factors, tests and rigs,
+material pairs and surfaces, and the files of a run folder."""
+
+FACTORS = ("cc_stat", "cc_roll", "ca_stat", "ca_roll")     # the four friction factors of the design
+TESTS = ("bucket", "anchor")                               # the two calibration tests
+SCALED_RIGS = ("bucket", "anchor", "auger")                # rigs a profile may scale down
+CHECK_RIGS = ("drop", "roll", "slide")                     # single-kernel physics checks
+RIGS = CHECK_RIGS + SCALED_RIGS
+FILL_RIGS = TESTS                                          # rigs that pour a fill (and can save or reload it)
+PROFILES = ("smoke", "quick", "paper")
+BED_SHAPE = 1                                              # the drop test's fixed bed: 1-sphere kernels
+
+PAIRS = {"cc": "corn-corn", "ca": "corn-acrylic", "cs": "corn-smooth_steel", "cp": "corn-steel_plate"}
+SUFFIX = {"stat": "static", "roll": "rolling", "rest": "restitution"}
+SURFACES = ("acrylic", "smooth_steel", "steel_plate")       # wall materials
+SURFACE_PAIR = {"acrylic": "ca", "smooth_steel": "cs", "steel_plate": "cp", "bed": "cc"}
+
+# files of a run folder
+PARAMS = "params.json"        # written by the parent before YADE starts: everything the child reads
+RESULT = "result.json"        # written by the child when the run finished
+RESULT_NAN = "result.nan.json"
+LOG = "log.txt"
+MARKER = ".study-run"         # marks a folder as a run folder of this project (safe to overwrite)
+PROFILE_CSV = "profile.csv"   # bucket height profile
+FILL_NPZ = "fill.npz"         # a save_fill run's settled bed
+RUN_FILES = (RESULT, RESULT_NAN, PARAMS)   # removed before a (re-)run so no stale result survives

@@ -1,0 +1,140 @@
+"""What each result.json must hold, checked before a result is counted.
+
+One schema per result: the six rigs, "fill" (a bucket or anchor run with save_fill = 1)
+and "density" (yade_scripts/density.py: the bucket's loose fill only); each is a dict
+{key: kind} plus the keys scene.Run.finish adds to every result (RUN). Kinds: NUM (a
+finite number; bool is not one), INT, STR, BOOL, DICT (any object), LIST(kind),
+MAP(kind) (an object with values of kind), OPTIONAL(kind) (kind or null), RECORD({...}).
+A key may be null only where the schema says OPTIONAL. Keys a schema does not name are
+allowed; NaN or infinity is not, anywhere. Standard library only (the bottom layer).
+"""
+import json
+import math
+from pathlib import Path
+
+_MISSING = object()
+
+
+class BadResult(ValueError):
+    """A result.json that does not hold what its rig writes; names the file and the key."""
+
+    def __init__(self, path, key, why):
+        self.path, self.key, self.why = path, key, why
+        super().__init__(f"{path}: {why}" if key is None else f"{path}: {key} {why}")
+
+
+class Kind:
+    """What a value must be: `need` (noun phrase), test(value), and parts(value, where) ->
+    (where, kind, value) of the values inside it, checked in turn."""
+
+    def __init__(self, need, test, parts=lambda value, where: ()):
+        self.need, self.test, self.parts = need, test, parts
+
+    def problem(self, value, where):
+        """(where, why) of the first fault in `value` at `where`, else None."""
+        if value is _MISSING:
+            return where, f"missing ({self.need} required)"
+        if not self.test(value):
+            text = repr(value)
+            return where, f"= {text if len(text) <= 60 else text[:57] + '...'}: {self.need} required"
+        for at, kind, item in self.parts(value, where):
+            found = kind.problem(item, at)
+            if found:
+                return found
+        return None
+
+
+def _number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _inside(kind_of):
+    """parts() of a list or an object: each item with kind_of(key)."""
+    def parts(value, where):
+        items = value.items() if isinstance(value, dict) else enumerate(value)
+        return ((f"{where}[{k!r}]", kind_of(k), v) for k, v in items)
+    return parts
+
+
+ANY = Kind("a finite number", lambda v: not isinstance(v, float) or math.isfinite(v),
+           lambda v, where: _inside(lambda k: ANY)(v, where) if isinstance(v, (dict, list)) else ())
+NUM = Kind("a finite number", _number)
+INT = Kind("an integer", lambda v: isinstance(v, int) and not isinstance(v, bool))
+STR = Kind("a string", lambda v: isinstance(v, str))
+BOOL = Kind("true or false", lambda v: isinstance(v, bool))
+DICT = Kind("an object", lambda v: isinstance(v, dict), ANY.parts)
+
+
+def LIST(kind):
+    return Kind("a list", lambda v: isinstance(v, list), _inside(lambda k: kind))
+
+
+def MAP(kind):
+    return Kind("an object", lambda v: isinstance(v, dict), _inside(lambda k: kind))
+
+
+def OPTIONAL(kind):
+    return Kind(f"{kind.need} or null", lambda v: v is None or kind.test(v),
+                lambda v, where: () if v is None else kind.parts(v, where))
+
+
+def RECORD(schema):
+    """An object with every key of `schema` {key: kind}; other keys are checked by ANY."""
+    def parts(value, where):
+        at = (lambda k: f"{where}.{k}") if where else str
+        named = ((at(k), kind, value.get(k, _MISSING)) for k, kind in schema.items())
+        return (*named, *((at(k), ANY, v) for k, v in value.items() if k not in schema))
+    return Kind("an object", lambda v: isinstance(v, dict), parts)
+
+
+NUMLIST = LIST(NUM)
+RUN = {"sim_time_s": NUM, "steps": INT, "cpu_s": NUM, "wall_s": NUM, "scale": DICT, "profile": STR, "shape": INT,
+       "derived": DICT, "versions": DICT, "run_token": STR}                     # scene.Run.finish
+FILL = {"fill_mass_kg": NUM, "fill_height_mm": NUM, "fill_bulk_density_kg_m3": NUM, "fill_stopped_by": STR,
+        "fill_sim_time_s": NUM, "n_clumps_filled": INT}                         # bucket/anchor loose fill
+_RIGS = {
+    "drop": {"target": STR, "pair": STR, "restitution": NUM, "restitution_velocity": NUM,
+             "restitution_expected": NUM, "relative_error": NUM, "drop_height_mm": NUM, "rebound_height_mm": NUM,
+             "impact_speed_m_s": NUM},
+    "roll": {"target": STR, "mu_r": NUM, "launch_speed_m_s": NUM, "distance_mm": NUM,
+             "distance_predicted_mm": OPTIONAL(NUM), "distance_ratio": OPTIONAL(NUM), "stopped": BOOL,
+             "decel_m_s2": NUM, "decel_predicted_m_s2": NUM, "decel_ratio": OPTIONAL(NUM), "max_slip_m_s": NUM,
+             "stop_time_s": NUM},                                               # None: mu_r = 0, never stops
+    "slide": {"target": STR, "incline_deg": NUM, "mu_s": NUM, "friction_angle_deg": NUM, "displacement_mm": NUM,
+              "slid": BOOL, "accel_m_s2": NUM, "accel_predicted_m_s2": NUM, "spin_rad_s": NUM},
+    "bucket": {"aor_deg": NUM, "aor_fit_r2": NUM, "aor_fit_method": STR, "aor_plateau_cells": INT,
+               "mse_mm2": NUM, "profile_x_mm": NUMLIST, "profile_h_mm": NUMLIST, "profile_lab_mm": NUMLIST,
+               "n_clumps": INT, "mass_in_box_kg": NUM, "mass_discharged_kg": NUM, "discharge_stopped_by": STR,
+               "discharge_sim_time_s": NUM, "discharge_series": LIST(NUMLIST), **FILL},
+    "anchor": {"aor_deg": NUM, "aor_positions_deg": NUMLIST, "aor_fit_methods": LIST(STR), "mse_deg2": NUM,
+               "heap_mass_kg": NUM, "n_clumps": INT, "lift_sim_time_s": NUM, "heap_stopped_by": STR, **FILL},
+    "auger": {"rpm": NUM, "mass_flow_kg_s": NUM, "mass_flow_r2": NUM, "fit_window_s": NUMLIST, "fit_method": STR,
+              "mass_series": LIST(NUMLIST), "mass_discharged_kg": NUM, "pile_aor_deg": MAP(OPTIONAL(NUM)),
+              "piles": MAP(RECORD({"t_s": NUM, "aor_deg": OPTIONAL(NUM), "n_kernels": INT, "file": OPTIONAL(STR)})),
+              "pile_snapshots": MAP(STR), "pile_masses_not_reached_kg": NUMLIST, "n_clumps_max": INT,
+              "capacity_estimate_kg_s": NUM, "capacity_bulk_density_kg_m3": NUM,
+              "volumetric_efficiency": OPTIONAL(NUM), "swept_volume_per_turn_m3": NUM, "facets": MAP(INT)},
+    "fill": {**FILL, "fill_file": STR},
+    "density": {**FILL, "particle_density_kg_m3": NUM},
+}
+SCHEMAS = {name: RECORD({**keys, **RUN}) for name, keys in _RIGS.items()}
+
+
+def check(rig, result, path):
+    """`result` (a parsed result.json of schema `rig`, a key of SCHEMAS) if it is sound, else
+    BadResult naming `path` and the first bad key."""
+    if not isinstance(result, dict):
+        raise BadResult(path, None, f"a JSON object required, not {type(result).__name__}")
+    found = SCHEMAS[rig].problem(result, "")
+    if found:
+        raise BadResult(path, *found)
+    return result
+
+
+def load(rig, path):
+    """check() the JSON file `path` (an unreadable or invalid file is a BadResult; OSError when missing)."""
+    try:
+        result = json.loads(Path(path).read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise BadResult(path, None, f"not valid JSON ({e})") from None
+    return check(rig, result, path)

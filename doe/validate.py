@@ -1,0 +1,40 @@
+"""`./study validate`, the runs: verification at the optimum (bucket, anchor) and the auger
+at the config's speeds ([lab].mass_flow_kg_s keys), into results/<profile>/validation/<name>/
+(skipped when finished with the same physics); postproc.validation summarises them.
+"""
+from pathlib import Path
+
+from core import layout
+from core.params import steel_from_acrylic
+from doe.density import profile_density
+from postproc.validation import speeds
+from runs import folder
+from runs.inputs import child_input
+from runs.launch import run_one
+
+
+def run_specs(cfg, profile, optimum, shape, seed, root):
+    """{run name: (rig, explicit parameters)} of the validation runs."""
+    rho = profile_density(cfg, profile, shape, root)
+    base = {"profile": profile, "shape": int(shape), "seed": int(seed), **optimum,
+            **({} if rho is None else {"density_kg_m3": rho})}
+    specs = {"verify_bucket": ("bucket", base), "verify_anchor": ("anchor", base)}
+    steel = steel_from_acrylic(cfg, optimum["ca_stat"], optimum["ca_roll"])
+    for rpm in speeds(cfg):
+        specs[f"auger_{rpm}"] = ("auger", {**base, **steel, "rpm": float(rpm)})
+    return specs
+
+
+def run_all(cfg, root, specs, log=print):
+    """Run the validation runs not yet finished; returns {name: exit code}."""
+    codes = {}
+    for k, (name, (rig, explicit)) in enumerate(specs.items(), 1):
+        out = Path(root) / layout.VALIDATION / name
+        if folder.current(out, child_input(cfg, rig, explicit, name)["physics_hash"]):
+            log(f"[validate] {k}/{len(specs)} {name}: done already")
+            codes[name] = 0
+            continue
+        log(f"[validate] {k}/{len(specs)} {name}: running {rig} ...")
+        codes[name] = run_one(cfg, rig, explicit, out, timeout=cfg["runner"]["run_timeout_s"], root=root)
+        log(f"[validate] {k}/{len(specs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}")
+    return codes

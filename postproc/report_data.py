@@ -1,0 +1,102 @@
+"""The report's inputs: a results folder's files (runs.csv, analysis/*, validation/*, run
+folders) parsed once, and the few values read from run folders."""
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pandas as pd
+
+from core import layout, names
+from core.jsonio import read_json
+from postproc import analysis, angles
+from postproc.html import fmt
+
+FILES = {"runs": "runs.csv", "cost": "cost.csv", "design": "design.csv", "errors": "analysis/mse.csv",
+         "shapes": "analysis/shapes.csv", "profiles": "analysis/profiles.csv",
+         "metamodels": "analysis/metamodels.json", "optimum": "analysis/optimum.json",
+         "validation": "validation/validation.json"}
+
+class Missing(Exception):
+    """Input files of a report part are absent; the message names them."""
+
+def read_file(path):
+    """DataFrame (.csv) or dict (.json) from path; None if the file is absent."""
+    if not path.is_file():
+        return None
+    return pd.read_csv(path) if path.suffix == ".csv" else read_json(path)
+
+class Study:
+    """A results folder (root = results/<profile>), its parsed FILES and the config."""
+
+    def __init__(self, cfg, root):
+        self.cfg, self.root, self.profile = cfg, Path(root), Path(root).name
+        if self.profile not in cfg["profiles"]:
+            raise ValueError(f"{self.root}: folder name {self.profile!r} is not a profile of the config")
+        self.files = {name: read_file(self.root / rel) for name, rel in FILES.items()}
+        if self.files["runs"] is None:
+            raise FileNotFoundError(f"{self.root / FILES['runs']} not found: run and collect the DOE first")
+
+    def need(self, name):
+        """The parsed file `name` of FILES; raises Missing if it is absent."""
+        if self.files[name] is None:
+            raise Missing("validation not run" if name == "validation" else f"{FILES[name]} not found")
+        return self.files[name]
+
+    def run_file(self, entry, name):
+        """Path of file `name` in the run folder of a validation.json entry; raises Missing if absent."""
+        path = self.root / entry["run_dir"] / name
+        if not path.is_file():
+            raise Missing(f"{path.relative_to(self.root)} not found")
+        return path
+
+def attempt(fn, *args):
+    """fn(*args), or the Missing exception raised when its input files are absent."""
+    try:
+        return fn(*args)
+    except Missing as e:
+        return e
+
+def shape_scales(cfg):
+    """{test: (error scale, label)} of the shape rule, for Fig. 8's reference lines."""
+    _, scale = analysis.shape_rule(cfg)
+    return {"bucket": (scale["bucket"], f"lab mean height band {scale['bucket']:g} mm"),
+            "anchor": (scale["anchor"], f"lab AOR sd {scale['anchor']:g}°")}
+
+def provenance(study):
+    """{run_id, versions} of the first finished run (the YADE process's versions, result.json),
+    and the config hashes of all runs (params.json)."""
+    first, hashes = None, set()
+    for run_id in study.files["runs"]["run_id"]:
+        run = study.root / layout.RUNS / run_id
+        if (run / names.PARAMS).is_file() and (run / names.RESULT).is_file():
+            hashes.add(read_json(run / names.PARAMS)["config_hash"])
+            first = first or {"run_id": run_id, "versions": read_json(run / names.RESULT).get("versions", {})}
+    return {**(first or {"run_id": None, "versions": {}}), "config_hashes": sorted(hashes)}
+
+def cpu_hours(study):
+    """{doe: CPU h of runs.csv, validation: CPU h of the validation runs' result.json, n_validation}."""
+    v = study.files["validation"]
+    entries = [*v["verification"].values(), *v["auger"].values()] if v else []
+    results = [study.root / e["run_dir"] / names.RESULT for e in entries]
+    found = [read_json(p)["cpu_s"] / 3600.0 for p in results if p.is_file()]
+    return {"doe": float(study.files["runs"]["cpu_h"].sum()), "validation": float(sum(found)),
+            "n_validation": len(found)}
+
+def particles(path):
+    """(centres [m] (n, 3), radii [m]) of a VTK point cloud with point_data 'radius'."""
+    mesh = meshio.read(path)
+    return np.asarray(mesh.points, float), np.asarray(mesh.point_data["radius"], float)
+
+def pile_curves(study, entry):
+    """{label: (radius_mm, height_mm)} per pile snapshot of one auger run; the plate top is the
+    lowest sphere bottom, the axis the mass-weighted centroid (postproc.angles.pile_angle).
+    Pile masses are matched as numbers."""
+    ours, lab = ({float(k): a for k, a in entry[key].items()} for key in ("pile_aor_deg", "lab_pile_aor_deg"))
+    curves = {}
+    for mass, name in read_json(study.run_file(entry, names.RESULT))["pile_snapshots"].items():
+        c, r = particles(study.run_file(entry, name))
+        fit = angles.pile_angle(c, r, floor=float(np.min(c[:, 2] - r)))["fit"]
+        m = float(mass)
+        label = f"{fmt(m)} kg: ours {fmt(ours.get(m), '.1f')}°, lab {fmt(lab.get(m), '.1f')}°"
+        curves[label] = (fit["s"] * 1e3, fit["h"] * 1e3)
+    return curves

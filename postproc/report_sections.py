@@ -1,0 +1,201 @@
+"""The report's sections: each renders HTML from a report_data.Study (SECTIONS, in page order)."""
+import numpy as np
+
+from core import config
+from core.jsonio import read_json
+from core.names import SCALED_RIGS, TESTS
+from postproc import analysis, figures
+from postproc.html import bullets, esc, fmt, para, pm, table
+from postproc.report_data import Missing, attempt
+
+MSE = {"bucket": ("mse_mm2", "mm²"), "anchor": ("mse_deg2", "deg²")}
+
+def section(title, render, study):
+    """<section> with render(study)'s HTML, or a note when its inputs are missing."""
+    body = attempt(render, study)
+    return f"<section>\n<h2>{esc(title)}</h2>\n" + (
+        para(f"Not available: {body}.", note=True) if isinstance(body, Missing) else body) + "</section>\n"
+
+def terms_text(terms):
+    """Meta-model terms as text."""
+    return ", ".join(terms) if terms else "none (intercept only)"
+
+def scale_statement(cfg, profile, notes):
+    """One sentence saying whether (and how) the profile's runs are reduced from the paper's."""
+    prof, paper = cfg["profiles"][profile], cfg["profiles"]["paper"]
+    design = (f"{prof['doe_points']} design points x shapes {prof['shapes']} "
+              f"(paper: {paper['doe_points']} x {paper['shapes']})")
+    changed = sum(map(len, notes.values()))
+    if changed or prof["doe_points"] != paper["doe_points"] or prof["shapes"] != paper["shapes"]:
+        return (f"REDUCED RUNS: profile '{profile}' changes {changed} rig settings from the paper's rigs"
+                f"{' (below)' if changed else ''} and uses {design}. Its numbers show the method at this scale; "
+                "they do not reproduce the paper's full-size results.")
+    return f"Full-size rigs as in the paper; {design}."
+
+def header(study, info):
+    """Study, profile, scale-downs, config hash, software versions, CPU time and date (info: build_report)."""
+    cfg, profile = study.cfg, study.profile
+    prov, cpu, versions = info["provenance"], info["cpu_h"], info["versions"]
+    notes = {rig: config.scale_notes(cfg, rig, profile) for rig in SCALED_RIGS}
+    hashes = ", ".join(prov["config_hashes"]) or "n/a"
+    if prov["config_hashes"] not in ([], [cfg["_hash"]]):
+        hashes += f" (NOT the config of this report, {cfg['_hash']})"
+    facts = [("Profile", f"{profile}: {cfg['profiles'][profile]['description']}"),
+             ("Config", f"{cfg['_path']} (sha256 {cfg['_hash']})"), ("Config of the runs", hashes),
+             ("CPU time, all runs", f"{fmt(cpu['doe'] + cpu['validation'])} h ({len(study.files['runs'])} DOE runs "
+                                    f"{fmt(cpu['doe'])} h; {cpu['n_validation']} validation runs "
+                                    f"{fmt(cpu['validation'])} h)"),
+             ("Report date", info["generated"])]
+    scale = [(rig, key, fmt(a), fmt(b)) for rig, n in notes.items() for key, (a, b) in n.items()]
+    names = list(dict.fromkeys([*versions["runs"], *versions["report"]]))
+    return (f"<h1>{esc(cfg['study']['name'])}</h1>\n" + para(f"Reproduces: {cfg['study']['paper']}")
+            + table(["Item", "Value"], facts)
+            + para(scale_statement(cfg, profile, notes), note=bool(scale))
+            + (table(["Rig", "Setting", "Paper rig", f"Profile {profile}"], scale, "Scale-downs of this profile")
+               if scale else "")
+            + table(["Package", f"DEM runs (params.json of {prov['run_id']})", "Analysis and report"],
+                    [(n, versions["runs"].get(n, "n/a"), versions["report"].get(n, "n/a")) for n in names],
+                    "Software versions"))
+
+def open_numbers(study):
+    """The numbers the paper leaves open: what we chose, and what our fills reached."""
+    cfg, runs = study.cfg, study.files["runs"]
+    lab_csv, kernel = cfg["lab"]["bucket_profile_csv"], cfg["kernel"]
+    comment = " ".join(line.lstrip("# ").strip() for line in config.data_path(cfg, lab_csv).read_text().splitlines()
+                       if line.startswith("#"))
+    bounds = ", ".join(f"{f} {fmt(lo)}–{fmt(hi)}" for f, (lo, hi) in cfg["doe"]["bounds"].items())
+    restitution = "; ".join(f"{pair} {fmt(p['restitution_measured'])} measured vs {fmt(p['restitution'])} in the DEM"
+                            for pair, p in cfg["pairs"].items())
+    fills = runs.groupby(["test", "shape"])["fill_bulk_density_kg_m3"].agg(["size", "mean", "min", "max"])
+    items = [f"Lab bucket profile ({lab_csv}, lab mean AOR {fmt(cfg['lab']['bucket_aor_deg'])}°): {comment}",
+             f"DOE bounds: {bounds} ({cfg['doe']['source']}). The paper does not state the corn-acrylic "
+             "bounds (ca_stat, ca_roll); those are assumed.",
+             f"Bulk density: {fmt(kernel['loose_fill_bulk_density_kg_m3'])} kg/m³ for the loose rig fills "
+             f"(paper, §Bucket-discharged AOR test) vs {fmt(kernel['bulk_density_kg_m3'][0])} kg/m³ in the paper's "
+             "Table 1 (3 kg bucket); the fill densities our runs reached are in the table below.",
+             f"Particle density: {fmt(cfg['materials']['corn']['density_kg_m3'])} kg/m³ in the DEM "
+             f"({cfg['materials']['corn']['source']}) vs {fmt(kernel['particle_density_kg_m3'][0])} kg/m³ measured "
+             "(paper Table 1).",
+             f"Coefficient of restitution, drop test vs paper Table 2 (the DEM uses Table 2): {restitution}.",
+             f"Particle density used by this profile: {cfg['profiles'][study.profile]['particle_density']} "
+             "(profiles.*.particle_density; 'adjusted' = from ./study density, table below when it ran)."]
+    out = bullets(items) + table(
+        ["Test", "Shape", "Runs", "Mean fill density (kg/m³)", "Min", "Max"],
+        [(t, s, int(r["size"]), r["mean"], r["min"], r["max"]) for (t, s), r in fills.iterrows()],
+        "Bulk density of the rig fills reached (runs.csv fill_bulk_density_kg_m3)")
+    adjusted = study.root / "density" / "density.json"
+    if adjusted.is_file():
+        rows = [(s, d["table3_particle_density_kg_m3"], d["table3_fill_bulk_density_kg_m3"], d["target_bulk_density_kg_m3"],
+                 d["adjusted_particle_density_kg_m3"], d["adjusted_fill_bulk_density_kg_m3"])
+                for s, d in read_json(adjusted).items()]
+        out += table(["Shape", "Particle density, T3 (kg/m³)", "Fill reached (kg/m³)", "Target (kg/m³)",
+                      "Adjusted particle density (kg/m³)", "Fill reached with it (kg/m³)"], rows,
+                     "Particle-density adjustment (./study density, density/density.json)")
+    return out
+
+def materials(study):
+    """Config materials and interaction pairs."""
+    cfg = study.cfg
+    return (table(["Material", "Density (kg/m³)", "Shear modulus (MPa)", "Poisson's ratio (-)", "Source"],
+                  [(name, m["density_kg_m3"], m["shear_modulus_pa"] / 1e6, m["poisson"], m["source"])
+                   for name, m in cfg["materials"].items()], "Materials (config [materials])")
+            + table(["Pair", "Static friction (-)", "Rolling friction (-)", "Restitution, DEM (-)",
+                     "Restitution, measured (-)", "Source"],
+                    [(pair, p["static"], p["rolling"], p["restitution"], p["restitution_measured"], p["source"])
+                     for pair, p in cfg["pairs"].items()], "Interaction parameters (config [pairs])"))
+
+def design(study):
+    """Design size and CPU hours per simulation by test and shape."""
+    cfg, runs, cost = study.cfg, study.files["runs"], study.need("cost")
+    points, prof = len(study.need("design")), cfg["profiles"][study.profile]
+    planned = points * len(prof["shapes"]) * len(TESTS)
+    return (para(f"{points} design points (design.csv), shapes {sorted(runs['shape'].unique().tolist())}, "
+                 f"{len(runs)} finished runs of {planned} planned (runs.csv).")
+            + table(["Test", "Shape", "Runs", "CPU h per simulation", "CPU h of the shared fill", "CPU h total"],
+                    [(r.test, int(r.shape), int(r.runs), r.cpu_h_mean, getattr(r, "fill_cpu_h", 0.0), r.cpu_h_total)
+                     for r in cost.itertuples()], "CPU time per simulation (cost.csv)")
+            + para(f"Paper: {fmt(cfg['paper_dem']['h_per_simulation_1_sphere'])} h per simulation for the "
+                   "1-sphere model; 5- and 13-sphere bucket runs about twice and three times the 2-sphere effort."))
+
+def shapes_section(study):
+    """shapes.csv, the rule used and the best shape."""
+    shapes, cfg = study.need("shapes"), study.cfg
+    rule, _ = analysis.shape_rule(study.cfg)
+    best = int(shapes.loc[shapes["best"], "shape"].iloc[0])
+    rows = [(figures.shape_name(r["shape"]), r["bucket_p20"], r["bucket_p50"], r["anchor_p20"], r["anchor_p50"],
+             r["bucket_cpu_h_per_sim"], r["anchor_cpu_h_per_sim"], r["score"], "best" if r["best"] else "")
+            for _, r in shapes.iterrows()]
+    return (table(["Shape", "Bucket P20 height error (mm)", "Bucket P50 (mm)", "Anchor P20 angle error (deg)",
+                   "Anchor P50 (deg)", "Bucket CPU h/sim", "Anchor CPU h/sim", "Score (-)", ""],
+                  rows, "Shape comparison (analysis/shapes.csv; all percentiles in Figure 3)")
+            + para(f"Rule (postproc/analysis.py): {rule}")
+            + para(f"Best shape: {best} ({figures.shape_name(best)}). "
+                   f"Paper: {figures.shape_name(cfg['paper_dem']['best_shape'])}."))
+
+def metamodels_section(study):
+    """Per test, the best shape's stepwise meta-model beside the paper's."""
+    cfg, best = study.cfg, str(study.need("optimum")["best_shape"])
+    models, paper_shape = study.need("metamodels")[best], cfg["paper_dem"]["best_shape"]
+    out = para("Coefficients are in coded units: each factor scaled to -1..+1 over its DOE bounds.")
+    for test in TESTS:
+        m, p, unit = models[test], cfg["paper_dem"][f"{test}_metamodel"], MSE[test][1]
+        out += table(["Term", f"Coefficient ({unit})", "p-value"],
+                     [(t, c, m["pvalues"][t]) for t, c in m["coefficients"].items()],
+                     f"{test.capitalize()} MSE meta-model of shape {best}: coefficients")
+        out += table(["", f"Ours (shape {best})", f"Paper (shape {paper_shape})"],
+                     [("Terms", terms_text(m["terms"]), terms_text(p["terms"])), ("R²", m["r2"], p["r2"]),
+                      (f"RMSE ({unit})", m["rmse"], p["rmse"]), (f"CV RMSE ({unit})", m["cv_rmse"], "not given"),
+                      ("Runs fitted", m["n"], cfg["profiles"]["paper"]["doe_points"])],
+                     f"{test.capitalize()} MSE meta-model: ours vs the paper's")
+    return out
+
+def optimum_section(study):
+    """analysis/optimum.json vs the paper's Table 2."""
+    o, cfg = study.need("optimum"), study.cfg
+    paper = cfg["paper_dem"]["optimum"]
+    pred = o["predicted_mse"]
+    header = ["Factor", f"Ours (shape {o['best_shape']})", f"Paper Table 2 (shape {cfg['paper_dem']['best_shape']})"]
+    return (table(header, [(f, x, paper[f]) for f, x in o["optimum"].items()], "Calibrated friction coefficients")
+            + para(f"Method: {o['method']} ({o['n_random']} random points, seed {o['seed']}). Predicted MSE there: "
+                   f"bucket {fmt(pred['mse_mm2'])} mm², anchor {fmt(pred['mse_deg2'])} deg²; "
+                   f"desirability D = {fmt(o['desirability'])}."
+                   + "".join(f" The {r} meta-model selected no term: its desirability is constant, so it does not "
+                             f"steer the optimum." for r in o.get("responses_without_terms", []))))
+
+def verification_section(study):
+    """Bucket and anchor AOR of the runs at the optimum vs lab and paper."""
+    v, o = study.need("validation"), study.files["optimum"]
+    at = ", ".join(f"{f} = {fmt(x)}" for f, x in v["optimum"].items())
+    rows = [(test, e["aor_deg"], pm(e["lab_deg"], e["lab_sd_deg"]), e["paper_dem_deg"], e["rel_err_pct"],
+             e["paper_rel_err_pct"], f"{fmt(e[MSE[test][0]])} {MSE[test][1]}")
+            for test, e in v["verification"].items()]
+    stale = o is not None and not np.allclose([o["optimum"][f] for f in v["optimum"]], list(v["optimum"].values()))
+    return ((para("The verification runs were made at another optimum than analysis/optimum.json: "
+                  "re-run ./study validate.", note=True) if stale else "")
+            + table(["Test", "Ours AOR (deg)", "Lab mean ± sd (deg)", "Paper DEM (deg)", "Our rel. error (%)",
+                     "Paper rel. error (%)", "Our MSE"], rows, f"Verification: shape {v['shape']} at {at}"))
+
+def validation_section(study):
+    """Auger mass flow, Table-4 pile angles and the 450/250 rpm ratio."""
+    v, lab = study.need("validation"), study.cfg["lab"]
+    aug = dict(sorted(v["auger"].items(), key=lambda kv: float(kv[0])))
+    flow = [(rpm, a["mass_flow_kg_s"], pm(a["lab_kg_s"], a["lab_sd_kg_s"]), a["paper_dem_kg_s"], a["rel_err_pct"],
+             a["mass_flow_r2"], lab["mass_flow_r2"][rpm], a["capacity_estimate_kg_s"], a["volumetric_efficiency"])
+            for rpm, a in aug.items()]
+    piles = [(float(m), rpm, a["lab_pile_aor_deg"].get(m), a["paper_pile_aor_deg"].get(m), a["pile_aor_deg"][m],
+              a["pile_rel_err_pct"].get(m)) for rpm, a in aug.items() for m in sorted(a["pile_aor_deg"], key=float)]
+    r = v["ratio_450_250"]
+    return (table(["Auger speed (rpm)", "Ours (kg/s)", "Lab mean ± sd (kg/s)", "Paper DEM (kg/s)",
+                   "Our rel. error (%)", "Our fit R²", "Lab fit R²", "Analytic capacity estimate (kg/s)",
+                   "Volumetric efficiency (-)"],
+                  flow, "Steady-state mass flow through the auger")
+            + table(["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)"], piles,
+                    "Angle of repose (deg) of the pile on the steel plate, laid out as paper Table 4 "
+                    "(Test = lab, Paper DEM = the paper's DEM, rel. error = ours vs Test)")
+            + table(["", "Ours", "Lab", "Paper DEM"],
+                    [("Mass flow ratio 450/250 rpm", r["ours"], r["lab"], r["paper_dem"])], "Mass flow ratio"))
+
+SECTIONS = (("Numbers the paper leaves open", open_numbers), ("Materials and parameters", materials),
+            ("Design of experiments", design), ("Shape comparison", shapes_section),
+            ("Meta-models of the best shape", metamodels_section), ("Optimum vs paper Table 2", optimum_section),
+            ("Verification at the optimum", verification_section), ("Validation: grain auger", validation_section))

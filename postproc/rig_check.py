@@ -1,0 +1,124 @@
+"""Rig check: does a rig's angle of repose respond to friction as it should? (numpy/pandas only)
+
+Input, one row per run: rig (e.g. 'bucket', 'anchor'), point ('low', 'table2', 'high': the friction
+level), seed, aor_deg [deg]; optional diagnostics: plateau_cells (bucket), apex_height_mm and
+available_mm (anchor), flank_len_kernels, saturated, flank_too_short (bool; missing = not flagged).
+Runs without an angle (aor_deg NaN) are left out. references: optional {rig: {point: aor_deg}}
+of the paper-scale rig [deg].
+
+Per rig and point: n (runs), mean_deg, sd_deg (seed sd, ddof 1; None for one run),
+the mean of each diagnostic given (of a flag: the fraction of runs flagged), paper_deg.
+Per rig, with sd = the pooled seed sd of its points, sqrt(sum (n_i - 1) sd_i^2 / sum (n_i - 1)) [deg]:
+- monotone: mean(high) - mean(low) > 2 sd, and no step between consecutive points present in the
+  order low -> table2 -> high falls by more than 2 sd. None if low or high has no runs or no point
+  has 2 runs (sd undefined).
+- not_saturated: no run has saturated or flank_too_short True. None if the rig has neither column.
+- tracks_paper: rise_ratio = (mean(high) - mean(table2)) / (paper high - paper table2); True if
+  0.5 <= rise_ratio <= 2. None without references and runs for both table2 and high, or if the
+  paper rise is 0.
+- pass: False if any verdict is False; else None if monotone is None; else True (a verdict that
+  is None does not apply).
+"""
+import numpy as np
+import pandas as pd
+
+POINTS = ("low", "table2", "high")
+FLAGS = ("saturated", "flank_too_short")
+DIAGNOSTICS = ("plateau_cells", "apex_height_mm", "available_mm", "flank_len_kernels") + FLAGS
+REQUIRED = ("rig", "point", "seed", "aor_deg")
+RATIO_BAND = (0.5, 2.0)
+
+
+def _validate(runs):
+    """ValueError for missing columns, unknown points or a (rig, point, seed) given twice."""
+    missing = [c for c in REQUIRED if c not in runs]
+    if missing:
+        raise ValueError(f"rig check: missing columns {missing}")
+    unknown = sorted(set(runs["point"]) - set(POINTS))
+    if unknown:
+        raise ValueError(f"rig check: unknown points {unknown}; expected {list(POINTS)}")
+    if runs.duplicated(["rig", "point", "seed"]).any():
+        raise ValueError("rig check: a (rig, point, seed) appears twice")
+
+
+def _point_table(runs, refs):
+    """One row per rig and point with runs (POINTS order): n, mean_deg, sd_deg, diagnostics, paper_deg."""
+    diags = [c for c in DIAGNOSTICS if c in runs]
+    runs = runs.assign(point=pd.Categorical(runs["point"], POINTS, ordered=True),
+                       **{c: runs[c].astype(float) for c in diags})
+    groups = runs.groupby(["rig", "point"], sort=True, observed=True)
+    table = groups["aor_deg"].agg(n="size", mean_deg="mean", sd_deg="std").join(groups[diags].mean())
+    table = table.reset_index()
+    table["point"] = table["point"].astype(str)
+    table["paper_deg"] = [refs.get(rig, {}).get(pt, np.nan) for rig, pt in zip(table["rig"], table["point"])]
+    return table
+
+
+def _pooled_sd(points):
+    """Pooled seed sd [deg] of the points (module doc); None without a point of 2 runs."""
+    dof = points["n"] - 1
+    ok = dof > 0
+    return float(np.sqrt((dof[ok] * points["sd_deg"][ok] ** 2).sum() / dof[ok].sum())) if ok.any() else None
+
+
+def _monotone(means, sd):
+    """Monotone verdict (module doc) from the point means [deg] in POINTS order and the pooled sd [deg]."""
+    if sd is None or not {"low", "high"} <= set(means.index):
+        return None
+    no_fall = bool((np.diff(means.to_numpy()) >= -2 * sd).all())
+    return bool(means["high"] - means["low"] > 2 * sd) and no_fall
+
+
+def _not_saturated(runs):
+    """not_saturated verdict (module doc) over one rig's runs."""
+    flags = [c for c in FLAGS if c in runs and runs[c].notna().any()]
+    if not flags:
+        return None
+    return not bool((runs[flags].astype(float) > 0).to_numpy().any())
+
+
+def _rise_ratio(means, paper):
+    """(mean(high) - mean(table2)) / paper rise (module doc); None if it cannot be formed."""
+    need = ("table2", "high")
+    if not paper or not all(p in means.index and p in paper for p in need):
+        return None
+    rise_paper = paper["high"] - paper["table2"]
+    return float((means["high"] - means["table2"]) / rise_paper) if rise_paper != 0 else None
+
+
+def _rig_result(runs, points, paper):
+    """{"points", "pooled_sd_deg", "rise_deg", "rise_ratio", "verdicts"} of one rig (module doc)."""
+    means = points.set_index("point")["mean_deg"]
+    sd = _pooled_sd(points)
+    ratio = _rise_ratio(means, paper)
+    verdicts = {"monotone": _monotone(means, sd), "not_saturated": _not_saturated(runs),
+                "tracks_paper": None if ratio is None else RATIO_BAND[0] <= ratio <= RATIO_BAND[1]}
+    failed = any(v is False for v in verdicts.values())
+    verdicts["pass"] = False if failed else None if verdicts["monotone"] is None else True
+    rise = means["high"] - means["low"] if {"low", "high"} <= set(means.index) else None
+    rows = points.drop(columns="rig").set_index("point").to_dict("index")
+    return {"points": {p: {k: _plain(v) for k, v in row.items()} for p, row in rows.items()},
+            "pooled_sd_deg": sd, "rise_deg": _plain(rise), "rise_ratio": ratio, "verdicts": verdicts}
+
+
+def _plain(value):
+    """A JSON value: numpy scalars as Python ones, NaN as None."""
+    value = value.item() if isinstance(value, np.generic) else value
+    return None if isinstance(value, float) and np.isnan(value) else value
+
+
+def rig_check(runs, references=None):
+    """Rig check of a runs DataFrame against optional paper references (module doc).
+
+    Returns ({"rigs": {rig: {"points": {point: stats}, "pooled_sd_deg", "rise_deg", "rise_ratio",
+    "verdicts": {monotone, not_saturated, tracks_paper, pass}}}} (JSON-able), table): table has one
+    row per rig and point, the point stats followed by its rig's sd, ratio and verdicts.
+    """
+    _validate(runs)
+    runs, refs = runs.dropna(subset=["aor_deg"]), references or {}
+    points = _point_table(runs, refs)
+    rigs = {rig: _rig_result(runs[runs["rig"] == rig], pts, refs.get(rig))
+            for rig, pts in points.groupby("rig", sort=False)}
+    per_rig = pd.DataFrame([{"rig": rig, "pooled_sd_deg": r["pooled_sd_deg"], "rise_ratio": r["rise_ratio"],
+                             **r["verdicts"]} for rig, r in rigs.items()])
+    return {"rigs": rigs}, points.merge(per_rig, on="rig")

@@ -1,0 +1,167 @@
+"""Surrogate models of one DOE response behind one interface, compared by k-fold cross-validation.
+
+fit(family, X, y, bounds) returns a Surrogate: `family`, `factors`, `bounds` and
+predict(X, return_std=False, noise=False) -> mean, or (mean, sd), in response units.
+X: a DataFrame with one column per factor, or a 2-D array with the factors in bounds order.
+bounds: {factor: (lo, hi)} (default: the data range); they code the inputs, so CV folds share them.
+sd: with noise=False the sd of the predicted mean response (model uncertainty only); with
+noise=True that of one new run (adds the fitted residual / white-noise variance).
+
+Families:
+  "stepwise"  postproc.stepwise term selection (main effects, two-way interactions), then OLS;
+  "quadratic" OLS on all main effects, squares and two-way interactions (1 + 2d + d(d-1)/2 terms);
+  "gp"        Gaussian process, ConstantKernel * RBF(one length scale per factor) + WhiteKernel,
+              on inputs scaled to [0, 1] by the bounds and a standardized y.
+"""
+import math
+import warnings
+
+import numpy as np
+import pandas as pd
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+from sklearn.model_selection import KFold
+
+from postproc.stepwise import _bounds, _code, _columns, _design, _ols, candidate_terms, fit_stepwise
+
+_Y = "__response__"  # column name of y handed to fit_stepwise
+
+
+class Surrogate:
+    """Base: a fitted model of one response over named, bounded factors."""
+    family = None
+
+    def __init__(self, bounds):
+        self.bounds = bounds
+        self.factors = list(bounds)
+
+    def _frame(self, X):
+        if isinstance(X, pd.DataFrame):
+            return X
+        return pd.DataFrame(np.asarray(X, dtype=float).reshape(-1, len(self.factors)), columns=self.factors)
+
+    def predict(self, X, return_std=False, noise=False):
+        """Predicted mean response (n,) at X; with return_std, (mean, sd), sd (n,) of the mean
+        (noise=False) or of one new run (noise=True); response units."""
+        mean, var = self._moments(self._frame(X), return_std, noise)
+        return (mean, np.sqrt(np.clip(var, 0.0, None))) if return_std else mean
+
+
+class LinearSurrogate(Surrogate):
+    """OLS on stepwise-style terms ("a", "a:b", "a:a") of the factors coded to [-1, 1] by the bounds."""
+
+    def __init__(self, family, bounds, terms, X, y):
+        super().__init__(bounds)
+        self.family, self.terms = family, list(terms)
+        self.result = _ols(self._coded(X), y, self.terms)
+        if self.result is None:
+            raise ValueError(f"{family}: {len(y)} runs cannot fit {1 + len(self.terms)} coefficients")
+
+    def _coded(self, X):
+        return _code(_columns(X, self.factors), self.bounds)
+
+    def _moments(self, X, return_std, noise):
+        D = _design(self._coded(X), self.terms)
+        if not return_std:
+            return D @ self.result.params, None
+        var = np.einsum("ij,jk,ik->i", D, self.result.cov_params(), D)
+        return D @ self.result.params, var + (self.result.scale if noise else 0.0)
+
+
+class GPSurrogate(Surrogate):
+    """Gaussian process on [0, 1]-scaled inputs and standardized y (float array); seed seeds the
+    2 random restarts of the kernel hyperparameter optimizer."""
+    family = "gp"
+
+    def __init__(self, bounds, X, y, seed=0):
+        super().__init__(bounds)
+        self.y_mean, self.y_sd = float(np.mean(y)), float(np.std(y)) or 1.0
+        kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(len(self.factors), 0.5), (1e-2, 1e2))
+                  + WhiteKernel(0.1, (1e-6, 1e1)))
+        self.gp = GaussianProcessRegressor(kernel, n_restarts_optimizer=2, random_state=seed)
+        with warnings.catch_warnings():  # a length scale at its upper bound just means an inert factor
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            self.gp.fit(self._unit(X), (y - self.y_mean) / self.y_sd)
+
+    @property
+    def noise_sd(self):
+        """Fitted white-noise sd, response units."""
+        return math.sqrt(self.gp.kernel_.k2.noise_level) * self.y_sd
+
+    def _unit(self, X):
+        lo, hi = np.array([self.bounds[f] for f in self.factors]).T
+        return (X[self.factors].to_numpy(dtype=float) - lo) / (hi - lo)
+
+    def _moments(self, X, return_std, noise):
+        if not return_std:
+            return self.gp.predict(self._unit(X)) * self.y_sd + self.y_mean, None
+        mean, sd = self.gp.predict(self._unit(X), return_std=True)  # sd includes the white noise
+        var = sd ** 2 * self.y_sd ** 2 - (0.0 if noise else self.noise_sd ** 2)
+        return mean * self.y_sd + self.y_mean, var
+
+
+def _stepwise(bounds, X, y, seed):
+    model = fit_stepwise({**_columns(X, bounds), _Y: y}, _Y, list(bounds), bounds, cv_folds=None)
+    return LinearSurrogate("stepwise", bounds, model.terms, X, y)
+
+
+def _quadratic(bounds, X, y, seed):
+    return LinearSurrogate("quadratic", bounds, candidate_terms(bounds) + [f"{f}:{f}" for f in bounds], X, y)
+
+
+FAMILIES = {"stepwise": _stepwise, "quadratic": _quadratic, "gp": GPSurrogate}
+
+
+def _inputs(X, y, bounds):
+    """(X as a DataFrame of the factors, y as floats, validated bounds)."""
+    if not isinstance(X, pd.DataFrame):
+        X = np.asarray(X, dtype=float)
+        X = pd.DataFrame(X, columns=list(bounds) if bounds else [f"x{i}" for i in range(X.shape[1])])
+    factors = list(bounds) if bounds else list(X.columns)
+    bounds = _bounds(_columns(X, factors), bounds)
+    y = np.asarray(y, dtype=float)
+    if y.shape != (len(X),):
+        raise ValueError(f"y must have one value per row of X ({len(X)}), got shape {y.shape}")
+    return X[factors].reset_index(drop=True), y, bounds
+
+
+def fit(family, X, y, bounds=None, seed=0):
+    """Fit one surrogate family (a FAMILIES key) to y (n,) at X (n, d); returns a Surrogate.
+
+    seed: seeds the GP optimizer restarts (the OLS families are deterministic)."""
+    if family not in FAMILIES:
+        raise ValueError(f"unknown surrogate family {family!r}; choose from {list(FAMILIES)}")
+    X, y, bounds = _inputs(X, y, bounds)
+    return FAMILIES[family](bounds, X, y, seed)
+
+
+def cross_validate(family, X, y, k=5, seed=0, bounds=None):
+    """k-fold CV RMSE (response units): sqrt of the mean squared out-of-fold prediction error.
+
+    Folds: sklearn KFold(k, shuffle=True, random_state=seed); bounds default to the full data range."""
+    X, y, bounds = _inputs(X, y, bounds)
+    err = np.empty(len(y))
+    for train, test in KFold(k, shuffle=True, random_state=seed).split(X):
+        model = fit(family, X.iloc[train], y[train], bounds, seed)
+        err[test] = y[test] - model.predict(X.iloc[test])
+    return math.sqrt(np.mean(err ** 2))
+
+
+def compare(X, y, k=5, seed=0, families=tuple(FAMILIES), bounds=None, tol=0.05):
+    """CV RMSE of each family on the same folds; DataFrame with columns family, cv_rmse, best.
+
+    best marks the first family, in the given order (simplest first by default), whose cv_rmse is
+    within tol (relative) of the smallest; cv_rmse is nan for a family that cannot be fitted on some
+    fold (too few runs for its terms)."""
+    X, y, bounds = _inputs(X, y, bounds)
+    rows = []
+    for family in families:
+        try:
+            rows.append((family, cross_validate(family, X, y, k, seed, bounds)))
+        except ValueError:
+            rows.append((family, math.nan))
+    table = pd.DataFrame(rows, columns=["family", "cv_rmse"])
+    ok = table["cv_rmse"] <= table["cv_rmse"].min() * (1.0 + tol)
+    table["best"] = ok & (ok.cumsum() == 1)
+    return table

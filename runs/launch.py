@@ -1,0 +1,72 @@
+"""The one way the study starts YADE: a run folder prepared by the parent (params.json),
+then `yade` (one run) or `yade-batch` (a table of runs) as a child process in its own
+process group, owned by this process (runs.procs)."""
+import os
+import time
+from pathlib import Path
+
+from core import names
+from core.config import ROOT
+from runs import folder, procs
+from runs.inputs import child_input
+from runs.tables import write_table
+
+SCRIPTS = ROOT / "yade_scripts"
+POLL_S = 2.0                  # [s] between progress calls while a child runs
+
+
+def yade_command(script, *args):
+    """Command line of a YADE script (yade_scripts/<script>.py): no GUI, one thread."""
+    return ["yade", "-j1", "-n", "-x", str(SCRIPTS / f"{script}.py"), *map(str, args)]
+
+
+def yade_batch_command(table, script, jobs, logs):
+    """yade-batch over `table` with `jobs` parallel one-thread runs; per-run logs at `logs` ('@' = run name)."""
+    return ["yade-batch", "-j", str(jobs), "--job-threads", "1", "--log", str(logs), "--disable-pynotify",
+            str(table), str(SCRIPTS / f"{script}.py")]
+
+
+def child_env(table=None, line=None):
+    """Environment of a YADE child: the project importable, one OpenMP thread, the table row to read."""
+    env = dict(os.environ, OMP_NUM_THREADS="1",
+               PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
+    if table is not None:
+        env["YADE_BATCH"] = f"{table}:{line}"
+    return env
+
+
+def start(cmd, cwd, log_path, root, env=None, timeout=None, run_dir=None, poll=None):
+    """Run `cmd` in its own process group with output appended to `log_path`, listed under the
+    results folder `root` while it runs (runs.procs); `poll()` is called every POLL_S while it runs.
+    Returns the exit code (124: killed after `timeout` s). Whatever it started is ended when it
+    exits, times out or this process is interrupted."""
+    proc = procs.start(cmd, cwd, log_path, env=env or child_env(), root=root, run_dir=run_dir)
+    try:
+        while poll is not None and proc.poll() is None:
+            poll()
+            time.sleep(POLL_S)
+    except BaseException:
+        procs.wait(proc, 0)
+        raise
+    rc = procs.wait(proc, timeout)
+    if rc == procs.EXIT_TIMEOUT:
+        with open(log_path, "a") as log:
+            log.write(f"\nKILLED: exceeded runner.run_timeout_s = {timeout} s\n")
+    return rc
+
+
+def run_yade(script, table, line, cwd, run_dir, root, timeout=None):
+    """yade_scripts/<script>.py on row `line` of `table` (its `out` = `run_dir`); returns the exit code."""
+    return start(yade_command(script), cwd, Path(run_dir) / names.LOG, root, child_env(table, line), timeout,
+                 run_dir=run_dir)
+
+
+def run_one(cfg, rig, explicit, out, timeout=None, script=None, root=None):
+    """Check the parameters, write `out`/params.json, then run `rig` (or `script` on the rig's
+    parameters) there. Returns the exit code. Nothing is written when a parameter is bad
+    (ConfigError first); old results in `out` are removed before YADE starts."""
+    out = Path(out).resolve()
+    doc = child_input(cfg, rig, explicit, out.name)
+    folder.prepare(out, doc)
+    table = write_table(out / "run.table", [{"description": out.name, "out": str(out)}])
+    return run_yade(script or rig, table, 2, out, out, root or out, timeout)

@@ -1,0 +1,110 @@
+"""Rig-check verdicts on synthetic run tables (postproc.rig_check)."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from postproc.rig_check import rig_check
+
+POINTS = ("low", "table2", "high")
+SPREAD = (-1.0, 0.0, 1.0)                         # three seeds around each mean: seed sd exactly 1 deg
+
+
+def runs(rig, means, spread=SPREAD, **columns):
+    """One row per seed and point (low, table2, high) at means [deg]; columns: {name: value per row}."""
+    rows = [dict(rig=rig, point=p, seed=s, aor_deg=m + d) for p, m in zip(POINTS, means)
+            for s, d in enumerate(spread)]
+    table = pd.DataFrame(rows)
+    for name, values in columns.items():
+        table[name] = values
+    return table
+
+
+def verdicts(table, references=None, rig=None):
+    result, _ = rig_check(table, references)
+    return result["rigs"][rig or table["rig"].iloc[0]]["verdicts"]
+
+
+def test_rising_rig_passes():
+    table = runs("bucket", (20.0, 25.0, 30.0), plateau_cells=0, flank_too_short=False)
+    result, flat = rig_check(table)
+    rig = result["rigs"]["bucket"]
+    assert rig["verdicts"] == {"monotone": True, "not_saturated": True, "tracks_paper": None, "pass": True}
+    assert rig["pooled_sd_deg"] == pytest.approx(1.0) and rig["rise_deg"] == pytest.approx(10.0)
+    assert rig["points"]["table2"] == {"n": 3, "mean_deg": 25.0, "sd_deg": 1.0, "plateau_cells": 0.0,
+                                       "flank_too_short": 0.0, "paper_deg": None}
+    json.dumps(result, allow_nan=False)
+    assert flat["point"].tolist() == list(POINTS) and flat["pass"].tolist() == [True] * 3
+
+
+def test_falling_rig_fails():
+    v = verdicts(runs("anchor", (30.0, 28.0, 25.0), saturated=False))
+    assert v["monotone"] is False and v["not_saturated"] is True and v["pass"] is False
+
+
+@pytest.mark.parametrize("table2, monotone", [(18.0, True), (17.9, False)])
+def test_a_step_may_fall_by_at_most_two_sd(table2, monotone):
+    assert verdicts(runs("bucket", (20.0, table2, 30.0)))["monotone"] is monotone
+
+
+@pytest.mark.parametrize("high, monotone", [(22.0, False), (22.1, True)])
+def test_rise_must_exceed_two_sd(high, monotone):
+    assert verdicts(runs("bucket", (20.0, 21.0, high)))["monotone"] is monotone
+
+
+def test_flat_rig_with_big_scatter_fails():
+    v = verdicts(runs("anchor", (25.0, 26.0, 27.0), spread=(-5.0, 0.0, 5.0)))
+    assert v["monotone"] is False and v["pass"] is False
+
+
+def test_a_saturated_or_short_run_fails_not_saturated():
+    flags = [False] * 9
+    flags[7] = True                                           # one high-point seed
+    anchor = runs("anchor", (20.0, 25.0, 30.0), saturated=flags, apex_height_mm=np.arange(9.0))
+    bucket = runs("bucket", (20.0, 25.0, 30.0), flank_too_short=flags)
+    result, flat = rig_check(pd.concat([anchor, bucket], ignore_index=True))
+    for rig in ("anchor", "bucket"):
+        v = result["rigs"][rig]["verdicts"]
+        assert v["monotone"] is True and v["not_saturated"] is False and v["pass"] is False
+    high = result["rigs"]["anchor"]["points"]["high"]
+    assert high["saturated"] == pytest.approx(1 / 3) and high["apex_height_mm"] == pytest.approx(7.0)
+    assert result["rigs"]["bucket"]["points"]["high"]["apex_height_mm"] is None
+    assert len(flat) == 6 and not flat["not_saturated"].any()
+
+
+@pytest.mark.parametrize("high, tracks", [(32.0, True), (38.0, True), (31.9, False), (38.1, False)])
+def test_tracks_paper_within_a_factor_of_two(high, tracks):
+    paper = {"anchor": {"table2": 30.0, "high": 34.0}}       # paper rise 4 deg; ours: high - 30
+    v = verdicts(runs("anchor", (20.0, 30.0, high)), paper)
+    assert v["tracks_paper"] is tracks and v["monotone"] is True and v["pass"] is tracks
+
+
+def test_tracks_paper_needs_both_references():
+    table = runs("anchor", (20.0, 30.0, 34.0))
+    assert verdicts(table, {"anchor": {"table2": 30.0}})["tracks_paper"] is None
+    assert verdicts(table, {"bucket": {"table2": 21.0, "high": 28.0}})["tracks_paper"] is None
+    result, flat = rig_check(table, {"anchor": {"table2": 30.0, "high": 32.0}})
+    assert result["rigs"]["anchor"]["rise_ratio"] == pytest.approx(2.0)
+    assert flat["paper_deg"].tolist()[1:] == [30.0, 32.0] and np.isnan(flat["paper_deg"].iloc[0])
+
+
+def test_unreplicated_rig_cannot_pass():
+    single = runs("bucket", (20.0, 25.0, 30.0), spread=(0.0,))
+    result, _ = rig_check(single)
+    rig = result["rigs"]["bucket"]
+    assert rig["pooled_sd_deg"] is None and rig["points"]["low"]["sd_deg"] is None
+    assert rig["verdicts"]["monotone"] is None and rig["verdicts"]["pass"] is None
+    assert verdicts(runs("bucket", (20.0, 25.0, 30.0), spread=(0.0,), saturated=True))["pass"] is False
+
+
+def test_failed_runs_are_left_out_and_bad_tables_refused():
+    table = runs("bucket", (20.0, 25.0, 30.0))
+    table.loc[0, "aor_deg"] = np.nan
+    assert rig_check(table)[0]["rigs"]["bucket"]["points"]["low"]["n"] == 2
+    with pytest.raises(ValueError, match="unknown points"):
+        rig_check(table.assign(point="mid"))
+    with pytest.raises(ValueError, match="appears twice"):
+        rig_check(table.assign(seed=0))
+    with pytest.raises(ValueError, match="missing columns"):
+        rig_check(table.drop(columns="seed"))

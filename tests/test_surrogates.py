@@ -1,0 +1,102 @@
+"""Surrogate families: CV model choice on curved and linear responses, predictive sd, interface."""
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.stats import qmc
+
+from postproc import surrogates
+from postproc.stepwise import fit_stepwise
+
+BOUNDS = {"cc_stat": (0.1, 0.55), "cc_roll": (0.0, 0.1), "ca_stat": (0.1, 0.55), "ca_roll": (0.0, 0.1)}
+LO, HI = np.array(list(BOUNDS.values())).T
+NOISE_SD = 0.3  # deg
+
+
+def lhs(seed, n=40):
+    return pd.DataFrame(qmc.scale(qmc.LatinHypercube(d=4, seed=seed).random(n), LO, HI), columns=list(BOUNDS))
+
+
+def unit(X):
+    return (X[list(BOUNDS)].to_numpy() - LO) / (HI - LO)
+
+
+def curved(X):
+    u = unit(X)
+    return 30 + 4 * np.sin(2 * np.pi * u[:, 0]) + 3 * np.cos(3 * u[:, 1])
+
+
+def linear(X):
+    u = unit(X)
+    return 30 + 8 * u[:, 0] - 5 * u[:, 1] + 3 * u[:, 2]
+
+
+def noisy(f, X, seed):
+    return f(X) + np.random.default_rng(seed).normal(0.0, NOISE_SD, len(X))
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_gp_wins_cv_on_curved_response(seed):
+    X = lhs(seed)
+    table = surrogates.compare(X, noisy(curved, X, seed), k=5, seed=seed, bounds=BOUNDS).set_index("family")
+    assert table["best"].sum() == 1 and table["best"]["gp"]
+    # measured CV RMSE (deg), seed 0 / 1: gp 0.35 / 0.41, stepwise 1.83 / 1.56, quadratic 3.09 / 2.08
+    assert table["cv_rmse"]["gp"] < 0.5 * table["cv_rmse"].drop("gp").min()
+    assert table["cv_rmse"]["gp"] < 2 * NOISE_SD
+
+
+@pytest.mark.parametrize("seed", [0, 2])
+def test_stepwise_wins_or_ties_on_linear_response(seed):
+    X = lhs(seed)
+    table = surrogates.compare(X, noisy(linear, X, seed), k=5, seed=seed, bounds=BOUNDS).set_index("family")
+    # "tie" = within 5% of the best CV RMSE, compare's default tol. Measured (deg): seed 0 stepwise
+    # 0.252 (best), gp 0.260, quadratic 0.346; seed 2 gp 0.340, stepwise 0.348 (+2.3%: a tie that
+    # compare's simplest-first rule gives to stepwise), quadratic 0.377
+    assert table["cv_rmse"]["stepwise"] <= 1.05 * table["cv_rmse"].min()
+    assert table["best"]["stepwise"]
+
+
+def test_predictive_sd_and_noise_part():
+    X, Xnew = lhs(3, n=60), lhs(4, n=200)
+    y = noisy(curved, X, 3)
+    for family in surrogates.FAMILIES:
+        model = surrogates.fit(family, X, y, BOUNDS, seed=3)
+        assert model.family == family and model.factors == list(BOUNDS)
+        mean, sd = model.predict(Xnew, return_std=True)
+        _, sd_run = model.predict(Xnew, return_std=True, noise=True)
+        assert mean.shape == sd.shape == (200,)
+        assert np.allclose(mean, model.predict(Xnew))
+        assert np.all(sd > 0) and np.all(sd_run > sd)
+    gp = surrogates.fit("gp", X, y, BOUNDS, seed=3)
+    assert 0.5 * NOISE_SD < gp.noise_sd < 2 * NOISE_SD
+    _, sd = gp.predict(Xnew, return_std=True)
+    _, sd_run = gp.predict(Xnew, return_std=True, noise=True)
+    assert np.allclose(sd_run ** 2 - sd ** 2, gp.noise_sd ** 2)
+    # the model sd covers the true curve: 92.5% of the new points lie within 2 sd (measured)
+    mean, sd = gp.predict(Xnew, return_std=True)
+    assert np.mean(np.abs(mean - curved(Xnew)) <= 2 * sd) > 0.8
+
+
+def test_linear_families_match_statsmodels_and_stepwise():
+    X = lhs(5)
+    y = noisy(linear, X, 5)
+    quad = surrogates.fit("quadratic", X, y, BOUNDS)
+    assert len(quad.terms) == 4 + 4 + 6
+    assert np.allclose(quad.predict(X), y - quad.result.resid)
+    step = surrogates.fit("stepwise", X, y, BOUNDS)
+    meta = fit_stepwise(X.assign(y=y), "y", list(BOUNDS), BOUNDS, cv_folds=None)
+    assert step.terms == meta.terms and np.allclose(step.predict(X), meta.predict(X))
+
+
+def test_arrays_cross_validate_and_errors():
+    X = lhs(6)
+    y = noisy(linear, X, 6)
+    model = surrogates.fit("stepwise", X.to_numpy(), y, BOUNDS)
+    assert np.allclose(model.predict(X.to_numpy()), model.predict(X))
+    assert surrogates.cross_validate("stepwise", X, y, k=4, seed=1) == surrogates.cross_validate(
+        "stepwise", X, y, k=4, seed=1)
+    with pytest.raises(ValueError, match="unknown surrogate family"):
+        surrogates.fit("spline", X, y)
+    with pytest.raises(ValueError, match="cannot fit"):
+        surrogates.fit("quadratic", X.iloc[:12], y[:12], BOUNDS)
+    table = surrogates.compare(X.iloc[:15], y[:15], k=3, seed=0, families=("quadratic", "stepwise"), bounds=BOUNDS)
+    assert np.isnan(table["cv_rmse"][0]) and list(table["best"]) == [False, True]
