@@ -7,16 +7,15 @@ meaningful on a shared machine; absolute rates move with the machine's load.
 import json
 import os
 import platform
-import subprocess
 
 from bench import liggghts as liggghts_bench
 from core import layout, names
 from core.jsonio import read_json, write_json
-from core.params import resolve
+from core.params import child_input, resolve
 from core.versions import versions
 from doe import cost
 from physics import clumps, elastic
-from runs.launch import child_env, run_one, yade_command
+from runs.launch import run_one, start, yade_command
 
 SHAPE = 2
 
@@ -28,13 +27,15 @@ def cpu_model():
     return platform.processor()
 
 
-def bare_yade(bed_file, steps, timeout):
-    """sphere-steps/s of the saved bed in a bare YADE scene (yade_scripts/bench_bare.py)."""
-    p = subprocess.run(yade_command("bench_bare", bed_file, steps), capture_output=True, text=True,
-                       timeout=timeout, env=child_env())
-    line = [ln for ln in p.stdout.splitlines() if ln.startswith("JSON")]
-    if p.returncode or not line:
-        raise RuntimeError(f"bare YADE bench failed:\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}")
+def bare_yade(bed_file, steps, timeout, out):
+    """sphere-steps/s of the saved bed in a bare YADE scene (yade_scripts/bench_bare.py), run in `out`."""
+    log = out / "bare.log"
+    log.unlink(missing_ok=True)
+    rc = start(yade_command("bench_bare", bed_file, steps), out, log, out, timeout=timeout)
+    text = log.read_text()
+    line = [ln for ln in text.splitlines() if ln.startswith("JSON")]
+    if rc or not line:
+        raise RuntimeError(f"bare YADE bench failed (exit {rc}):\n{text[-2000:]}")
     return json.loads(line[-1][4:])
 
 
@@ -79,7 +80,8 @@ def measured_core_hours(cfg, rate):
 
 def bench_run(cfg, out, profile, timeout, **extra):
     """yade_scripts/bench.py on the 2-sphere bucket into `out`; returns its result.json."""
-    rc = run_one(cfg, "bucket", {"profile": profile, "shape": SHAPE, **extra}, out, timeout=timeout, script="bench")
+    doc = child_input(cfg, "bucket", {"profile": profile, "shape": SHAPE, **extra}, out.name, "bench")
+    rc = run_one(doc, out, timeout)
     if rc != 0:
         raise RuntimeError(f"bench run failed (exit {rc}); log: {out / names.LOG}")
     return read_json(out / names.RESULT)
@@ -98,7 +100,7 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
     poured = bench_run(cfg, out / "poured", profile, timeout)
     from_fill = bench_run(cfg, out / "from_fill", profile, timeout, fill_file=str(out / "poured" / "fill.npz"))
     ours = from_fill if cfg["doe"]["fill"] == "shared" else poured
-    bare = bare_yade(out / "from_fill" / "bed.yade.gz", ours["settled"]["steps"], timeout)
+    bare = bare_yade(out / "from_fill" / "bed.yade.gz", ours["settled"]["steps"], timeout, out)
     lig = liggghts(cfg, profile, ours, out)
     settled = ours["settled"]["sphere_steps_per_s"]
     st = ours["settled"]

@@ -1,5 +1,6 @@
 """./study: one command line for the whole study (`./study -h` lists the steps)."""
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -64,8 +65,10 @@ def parse_sets(items):
 
 
 def cmd_run_one(cfg, args):
-    from runs import folder
+    from core.params import child_input
+    from runs import folder, procs
     from runs.launch import run_one
+    out = folder.check_out(args.out, args.force)
     explicit = parse_sets(args.set)
     explicit["profile"] = args.profile
     if args.shape is not None:
@@ -74,10 +77,17 @@ def cmd_run_one(cfg, args):
         explicit["fill_file"] = str(Path(str(explicit["fill_file"])).resolve())
         if not Path(explicit["fill_file"]).is_file():
             raise ConfigError("fill_file", explicit["fill_file"], "the fill.npz of a save_fill=1 run")
-    rc = run_one(cfg, args.rig, explicit, args.out, timeout=cfg["runner"]["run_timeout_s"])
-    out = Path(args.out)
-    if rc != 0 or not folder.finished(out):
-        print(f"run-one {args.rig} FAILED (exit {rc}); log: {out / names.LOG}", file=sys.stderr)
+    doc = child_input(cfg, args.rig, explicit, out.name)          # a bad parameter stops here, nothing written
+    try:
+        with procs.Children(out):
+            rc = run_one(doc, out, cfg["runner"]["run_timeout_s"])
+    except KeyboardInterrupt:
+        print(f"run-one {args.rig}: interrupted, the YADE run was stopped", file=sys.stderr)
+        return 130
+    why = folder.problem(out)
+    if rc != 0 or why:
+        print(f"run-one {args.rig} FAILED (exit {rc}{'; ' + why if why else ''}); log: {out / names.LOG}",
+              file=sys.stderr)
         tail = (out / names.LOG).read_text().splitlines()[-15:] if (out / names.LOG).exists() else []
         print("\n".join(tail), file=sys.stderr)
         return rc or 1
@@ -93,7 +103,9 @@ def cmd_design(cfg, args):
     prof = cfg["profiles"][args.profile]
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
-    print(f"tables: {len(tables)} x {len(dsg)} runs{fills} -> {root / 'batch'}")
+    reps = cfg["doe"]["replicates"]
+    print(f"tables: {len(tables)} x ({len(dsg)} points + {reps} replicates at the centre) runs{fills} "
+          f"-> {root / layout.BATCH}")
     per_run, total = cost.design_core_hours(cfg, args.profile)
     print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core; "
           "per run: its share of a shared fill included):")
@@ -120,19 +132,35 @@ def need(path, profile, step):
         raise ConfigError("--profile", profile, f"a profile with {path}: run ./study {step} first")
 
 
+@contextlib.contextmanager
+def owned(root, command):
+    """The results folder `root` locked for `command` (a second runner refuses, naming this one), the
+    leftovers of a dead runner ended, and every process started inside ended with it (runs.procs)."""
+    from runs import procs
+    from runs.lock import StudyLock
+    Path(root).mkdir(parents=True, exist_ok=True)
+    with StudyLock(root, command), procs.Children(root):
+        yield
+
+
 def cmd_run(cfg, args):
+    from doe import design
     from runs import runners
     root = layout.results_dir(args.profile)
     jobs = load_jobs(root)
     if not jobs:
         raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
+    design.check_tables(cfg, args.profile, root, jobs)
+    runners.check_rows(cfg, jobs)
     timeout = cfg["runner"]["run_timeout_s"]
     runner = (runners.DaskRunner(args.jobs, timeout, args.scheduler) if args.backend == "dask"
               else runners.LocalRunner(args.jobs))
     try:
-        failed = runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
+        with owned(root, "./study run"):
+            failed = runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
     except KeyboardInterrupt:
-        print("[run] interrupted: the runs in flight are lost; ./study run continues from here", file=sys.stderr)
+        print("[run] interrupted: the runs in flight are stopped and not counted; ./study run continues from here",
+              file=sys.stderr)
         return 130
     if failed:
         print(f"[run] {len(failed)} runs FAILED after {cfg['runner']['retries']} retries (logs kept):", file=sys.stderr)
@@ -189,7 +217,12 @@ def cmd_validate(cfg, args):
     need(root / layout.ANALYSIS / "optimum.json", args.profile, "analyze")
     opt = read_json(root / layout.ANALYSIS / "optimum.json")
     specs = validate.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
-    codes = validate.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
+    try:
+        with owned(root, "./study validate"):
+            codes = validate.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
+    except KeyboardInterrupt:
+        print("[validate] interrupted: the run in flight is stopped and not counted", file=sys.stderr)
+        return 130
     failed = [n for n, c in codes.items() if c != 0]
     if failed:
         print(f"[validate] FAILED: {', '.join(failed)} (logs in {root / 'validation'})", file=sys.stderr)
@@ -298,7 +331,9 @@ def build_parser():
     s.add_argument("--shape", type=int)
     s.add_argument("--profile", default="quick", choices=names.PROFILES)
     s.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one parameter (repeatable)")
-    s.add_argument("--out", required=True, help="run folder")
+    s.add_argument("--out", required=True, help="run folder (new, empty or an earlier run folder)")
+    s.add_argument("--force", action="store_true", help="write into --out even if it is a non-empty folder of "
+                   "something else")
     s.set_defaults(func=cmd_run_one)
 
     command("design", "seeded Latin hypercube -> design.csv and yade-batch tables", cmd_design)
@@ -339,9 +374,18 @@ def main(argv=None):
         os.environ["STUDY_CONFIG"] = str(Path(args.config).resolve())
     if args.results:
         os.environ["STUDY_RESULTS"] = str(Path(args.results).resolve())
+    from core.result_schema import BadResult
+    from runs.lock import LockHeld
     try:
         cfg = config.load()
         return args.func(cfg, args)
     except ConfigError as e:
         print(f"study {args.cmd}: bad input: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BadResult as e:
+        print(f"study {args.cmd}: bad result (that run counts as failed; ./study run or validate runs it again): {e}",
+              file=sys.stderr)
+        return 1
+    except LockHeld as e:
+        print(f"study {args.cmd}: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT

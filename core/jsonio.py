@@ -33,3 +33,14 @@ def has_nan(obj):
     if isinstance(obj, (list, tuple)):
         return any(has_nan(v) for v in obj)
     return False
+
+
+def nan_to_null(obj):
+    """`obj` (nested dicts/lists) with NaN and infinite numbers replaced by None (JSON null)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: nan_to_null(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [nan_to_null(v) for v in obj]
+    return obj

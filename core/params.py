@@ -6,14 +6,17 @@ cs = corn-smooth steel, cp = corn-steel plate; suffix _stat = static friction,
 _roll = rolling friction, _rest = restitution.
 
 `resolve` gives a run's parameters, `setup` the physics set-up besides them
-(materials, numerics, clump templates); `physics_hash` hashes only what changes a
-simulation: their values, not `source` texts, lab or report-only values
-(restitution_measured), nor where the run lives.
+(materials, numerics, clump templates), `child_input` all a YADE run reads (its
+params.json: those, and the lab data its measurement compares with);
+`physics_hash` hashes only what changes a simulation: parameter and set-up values,
+not `source` texts, lab or report-only values (restitution_measured), nor where
+the run lives.
 """
 import hashlib
 import json
 
-from core.config import check_rig, data_path, rig_values
+from core.config import check_rig, data_path, rig_values, scale_notes
+from core.lab import bucket_reference
 from core.names import BED_SHAPE, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
 from core.schema import FRACTION, POS, RIGS, ConfigError, Num, Str
 
@@ -125,6 +128,30 @@ def physics_hash(params, physics):
     """Hash of what changes a simulation: the resolved `params` and the `physics` set-up (values only)."""
     part = {"params": params, "setup": physics}
     return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:12]
+
+
+def lab_context(cfg, rig, params):
+    """What a run's own measurement compares with (not physics: left out of the physics hash)."""
+    lab = cfg["lab"]
+    if rig == "bucket":
+        return {"bucket_reference_h_mm": bucket_reference(cfg, params["length_mm"], params["cell_mm"]).tolist()}
+    if rig == "anchor":
+        return {"anchor_aor_deg": lab["anchor_aor_deg"]}
+    if rig == "auger":
+        return {"bulk_density_kg_m3": cfg["kernel"]["bulk_density_kg_m3"][0]}
+    return {}
+
+
+def child_input(cfg, rig, explicit, run_id, script=None):
+    """params.json content of run `run_id` of `rig` (run by yade_scripts/<script>.py, default the
+    rig's own; without its token): raises ConfigError naming the bad key before anything is written."""
+    params = resolve(cfg, rig, explicit)
+    physics = setup(cfg, rig, params)
+    return {"rig": rig, "script": script or rig, "run_id": run_id, "params": params,
+            "explicit": {k: v for k, v in explicit.items() if k not in NOT_COMPARED},
+            "setup": physics, "lab": lab_context(cfg, rig, params), "timeout_s": cfg["runner"]["run_timeout_s"],
+            "scale": scale_notes(cfg, rig, params["profile"]) if rig in SCALED_RIGS else {},
+            "config_hash": cfg["_hash"], "physics_hash": physics_hash(params, physics)}
 
 
 def steel_from_acrylic(cfg, ca_stat, ca_roll):

@@ -117,7 +117,7 @@ _RIGS = {
     "fill": {**FILL, "fill_file": STR},
     "density": {**FILL, "particle_density_kg_m3": NUM},
 }
-SCHEMAS = {name: RECORD({**keys, **RUN}) for name, keys in _RIGS.items()}
+SCHEMAS = {name: RECORD({**keys, **RUN}) for name, keys in {**_RIGS, "any": {}}.items()}   # any: what finish() adds
 
 
 def check(rig, result, path):

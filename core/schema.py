@@ -192,7 +192,7 @@ SPEC = Table({
                         "optimum": Table({k: FRACTION for k in ("cc_stat", "cc_roll", "ca_stat", "ca_roll")}),
                         "best_shape": Num(1, None, integer=True), "h_per_simulation_1_sphere": POS}),
     "doe": Table({"source": SRC, "seed": Num(0, None, integer=True), "fill": Str(("shared", "per_run")),
-                  "bounds": BOUNDS}),
+                  "bounds": BOUNDS, "replicates": Num(0, 50, integer=True)}),
     "analysis": Table({"source": SRC, "p_enter": Num(0.0, 1.0, lo_open=True), "p_leave": Num(0.0, 1.0, lo_open=True),
                        "n_random": Num(100, 10**7, integer=True), "seed": Num(0, None, integer=True),
                        "cv_folds": Num(2, 100, integer=True), "shape_height_scale_mm": POS,

@@ -25,7 +25,7 @@ def collect(cfg, jobs):
             continue
         res = read_json(j.run_dir / names.RESULT)
         row = {"run_id": j.name, "test": j.test, "shape": int(j.row["shape"]),
-               "point": j.name.rsplit("_", 1)[-1], **{f: j.row[f] for f in FACTORS}}
+               "point": j.name.rsplit("_", 1)[-1], "seed": int(j.row["seed"]), **{f: j.row[f] for f in FACTORS}}
         for k, v in res.items():
             if isinstance(v, (int, float, str, bool)) and k not in BOOKKEEPING:
                 row[k] = v

@@ -65,8 +65,9 @@ def run_core_hours(cfg, profile, test, shape, rate=None):
 
 
 def design_core_hours(cfg, profile):
-    """{(test, shape): core-hours per run} and the total over the design (shared fills included)."""
+    """{(test, shape): core-hours per run} and the total over the design and its replicates (shared
+    fills included)."""
     prof = cfg["profiles"][profile]
     rate = throughput()
     per_run = {(t, s): run_core_hours(cfg, profile, t, s, rate) for t in ("bucket", "anchor") for s in prof["shapes"]}
-    return per_run, sum(per_run.values()) * prof["doe_points"]
+    return per_run, sum(per_run.values()) * (prof["doe_points"] + cfg["doe"]["replicates"])

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from core import names
 from core.jsonio import read_json, write_json
+from core.params import child_input
 from core.schema import ConfigError
 from runs.launch import run_one
 
@@ -20,7 +21,7 @@ def fill(cfg, profile, shape, density, out):
     """One loose bucket fill at `density` [kg/m3] into `out`; returns its result.json."""
     explicit = {"profile": profile, "shape": int(shape), "seed": int(cfg["doe"]["seed"]),
                 "density_kg_m3": float(density)}
-    rc = run_one(cfg, "bucket", explicit, out, timeout=cfg["runner"]["run_timeout_s"], script="density")
+    rc = run_one(child_input(cfg, "bucket", explicit, Path(out).name, "density"), out, cfg["runner"]["run_timeout_s"])
     if rc != 0:
         raise RuntimeError(f"density fill failed (exit {rc}); log: {Path(out) / names.LOG}")
     return read_json(Path(out) / names.RESULT)

@@ -7,8 +7,9 @@ from pathlib import Path
 import pandas as pd
 from scipy.stats import qmc
 
-from core import layout
+from core import layout, names
 from core.names import FACTORS, TESTS
+from core.schema import ConfigError
 from doe.density import profile_density
 from runs.tables import write_table
 
@@ -60,29 +61,78 @@ def run_row(rid, shape, profile, seed, factors, density=None, fill=None):
             **({"fill_file": fill} if fill else {}), "out": f"{layout.RUNS}/{rid}"}
 
 
+def centre(bounds):
+    """{factor: centre of its bounds}, rounded like the design."""
+    return {f: round(0.5 * (bounds[f][0] + bounds[f][1]), DECIMALS) for f in FACTORS}
+
+
+def replicate_rows(cfg, test, shape, profile, density=None, fill=None):
+    """Rows of the [doe] replicates at the design centre: point c<k>, seed = doe.seed + k."""
+    seed, mid = cfg["doe"]["seed"], centre(cfg["doe"]["bounds"])
+    return [run_row(run_id(test, shape, f"c{k}"), shape, profile, seed + k, mid, density, fill)
+            for k in range(1, cfg["doe"]["replicates"] + 1)]
+
+
 def table_rows(design, test, shape, profile, seed, density=None, fill=None):
     """yade-batch rows of one (test, shape) table, one per design point (run_row)."""
     return [run_row(run_id(test, shape, rec["point"]), shape, profile, seed, rec, density, fill)
             for rec in design.to_dict("records")]
 
 
-def write(cfg, profile, root):
-    """design.csv and batch/<test>_s<shape>.table under `root` (and with doe.fill = "shared" the
-    fill each of them starts from, batch/fills/<test>_s<shape>.table); returns {table path: rows}."""
+def tables(cfg, profile, root):
+    """(design, {table path: rows}) of a profile: the Latin hypercube points and the replicates at
+    the centre per (test, shape) in batch/<test>_s<shape>.table and, with doe.fill = "shared", the
+    fill each table starts from in batch/fills/<test>_s<shape>.table (listed first)."""
     prof, root = cfg["profiles"][profile], Path(root)
     design = sample(cfg["doe"]["bounds"], prof["doe_points"], cfg["doe"]["seed"])
-    density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}   # fails first
-    root.mkdir(parents=True, exist_ok=True)
-    design.to_csv(root / layout.DESIGN_CSV, index=False)
-    clear_tables(root)
-    tables, seed, shared = {}, cfg["doe"]["seed"], cfg["doe"]["fill"] == "shared"
+    density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}
+    out, seed, shared = {}, cfg["doe"]["seed"], cfg["doe"]["fill"] == "shared"
     for test in TESTS:
         for shape in prof["shapes"]:
             fill = None
             if shared:
                 row = fill_row(test, shape, profile, seed, density[shape])
-                write_table(root / layout.BATCH / layout.FILLS / f"{test}_s{shape}.table", [row])
-                fill = f"{row['out']}/fill.npz"
-            rows = table_rows(design, test, shape, profile, seed, density[shape], fill)
-            tables[write_table(root / layout.BATCH / f"{test}_s{shape}.table", rows)] = rows
-    return design, tables
+                out[root / layout.BATCH / layout.FILLS / f"{test}_s{shape}.table"] = [row]
+                fill = f"{row['out']}/{names.FILL_NPZ}"
+            out[root / layout.BATCH / f"{test}_s{shape}.table"] = (
+                table_rows(design, test, shape, profile, seed, density[shape], fill)
+                + replicate_rows(cfg, test, shape, profile, density[shape], fill))
+    return design, out
+
+
+def write(cfg, profile, root):
+    """design.csv and the tables of `tables` under `root`; returns (design, {table path: rows})."""
+    design, rows = tables(cfg, profile, root)          # a bad density or config fails before anything is written
+    Path(root).mkdir(parents=True, exist_ok=True)
+    design.to_csv(Path(root) / layout.DESIGN_CSV, index=False)
+    clear_tables(root)
+    for path, table in rows.items():
+        write_table(path, table)
+    return design, {p: r for p, r in rows.items() if p.parent.name == layout.BATCH}
+
+
+def check_tables(cfg, profile, root, jobs):
+    """Every table row of `jobs` is the row ./study design writes for the design.csv and config of
+    now: ConfigError naming the table, line and column of the first difference (nothing is run)."""
+    design, expected = tables(cfg, profile, root)
+    written = Path(root) / layout.DESIGN_CSV
+    if not written.is_file() or not pd.read_csv(written).equals(design):
+        raise ConfigError(str(written), "design.csv", "the design of the current config: run ./study design")
+    by_table = {}
+    for j in jobs:
+        by_table.setdefault(j.table, []).append(j)
+    for path, rows in by_table.items():
+        want = expected.get(path)
+        if want is None:
+            raise ConfigError(str(path), "table", "a table ./study design writes for this config: run ./study design")
+        if len(rows) != len(want):
+            raise ConfigError(str(path), f"{len(rows)} rows", f"{len(want)} rows (design.csv and replicates)")
+        for job, row in zip(rows, want):
+            for col in sorted(set(row) | set(job.row)):
+                if col not in job.row:
+                    raise ConfigError(f"{path}:{job.line}: column {col}", None, f"{row[col]!r} (the column is missing)")
+                if col not in row:
+                    raise ConfigError(f"{path}:{job.line}: column {col}", job.row[col], "no such column in a design table")
+                if job.row[col] != row[col]:
+                    raise ConfigError(f"{path}:{job.line}: column {col}", job.row[col],
+                                      f"{row[col]!r}, the value of {row['description']} in design.csv and the config")

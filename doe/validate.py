@@ -9,7 +9,7 @@ from core.params import steel_from_acrylic
 from doe.density import profile_density
 from postproc.validation import speeds
 from runs import folder
-from runs.inputs import child_input
+from core.params import child_input
 from runs.launch import run_one
 
 
@@ -30,11 +30,12 @@ def run_all(cfg, root, specs, log=print):
     codes = {}
     for k, (name, (rig, explicit)) in enumerate(specs.items(), 1):
         out = Path(root) / layout.VALIDATION / name
-        if folder.current(out, child_input(cfg, rig, explicit, name)["physics_hash"]):
+        doc = child_input(cfg, rig, explicit, name)
+        if folder.current(out, doc["physics_hash"]):
             log(f"[validate] {k}/{len(specs)} {name}: done already")
             codes[name] = 0
             continue
         log(f"[validate] {k}/{len(specs)} {name}: running {rig} ...")
-        codes[name] = run_one(cfg, rig, explicit, out, timeout=cfg["runner"]["run_timeout_s"], root=root)
+        codes[name] = run_one(doc, out, cfg["runner"]["run_timeout_s"], root)
         log(f"[validate] {k}/{len(specs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}")
     return codes

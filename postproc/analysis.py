@@ -23,10 +23,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from core.names import FACTORS
-from postproc import desirability, mse, stepwise
-from core import jsonio, layout, names
+from core import jsonio, lab, layout, names, result_schema
 from core.config import data_path
+from core.names import FACTORS
+from postproc import calibration, desirability, mse, stepwise
 
 RESPONSE = {"bucket": "mse_mm2", "anchor": "mse_deg2"}
 PERCENTILES = (10, 20, 50, 80, 90)
@@ -44,7 +44,7 @@ def shape_rule(cfg):
 
 def run_errors(cfg, root, runs):
     """mse.csv rows: eq. 1 / eq. 2 recomputed from each run's saved data."""
-    x_lab, h_lab = mse.lab_profile(data_path(cfg, cfg["lab"]["bucket_profile_csv"]))
+    x_lab, h_lab = lab.lab_profile(data_path(cfg, cfg["lab"]["bucket_profile_csv"]))
     lab_len = cfg["rigs"]["bucket"]["length_mm"]
     rows = []
     for r in runs.to_dict("records"):
@@ -53,11 +53,11 @@ def run_errors(cfg, root, runs):
             prof = pd.read_csv(Path(root) / layout.RUNS / r["run_id"] / names.PROFILE_CSV)
             cell = float(prof.x_mm.iloc[1] - prof.x_mm.iloc[0])
             length = float(prof.x_mm.iloc[-1] + cell / 2)
-            _, h_ref = mse.profile_for_rig(x_lab, h_lab, lab_len, length, cell)
+            _, h_ref = lab.profile_for_rig(x_lab, h_lab, lab_len, length, cell)
             out["mse"] = mse.bucket_mse(prof.h_sim_mm.to_numpy(), h_ref)
             out["mean_abs_error"] = float(np.mean(np.abs(prof.h_sim_mm.to_numpy() - h_ref)))
         else:
-            res = jsonio.read_json(Path(root) / layout.RUNS / r["run_id"] / names.RESULT)
+            res = result_schema.load("anchor", Path(root) / layout.RUNS / r["run_id"] / names.RESULT)
             angles = np.asarray(res["aor_positions_deg"])
             out["mse"] = mse.anchor_mse(angles, cfg["lab"]["anchor_aor_deg"])
             out["mean_abs_error"] = float(np.mean(np.abs(angles - cfg["lab"]["anchor_aor_deg"])))
@@ -125,9 +125,10 @@ def analyze(cfg, root):
     (out / "optimum.json").unlink(missing_ok=True)      # validate must not use an optimum of an older analysis
     errors = run_errors(cfg, root, runs)
     errors.to_csv(out / "mse.csv", index=False)
-    shapes, best = compare_shapes(cfg, errors)
+    design = errors[~calibration.is_replicate(errors["point"])]   # the paper's method: the design points only
+    shapes, best = compare_shapes(cfg, design)
     shapes.to_csv(out / "shapes.csv", index=False)
-    models = fit_metamodels(cfg, errors)
+    models = fit_metamodels(cfg, design)
     jsonio.write_json(out / "metamodels.json", {str(s): {t: m.to_dict() for t, m in tm.items()}
                                                for s, tm in models.items()})
     an, bounds = cfg["analysis"], factor_bounds(cfg)
@@ -137,7 +138,12 @@ def analyze(cfg, root):
     prof = desirability.profiles(chosen, opt["best"], bounds, targets=opt["targets"])
     pd.concat([df.assign(factor=f) for f, df in prof.items()]).to_csv(out / "profiles.csv", index=False)
     identified = any(m.terms for m in chosen)
-    best_point = opt["best"] if identified else best_observed(errors[errors["shape"] == best])
+    best_point = opt["best"] if identified else best_observed(design[design["shape"] == best])
+    calib, tables = calibration.calibrate(cfg, errors, best, bounds)
+    for name, table in tables.items():
+        table.to_csv(out / f"{name}.csv", index=False)
+    calibration.noise_table(errors).to_csv(out / "noise.csv", index=False)
+    free = opt["free_factors"] if identified else list(FACTORS)
     summary = {"best_shape": best, "optimum": {k: float(v) for k, v in best_point.items()},
                "method": "desirability on the meta-models" if identified
                else "best design point (the meta-models selected no term)",
@@ -147,7 +153,10 @@ def analyze(cfg, root):
                # a model with no term predicts a constant: its desirability is 1 everywhere and does not steer
                "responses_without_terms": [m.response for m in chosen if not m.terms],
                "free_factors": opt["free_factors"] if identified else [],
+               "free_factor_reasons": calibration.free_factor_reasons(calib, free, len(design.point.unique())),
+               "optimum_in_calibrated_set": calibration.in_set(calib, best_point),
                "targets": {k: [float(a), float(b)] for k, (a, b) in opt["targets"].items()},
                "n_random": an["n_random"], "seed": an["seed"]}
+    jsonio.write_json(out / "calibration.json", jsonio.nan_to_null(calib))
     jsonio.write_json(out / "optimum.json", summary)
     return summary, shapes, models

@@ -1,16 +1,19 @@
 """A run folder: made and marked by the parent, which writes params.json (with a fresh run
 token) before YADE starts; the child writes result.json carrying the same token.
 
-A run counts (`finished`) only with a result.json free of NaN whose token is the one of
-its params.json, so a result written by a process of an earlier attempt is never counted;
-it is current when its params.json also has the physics hash the config gives now."""
+A run counts (`finished`) only with a result.json that passes its rig's schema
+(core.result_schema: types, finiteness, required keys) and whose token is the one of its
+params.json, so a result written by a process of an earlier attempt is never counted; it
+is current when its params.json also has the physics hash the config gives now."""
 import json
 import shutil
 import uuid
 from pathlib import Path
 
-from core import names
-from core.jsonio import has_nan, read_json, write_json
+from core import names, result_schema
+from core.config import ROOT
+from core.jsonio import read_json, write_json
+from core.schema import ConfigError
 
 
 def new_token():
@@ -19,7 +22,7 @@ def new_token():
 
 
 def prepare(run_dir, doc, attempt=0):
-    """Fresh run folder for `doc` (runs.inputs.child_input): marker, params.json with a new token;
+    """Fresh run folder for `doc` (core.params.child_input): marker, params.json with a new token;
     old results removed, a previous attempt's log kept as log.attempt<k>.txt. Returns the token."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -42,24 +45,66 @@ def read(run_dir, name):
         return None
 
 
+def schema_name(doc):
+    """The result schema of a run from its params.json: the fill of a save_fill run, else its
+    script's (None for a script without one, e.g. the bench)."""
+    name = "fill" if doc["params"].get("save_fill") else doc.get("script", doc["rig"])
+    return name if name in result_schema.SCHEMAS else None
+
+
+def problem(run_dir):
+    """Why the result of a run does not count, or None when it does."""
+    params = read(run_dir, names.PARAMS)
+    path = Path(run_dir) / names.RESULT
+    if not isinstance(params, dict) or "run_token" not in params:
+        return f"{Path(run_dir) / names.PARAMS}: missing or not written by ./study"
+    if not path.is_file():
+        return f"{path}: missing"
+    try:
+        result = json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        return f"{path}: not readable JSON ({e})"
+    if not isinstance(result, dict) or result.get("run_token") != params["run_token"]:
+        return f"{path}: not written by the process this runner started for it (run token differs)"
+    try:
+        result_schema.check(schema_name(params) or "any", result, path)
+    except result_schema.BadResult as e:
+        return str(e)
+    return None
+
+
 def finished(run_dir):
-    """result.json free of NaN next to a params.json with the same run token."""
-    params, result = read(run_dir, names.PARAMS), read(run_dir, names.RESULT)
-    if not isinstance(params, dict) or not isinstance(result, dict) or has_nan(result):
-        return False
-    return result.get("run_token") == params.get("run_token") is not None
+    """The run's result.json counts (problem() is None)."""
+    return problem(run_dir) is None
 
 
 def current(run_dir, physics_hash):
-    """A finished run made with this physics hash (runs.inputs.child_input)."""
+    """A finished run made with this physics hash (core.params.child_input)."""
     return finished(run_dir) and (read(run_dir, names.PARAMS) or {}).get("physics_hash") == physics_hash
 
 
 def state(run_dir, physics_hash):
-    """Why a run does not count: 'not run', 'failed' or 'stale' (made with another physics input)."""
+    """Why a run does not count: 'not run', 'failed: <why>' or 'stale' (made with another physics input)."""
     params = read(run_dir, names.PARAMS)
     if params is None:
         return "not run"
     if params.get("physics_hash") == physics_hash:
-        return "failed"
+        return f"failed: {problem(run_dir) or 'no result'}"
     return "stale: params.json differs from its table row or physics config"
+
+
+def check_out(path, force=False):
+    """A folder `./study run-one --out` may write into: not /, the home folder or the project,
+    and when not empty a run folder of this project (its marker file), unless `force`."""
+    path = Path(path).resolve()
+    forbidden = {Path("/"), Path.home().resolve(), ROOT, ROOT.parent}
+    if path in forbidden:
+        raise ConfigError("--out", str(path), "a folder of its own for the run (not /, the home folder or the project)")
+    if force or not path.exists():
+        return path
+    if not path.is_dir():
+        raise ConfigError("--out", str(path), "a folder (this is a file)")
+    if any(path.iterdir()) and not (path / names.MARKER).is_file():
+        raise ConfigError("--out", str(path), "an empty folder or a run folder of this project "
+                          f"(no {names.MARKER} marker here; --force to use it anyway)")
+    return path

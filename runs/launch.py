@@ -8,7 +8,6 @@ from pathlib import Path
 from core import names
 from core.config import ROOT
 from runs import folder, procs
-from runs.inputs import child_input
 from runs.tables import write_table
 
 SCRIPTS = ROOT / "yade_scripts"
@@ -61,12 +60,11 @@ def run_yade(script, table, line, cwd, run_dir, root, timeout=None):
                  run_dir=run_dir)
 
 
-def run_one(cfg, rig, explicit, out, timeout=None, script=None, root=None):
-    """Check the parameters, write `out`/params.json, then run `rig` (or `script` on the rig's
-    parameters) there. Returns the exit code. Nothing is written when a parameter is bad
-    (ConfigError first); old results in `out` are removed before YADE starts."""
+def run_one(doc, out, timeout=None, root=None):
+    """Write `out`/params.json of the resolved run `doc` (core.params.child_input), then run its
+    script there; returns the exit code. Old results in `out` are removed before YADE starts;
+    `root`: the results folder whose registry lists the child (default `out`)."""
     out = Path(out).resolve()
-    doc = child_input(cfg, rig, explicit, out.name)
     folder.prepare(out, doc)
     table = write_table(out / "run.table", [{"description": out.name, "out": str(out)}])
-    return run_yade(script or rig, table, 2, out, out, root or out, timeout)
+    return run_yade(doc["script"], table, 2, out, out, root or out, timeout)

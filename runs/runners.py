@@ -21,8 +21,9 @@ from pathlib import Path
 from core import layout
 from core.names import TESTS
 from core.params import NOT_COMPARED
+from core.schema import ConfigError
 from runs import folder, launch
-from runs.inputs import child_input
+from core.params import child_input
 from runs.tables import read_table, write_table
 
 
@@ -60,7 +61,7 @@ class Job:
         return self.root / self.row["fill_file"] if self.row.get("fill_file") else None
 
     def doc(self, cfg):
-        """params.json content of this run (runs.inputs.child_input), resolved once."""
+        """params.json content of this run (core.params.child_input), resolved once."""
         if self._doc is None:
             self._doc = child_input(cfg, self.test, self.explicit, self.name)
         return self._doc
@@ -81,6 +82,16 @@ def load_jobs(root):
                 raise ValueError(f"{table}:{line}: missing columns {sorted(missing)}")
             jobs.append(Job(test, table, line, row, Path(root)))
     return jobs
+
+
+def check_rows(cfg, jobs):
+    """Resolve every row before anything is deleted or started: ConfigError naming the table,
+    line and column of the first bad value."""
+    for j in jobs:
+        try:
+            j.doc(cfg)
+        except ConfigError as e:
+            raise ConfigError(f"{j.table}:{j.line}: column {e.key}", e.value, e.allowed) from None
 
 
 def is_done(job, cfg):

@@ -10,7 +10,7 @@ from conftest import ROOT, run_rig
 from core import config
 from physics import clumps
 from runs import folder, launch
-from runs.inputs import child_input
+from core.params import child_input
 
 CFG = config.load()
 

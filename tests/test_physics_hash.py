@@ -5,7 +5,7 @@ import copy
 import pytest
 
 from core import config
-from runs.inputs import child_input
+from core.params import child_input
 
 CFG = config.load()
 

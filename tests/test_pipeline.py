@@ -31,7 +31,8 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     auger = json.loads((root / "validation" / "auger_450" / "result.json").read_text())
     assert summary["validation"]["mass_flow_kg_s"]["450"] == auger["mass_flow_kg_s"]
     runs = pd.read_csv(root / "runs.csv")
-    assert len(runs) == 12 and runs["aor_deg"].notna().all()
+    assert len(runs) == 24 and runs["aor_deg"].notna().all()          # 2 tests x 2 shapes x (3 points + 3 replicates)
     again = subprocess.run([str(ROOT / "run_all.sh"), "--profile", "smoke"], cwd=ROOT, env=env,
                            capture_output=True, text=True, timeout=600)
-    assert again.returncode == 0 and again.stdout.count("done already (skipped)") == 6
+    assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
+    assert "24 already done, 0 to run" in again.stdout and again.stdout.count(": done already") == 4

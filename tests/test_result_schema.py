@@ -41,6 +41,7 @@ GOOD = {   # transcribed from yade_scripts/*.py (RUN.finish / measure) and bed.s
               "swept_volume_per_turn_m3": 1e-4, "facets": {"screw": 4000, "tube": 800}},
     "fill": {**FILL, "fill_file": "/x/results/smoke/fills/bucket_s2_fill/fill.npz"},
     "density": {**FILL, "particle_density_kg_m3": 1260.0},
+    "any": {},                                               # a run of a script without a schema (bench)
 }
 
 

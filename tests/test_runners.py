@@ -15,6 +15,7 @@ from runs import tables
 
 BOUNDS = {"cc_stat": [0.1, 0.55], "cc_roll": [0.0, 0.1], "ca_stat": [0.1, 0.55], "ca_roll": [0.0, 0.1]}
 SMALL = ("shapes = [1, 2]\ndoe_points = 3", "shapes = [1]\ndoe_points = 2")   # smoke: 1 shape x 2 points
+ONE_REPLICATE = ("replicates = 3", "replicates = 1")
 
 
 def test_design_is_pinned_for_a_seed():
@@ -38,7 +39,8 @@ def test_table_round_trip_and_malformed_rows(tmp_path):
 
 
 def design_small(tmp_path, config_copy, *replacements):
-    env = {"STUDY_CONFIG": str(config_copy(SMALL, *replacements)), "STUDY_RESULTS": str(tmp_path / "results")}
+    env = {"STUDY_CONFIG": str(config_copy(SMALL, ONE_REPLICATE, *replacements)),
+           "STUDY_RESULTS": str(tmp_path / "results")}
     p = study("design", "--profile", "smoke", env=env)
     assert p.returncode == 0, p.stderr
     return env, tmp_path / "results" / "smoke"
@@ -49,11 +51,12 @@ def test_run_and_collect_complete_runs_csv(tmp_path, config_copy, backend, fill)
     env, root = design_small(tmp_path, config_copy, ('fill = "per_run"', f'fill = "{fill}"'))
     p = study("run", "--profile", "smoke", "--backend", backend, env=env)
     assert p.returncode == 0, p.stdout + p.stderr
-    assert "[run] 4/4 done, 0 failed" in p.stdout
+    assert "[run] 6/6 done, 0 failed" in p.stdout
     p = study("collect", "--profile", "smoke", env=env)
     assert p.returncode == 0, p.stderr
     runs = pd.read_csv(root / "runs.csv")
-    assert sorted(runs.run_id) == ["anchor_s1_p01", "anchor_s1_p02", "bucket_s1_p01", "bucket_s1_p02"]
+    assert sorted(runs.run_id) == ["anchor_s1_c1", "anchor_s1_p01", "anchor_s1_p02", "bucket_s1_c1", "bucket_s1_p01",
+                                   "bucket_s1_p02"]
     shared = fill == "shared"                          # one fill per test and shape, made first, else none
     for test in ("bucket", "anchor"):
         assert (root / "fills" / f"{test}_s1_fill" / "fill.npz").is_file() == shared
@@ -67,7 +70,7 @@ def test_run_and_collect_complete_runs_csv(tmp_path, config_copy, backend, fill)
 
 def test_killed_run_is_rerun_and_finished_runs_are_kept(tmp_path, config_copy):
     env, root = design_small(tmp_path, config_copy)
-    proc = subprocess.Popen(["/usr/bin/python3", str(ROOT / "study"), "run", "--profile", "smoke", "--jobs", "1"],
+    proc = subprocess.Popen([str(ROOT / "study"), "run", "--profile", "smoke", "--jobs", "1"],
                             env=dict(os.environ, **env), cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             start_new_session=True)
     deadline = time.time() + 600
@@ -77,13 +80,13 @@ def test_killed_run_is_rerun_and_finished_runs_are_kept(tmp_path, config_copy):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     done_before = {p.parent.name: p.stat().st_mtime for p in root.glob("runs/*/result.json")}
-    assert 1 <= len(done_before) < 4
+    assert 1 <= len(done_before) < 6
     p = study("run", "--profile", "smoke", env=env)
     assert p.returncode == 0, p.stdout + p.stderr
-    assert f"{len(done_before)} already done, {4 - len(done_before)} to run" in p.stdout
+    assert f"{len(done_before)} already done, {6 - len(done_before)} to run" in p.stdout
     for name, mtime in done_before.items():           # finished runs were not run again
         assert (root / "runs" / name / "result.json").stat().st_mtime == mtime
-    assert len(list(root.glob("runs/*/result.json"))) == 4
+    assert len(list(root.glob("runs/*/result.json"))) == 6
 
 
 def test_nan_result_and_malformed_table_are_refused(tmp_path, config_copy):
@@ -94,13 +97,13 @@ def test_nan_result_and_malformed_table_are_refused(tmp_path, config_copy):
     data["aor_deg"] = float("nan")
     res.write_text(json.dumps(data))                   # a run that wrote NaN
     p = study("collect", "--profile", "smoke", env=env)
-    assert p.returncode == 1 and "bucket_s1_p01 (failed)" in p.stderr
+    assert p.returncode == 1 and "bucket_s1_p01 (failed: " in p.stderr and "aor_deg" in p.stderr
     assert not (root / "runs.csv").exists()            # nothing half-written
     p = study("run", "--profile", "smoke", env=env)    # the NaN run is run again, not counted
-    assert p.returncode == 0 and "3 already done, 1 to run" in p.stdout
+    assert p.returncode == 0 and "5 already done, 1 to run" in p.stdout
     assert study("collect", "--profile", "smoke", env=env).returncode == 0
     runs = pd.read_csv(root / "runs.csv")
-    assert len(runs) == 4 and runs["aor_deg"].notna().all()
+    assert len(runs) == 6 and runs["aor_deg"].notna().all()
     table = root / "batch" / "anchor_s1.table"
     table.write_text(table.read_text().replace("'smoke'", "'smoke' 99", 1))
     p = study("run", "--profile", "smoke", env=env)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from postproc import angles, mse, surface
-from core import config
+from core import config, lab
 
 R = 4e-3                                          # sphere radius [m]
 BUCKET_L = 0.25                                   # lab bucket length [m]
@@ -319,24 +319,24 @@ def test_anchor_mse_is_eq2():
 
 def test_lab_profile_and_rig_profile():
     cfg = config.load()
-    x, h = mse.lab_profile(config.data_path(cfg, cfg["lab"]["bucket_profile_csv"]))
+    x, h = lab.lab_profile(config.data_path(cfg, cfg["lab"]["bucket_profile_csv"]))
     assert x.size == 50 and x[0] == 2.5 and x[-1] == 247.5
-    xr, hr = mse.profile_for_rig(x, h, 250.0, 125.0, 5.0)
+    xr, hr = lab.profile_for_rig(x, h, 250.0, 125.0, 5.0)
     assert xr == pytest.approx(np.arange(2.5, 125, 5.0))
     assert hr == pytest.approx(h[-25:], abs=1e-9)                  # the lab cells nearest the gate
     # the shipped CSV holds (250 - x) tan(21.1 deg) rounded to 0.001 mm
     assert hr == pytest.approx((125.0 - xr) * math.tan(math.radians(21.1)), abs=5e-4)
-    x4, h4 = mse.profile_for_rig(x, h, 250.0, 60.0, 4.0)           # other cells: interpolated on d
+    x4, h4 = lab.profile_for_rig(x, h, 250.0, 60.0, 4.0)           # other cells: interpolated on d
     inner = 60.0 - x4 > 2.5                                        # the gate cell: nearest lab cell
     assert h4[inner] == pytest.approx((60.0 - x4[inner]) * math.tan(math.radians(21.1)), abs=5e-4)
     assert h4[~inner] == pytest.approx([h[-1]])
     for too_long, not_whole in ((300.0, 5.0), (62.0, 4.0)):
         with pytest.raises(ValueError):
-            mse.profile_for_rig(x, h, 250.0, too_long, not_whole)
+            lab.profile_for_rig(x, h, 250.0, too_long, not_whole)
 
 
 def test_lab_profile_rejects_a_wrong_header(tmp_path):
     path = tmp_path / "p.csv"
     path.write_text("# comment\nx,h\n1,2\n")
     with pytest.raises(ValueError):
-        mse.lab_profile(path)
+        lab.lab_profile(path)

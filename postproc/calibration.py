@@ -1,0 +1,120 @@
+"""What a calibration needs beside the paper's method (postproc.analysis): the noise floor from
+the replicates at the design centre, surrogates of each response compared by k-fold
+cross-validation, the calibrated set, Sobol indices and the Pareto front of the two MSEs.
+
+Responses (on the best shape's runs, design points and replicates together):
+  bucket_aor_deg, anchor_aor_deg: the angles;  bucket_mse_mm2, anchor_mse_deg2: eq. 1 / eq. 2.
+The family with the lowest CV RMSE (within 5 %, the simplest first: postproc.surrogates.compare)
+is used for everything that follows. Files in results/<profile>/analysis/: noise.csv,
+surrogates.csv, calibrated_set.csv (a sample of the set), calibrated_factors.csv, sobol.csv,
+pareto.csv and calibration.json (all of it, for the report and summary.json).
+"""
+import numpy as np
+import pandas as pd
+
+from core.names import FACTORS
+from postproc import calibrated_set, noise, pareto, sensitivity, surrogates
+
+RESPONSES = {"bucket_aor_deg": ("bucket", "aor_deg"), "anchor_aor_deg": ("anchor", "aor_deg"),
+             "bucket_mse_mm2": ("bucket", "mse"), "anchor_mse_deg2": ("anchor", "mse")}
+SAMPLE_ROWS = 2000            # rows of the calibrated set written to calibrated_set.csv
+SOBOL_N = 1024                # base sample of the Sobol indices (n (d + 2) surrogate calls)
+
+
+def is_replicate(points):
+    """Rows of the replicates at the design centre (points c1, c2, ...; design points are p01, ...)."""
+    return pd.Series(points).astype(str).str.startswith("c").to_numpy()
+
+
+def response_data(errors, shape):
+    """{response: (X DataFrame, y array, replicate mask)} of one shape (errors: analysis mse.csv rows)."""
+    out = {}
+    for name, (test, column) in RESPONSES.items():
+        g = errors[(errors["shape"] == shape) & (errors["test"] == test)]
+        out[name] = (g[list(FACTORS)].reset_index(drop=True), g[column].to_numpy(float), is_replicate(g["point"]))
+    return out
+
+
+def noise_table(errors):
+    """noise.csv: per shape and response the replicate mean, sd and n."""
+    rows = []
+    for shape in sorted(errors["shape"].unique()):
+        for name, (_, y, rep) in response_data(errors, shape).items():
+            rows.append({"shape": int(shape), "response": name, **noise.noise_floor(y[rep])})
+    return pd.DataFrame(rows)
+
+
+def lack_of_fit(model, X, y):
+    """Pure-error lack-of-fit test of a stepwise surrogate, or None without replicates or df."""
+    try:
+        return noise.lack_of_fit(X.to_numpy(), y, model.predict(X), len(model.terms) + 1)
+    except ValueError:
+        return None
+
+
+def calibrate(cfg, errors, shape, bounds):
+    """Everything of the module docstring for `shape`; returns (calibration dict, {file: DataFrame})."""
+    an, lab = cfg["analysis"], cfg["lab"]
+    data = response_data(errors, shape)
+    noise_rows = noise_table(errors)
+    sd = {r: float(noise_rows[(noise_rows["shape"] == shape) & (noise_rows.response == r)]["sd"].iloc[0])
+          for r in RESPONSES}
+    chosen, comparison, tables = {}, [], {}
+    for r, (X, y, _) in data.items():
+        cmp = surrogates.compare(X, y, k=min(an["cv_folds"], len(y)), seed=an["seed"], bounds=bounds)
+        family = cmp.loc[cmp.best, "family"].iloc[0]
+        chosen[r] = surrogates.fit(family, X, y, bounds=bounds, seed=an["seed"])
+        lof = lack_of_fit(surrogates.fit("stepwise", X, y, bounds=bounds, seed=an["seed"]), X, y)
+        comparison += [{"response": r, **row, "noise_sd": sd[r], "lack_of_fit_p_stepwise": lof and lof["p"]}
+                       for row in cmp.to_dict("records")]
+    tables["surrogates"] = pd.DataFrame(comparison)
+    targets = {"bucket_aor_deg": (lab["bucket_aor_deg"], lab["bucket_aor_sd_deg"]),
+               "anchor_aor_deg": (lab["anchor_aor_deg"], lab["anchor_aor_sd_deg"])}
+    seed_sd = {r: (sd[r] if np.isfinite(sd[r]) else 0.0) for r in targets}
+    cs = calibrated_set.calibrated_set({r: chosen[r] for r in targets}, targets, seed_sd, bounds,
+                                       n=an["n_random"] * 4, seed=an["seed"])
+    tables["calibrated_set"] = cs["accepted"].head(SAMPLE_ROWS)
+    tables["calibrated_factors"] = cs["factors"]
+    sobol = pd.concat([sensitivity.sobol_indices(chosen[r].predict, bounds, n=SOBOL_N, seed=an["seed"])
+                       .assign(response=r) for r in RESPONSES])
+    tables["sobol"] = sobol
+    grid = pd.DataFrame(np.random.default_rng(an["seed"]).uniform(*np.array(list(bounds.values())).T,
+                                                                  size=(an["n_random"], len(bounds))),
+                        columns=list(bounds))
+    for r in ("bucket_mse_mm2", "anchor_mse_deg2"):
+        grid[r] = chosen[r].predict(grid)
+    tables["pareto"] = pareto.front(grid, "bucket_mse_mm2", "anchor_mse_deg2")
+    best = tables["surrogates"][tables["surrogates"].best]
+    calibration = {
+        "shape": int(shape),
+        "noise": {r: {"sd": sd[r], "n": int(data[r][2].sum())} for r in RESPONSES},
+        "surrogates": {row.response: {"family": row.family, "cv_rmse": row.cv_rmse,
+                                      "cv_rmse_over_noise_sd": row.cv_rmse / sd[row.response]}
+                       for row in best.itertuples()},
+        "calibrated_set": {row.factor: {"lo": row.lo, "hi": row.hi, "verdict": row.verdict, "text": row.text}
+                           for row in cs["factors"].itertuples()},
+        "calibrated_set_size": len(cs["accepted"]), "calibrated_set_acceptance": cs["acceptance"],
+        "sobol": {r: {row.factor: {"S1": row.S1, "S1_conf": row.S1_conf, "ST": row.ST, "ST_conf": row.ST_conf}
+                      for row in g.itertuples()} for r, g in sobol.groupby("response")},
+        "pareto_points": len(tables["pareto"])}
+    return calibration, tables
+
+
+def free_factor_reasons(calibration, free, design_points):
+    """{factor: why} for each factor the desirability optimum leaves free: its largest total Sobol
+    index over the two MSE responses (small: no effect in these tests), or the design size."""
+    out = {}
+    for f in free:
+        st = max(calibration["sobol"][r][f]["ST"] for r in ("bucket_mse_mm2", "anchor_mse_deg2"))
+        out[f] = (f"total Sobol index at most {st:.2f} on the two MSEs: little effect in these tests" if st < 0.1
+                  else f"total Sobol index {st:.2f} on an MSE surrogate, yet no stepwise term entered with "
+                       f"{design_points} design points: the design is too small to resolve it")
+    return out
+
+
+def in_set(calibration, point):
+    """Whether `point` {factor: value} lies inside every factor interval of the calibrated set."""
+    cs = calibration["calibrated_set"]
+    return all(np.isfinite(cs[f]["lo"]) and cs[f]["lo"] <= point[f] <= cs[f]["hi"] for f in FACTORS)
+
+
