@@ -275,18 +275,39 @@ def cmd_bench(cfg, args):
     return 0
 
 
-def cmd_fill_bias(cfg, args):
-    from doe import fill_bias, runners
-    from doe.density import profile_density
+def check_shape_and_seeds(cfg, args):
+    """Bad-input errors for --shape (a clump template) and --seeds (2 or more, >= 0)."""
     if str(args.shape) not in cfg["clumps"]:
         raise ConfigError("--shape", args.shape, f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
     if len(set(args.seeds)) < 2 or min(args.seeds) < 0:
         raise ConfigError("--seeds", args.seeds, "at least 2 different seeds >= 0 (the scatter needs them)")
+
+
+def run_checked(cfg, root, jobs_n, label):
+    """Run the tables under `root` (a side study: fill-bias, rig-check) under its lock; returns
+    (jobs, failed jobs), or None when interrupted."""
+    from runs import runners
+    jobs = runners.load_jobs(root)
+    runners.check_rows(cfg, jobs)
+    try:
+        with owned(root, f"./study {label}"):
+            return jobs, runners.run_design(cfg, jobs, runners.LocalRunner(jobs_n), cfg["runner"]["retries"])
+    except KeyboardInterrupt:
+        print(f"[{label}] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
+        return None
+
+
+def cmd_fill_bias(cfg, args):
+    from doe import fill_bias
+    from doe.density import profile_density
+    check_shape_and_seeds(cfg, args)
     root = layout.results_dir(args.profile) / "fill_bias"
     density = profile_density(cfg, args.profile, args.shape, layout.results_dir(args.profile))
     fill_bias.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
-    jobs = runners.load_jobs(root)
-    failed = runners.run_design(cfg, jobs, runners.LocalRunner(args.jobs), cfg["runner"]["retries"])
+    done = run_checked(cfg, root, args.jobs, "fill-bias")
+    if done is None:
+        return 130
+    jobs, failed = done
     runs = fill_bias.angles(cfg, jobs)
     runs.to_csv(root / layout.RUNS_CSV, index=False)
     verdict = fill_bias.verdict(runs)
@@ -294,6 +315,31 @@ def cmd_fill_bias(cfg, args):
     print(verdict.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     print(f"fill-bias: {root / 'fill_bias.csv'}" + (f"; {len(failed)} runs FAILED" if failed else ""))
     return 1 if failed else 0
+
+
+def cmd_rig_check(cfg, args):
+    from doe import rig_check
+    from doe.density import profile_density
+    from postproc.rig_check import rig_check as verdicts
+    check_shape_and_seeds(cfg, args)
+    root = layout.results_dir(args.profile) / "rig_check"
+    density = profile_density(cfg, args.profile, args.shape, layout.results_dir(args.profile))
+    rig_check.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
+    done = run_checked(cfg, root, args.jobs, "rig-check")
+    if done is None:
+        return 130
+    jobs, failed = done
+    runs = rig_check.angles(cfg, jobs)
+    runs.to_csv(root / "runs.csv", index=False)
+    result, table = verdicts(runs, rig_check.references(args.shape))
+    write_json(root / "rig_check.json", {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
+                                         "points": rig_check.points(cfg), **result})
+    table.to_csv(root / "rig_check.csv", index=False)
+    print(table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    passed = all(r["verdicts"]["pass"] for r in result["rigs"].values())
+    print(f"rig-check: {'PASS' if passed else 'FAIL'} -> {root / 'rig_check.json'}"
+          + (f"; {len(failed)} runs FAILED" if failed else ""))
+    return 0 if passed and not failed else 1
 
 
 def cmd_density(cfg, args):
@@ -358,6 +404,12 @@ def build_parser():
                 cmd_fill_bias)
     s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
     s.add_argument("--seeds", type=int, nargs="+", default=[11, 12, 13], help="fill seeds (default 11 12 13)")
+    s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
+
+    s = command("rig-check", "low corner, Table 2, high corner on each calibration rig: does the angle rise "
+                "as on the paper's rigs?", cmd_rig_check)
+    s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
+    s.add_argument("--seeds", type=int, nargs="+", default=[11, 12], help="seeds (default 11 12)")
     s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")

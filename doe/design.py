@@ -61,6 +61,12 @@ def run_row(rid, shape, profile, seed, factors, density=None, fill=None):
             **({"fill_file": fill} if fill else {}), "out": f"{layout.RUNS}/{rid}"}
 
 
+def corners(cfg):
+    """{corner: {factor: value}} of the design bounds: all four factors low, then all high."""
+    b = cfg["doe"]["bounds"]
+    return {"low": {f: float(b[f][0]) for f in FACTORS}, "high": {f: float(b[f][1]) for f in FACTORS}}
+
+
 def centre(bounds):
     """{factor: centre of its bounds}, rounded like the design."""
     return {f: round(0.5 * (bounds[f][0] + bounds[f][1]), DECIMALS) for f in FACTORS}

@@ -14,18 +14,12 @@ import pandas as pd
 
 from core import layout, names
 from core.jsonio import read_json
-from core.names import FACTORS, TESTS
-from doe.design import clear_tables, fill_row, run_row
+from core.names import TESTS
+from doe.design import clear_tables, corners, fill_row, run_row
 from runs.runners import is_done
 from runs.tables import write_table
 
 MODES = ("own", "shared")
-
-
-def corners(cfg):
-    """{corner: {factor: value}} of the design bounds."""
-    b = cfg["doe"]["bounds"]
-    return {"low": {f: float(b[f][0]) for f in FACTORS}, "high": {f: float(b[f][1]) for f in FACTORS}}
 
 
 def write(cfg, profile, shape, seeds, root, density=None):

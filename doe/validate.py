@@ -1,10 +1,11 @@
-"""`./study validate`, the runs: verification at the optimum (bucket, anchor) and the auger
-at the config's speeds ([lab].mass_flow_kg_s keys), into results/<profile>/validation/<name>/
+"""`./study validate`, the runs: verification at the optimum (bucket, anchor; at the design seed
+and, with [doe] replicates = R, R - 1 more seeds) and the auger at the config's speeds ([lab].mass_flow_kg_s keys), into results/<profile>/validation/<name>/
 (skipped when finished with the same physics); postproc.validation summarises them.
 """
 from pathlib import Path
 
 from core import layout
+from core.names import TESTS
 from core.params import steel_from_acrylic
 from doe.density import profile_density
 from postproc.validation import speeds
@@ -18,7 +19,11 @@ def run_specs(cfg, profile, optimum, shape, seed, root):
     rho = profile_density(cfg, profile, shape, root)
     base = {"profile": profile, "shape": int(shape), "seed": int(seed), **optimum,
             **({} if rho is None else {"density_kg_m3": rho})}
-    specs = {"verify_bucket": ("bucket", base), "verify_anchor": ("anchor", base)}
+    specs = {}
+    for test in TESTS:                       # verify_<test> at the design seed, then the replicates' seeds
+        specs[f"verify_{test}"] = (test, base)
+        for k in range(1, cfg["doe"]["replicates"]):
+            specs[f"verify_{test}_seed{seed + k}"] = (test, {**base, "seed": int(seed + k)})
     steel = steel_from_acrylic(cfg, optimum["ca_stat"], optimum["ca_roll"])
     for rpm in speeds(cfg):
         specs[f"auger_{rpm}"] = ("auger", {**base, **steel, "rpm": float(rpm)})

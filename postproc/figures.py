@@ -169,3 +169,40 @@ def pile_profiles(piles, path):
     axes[0].set_ylabel("pile height above the plate (mm)")
     fig.suptitle("Grain auger: pile shapes on the steel plate (highest point per ring)")
     return save(fig, path)
+
+
+def calibrated_pairs(sample, bounds, optimum, path):
+    """2-D projections of the calibrated set (analysis/calibrated_set.csv) over the bounds, with the
+    desirability optimum marked."""
+    factors = list(bounds)
+    n = len(factors)
+    fig, axes = plt.subplots(n, n, figsize=(2.3 * n, 2.3 * n), layout="constrained", squeeze=False)
+    for i, fy in enumerate(factors):
+        for j, fx in enumerate(factors):
+            ax = axes[i, j]
+            if i == j:
+                ax.hist(sample[fx], bins=20, range=bounds[fx], color=OURS)
+                ax.axvline(optimum[fx], color="tab:red")
+            else:
+                ax.scatter(sample[fx], sample[fy], s=2, color=OURS, alpha=0.4)
+                ax.plot(optimum[fx], optimum[fy], "*", color="tab:red", ms=10)
+                ax.set(xlim=bounds[fx], ylim=bounds[fy])
+            if i == n - 1:
+                ax.set_xlabel(fx)
+            if j == 0:
+                ax.set_ylabel(fy)
+    fig.suptitle(f"Calibrated set: {len(sample)} parameter sets matching both lab angles (red: desirability optimum)")
+    return save(fig, path)
+
+
+def pareto_front(front, design, optimum_mse, path):
+    """Pareto front of the two MSE surrogates (analysis/pareto.csv) with the design points' observed
+    MSEs and the desirability optimum's predicted MSEs."""
+    fig, ax = plt.subplots(figsize=(5.5, 4.2), layout="constrained")
+    ax.plot(front["bucket_mse_mm2"], front["anchor_mse_deg2"], "-", color=OURS, label="Pareto front (surrogates)")
+    ax.plot(design["bucket"], design["anchor"], "o", mfc="none", color="black", label="design points (observed)")
+    if all(v is not None for v in optimum_mse):
+        ax.plot(*optimum_mse, "*", color="tab:red", ms=12, label="desirability optimum (predicted)")
+    ax.set(xlabel=MSE_LABEL["bucket"], ylabel=MSE_LABEL["anchor"], title="Bucket MSE against anchor MSE")
+    ax.legend(fontsize=8)
+    return save(fig, path)

@@ -24,13 +24,29 @@ from core.versions import versions
 from postproc.html import CSS, esc
 from postproc.report_data import Study, cpu_hours, provenance
 from postproc.report_figures import draw_figures, figures_section
-from postproc.report_sections import SECTIONS, header, section
+from postproc import report_calibration
+from postproc.report_sections import SECTIONS, header, scale_statement, section
 
 
 def _verification_summary(v):
-    """Verification AOR and relative errors; nulls without validation."""
+    """Verification AOR (the design seed's run), relative errors, mean and sd over the seeds; nulls
+    without validation."""
     ver = v["verification"] if v else {t: {} for t in TESTS}
-    return {f"{t}_{k}": ver[t].get(k) for t in TESTS for k in ("aor_deg", "rel_err_pct")}
+    return {f"{t}_{k}": ver[t].get(k) for t in TESTS for k in ("aor_deg", "rel_err_pct", "mean_deg", "sd_deg", "n")}
+
+
+def _calibration_summary(cal):
+    """summary.json keys of analysis/calibration.json: noise, surrogates, calibrated_set, sobol (nulls without)."""
+    if cal is None:
+        return dict.fromkeys(("noise", "surrogates", "calibrated_set", "sobol"))
+    return {"noise": cal["noise"], "surrogates": cal["surrogates"],
+            "calibrated_set": {f: {k: c[k] for k in ("lo", "hi", "verdict")} for f, c in cal["calibrated_set"].items()},
+            "sobol": {r: {f: {k: x[k] for k in ("S1", "ST")} for f, x in by.items()} for r, by in cal["sobol"].items()}}
+
+
+def _rig_check_summary(rc):
+    """{rig: pass} of rig_check/rig_check.json, None when the rig check has not run."""
+    return None if rc is None else {rig: r["verdicts"]["pass"] for rig, r in rc["rigs"].items()}
 
 def _validation_summary(study):
     """Auger mass flow and pile angles per rpm (and pile mass); nulls without validation."""
@@ -62,6 +78,8 @@ def summary(study, info, drawn):
             "verification": _verification_summary(study.files["validation"]),
             "validation": _validation_summary(study),
             "validation_run": study.files["validation"] is not None,
+            **_calibration_summary(study.files["calibration"]),
+            "rig_check_pass": _rig_check_summary(study.files["rig_check"]),
             "scale": {rig: config.scale_notes(study.cfg, rig, study.profile) for rig in SCALED_RIGS},
             "cpu_h": info["cpu_h"], "total_cpu_h": info["cpu_h"]["doe"] + info["cpu_h"]["validation"],
             "versions": info["versions"],
@@ -77,7 +95,11 @@ def build_report(cfg, root):
     info = {"provenance": prov, "cpu_h": cpu_hours(study), "generated": datetime.now().isoformat(timespec="seconds"),
             "versions": {"runs": prov["versions"], "report": versions()}}
     drawn = draw_figures(study, out)
-    body = header(study, info) + "".join(section(t, fn, study) for t, fn in SECTIONS)
+    notes = {rig: config.scale_notes(cfg, rig, study.profile) for rig in SCALED_RIGS}
+    answer = section("The answer", lambda st: report_calibration.headline(st, scale_statement(cfg, study.profile, notes)),
+                     study)
+    body = (header(study, info) + answer
+            + "".join(section(t, fn, study) for t, fn in SECTIONS + report_calibration.SECTIONS))
     page = (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{esc(cfg['study']['name'])}"
             f" ({esc(study.profile)})</title>\n<style>{CSS}</style></head>\n<body>\n{body}{figures_section(drawn)}"
             "</body></html>\n")

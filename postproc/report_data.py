@@ -14,7 +14,9 @@ from postproc.html import fmt
 FILES = {"runs": "runs.csv", "cost": "cost.csv", "design": "design.csv", "errors": "analysis/mse.csv",
          "shapes": "analysis/shapes.csv", "profiles": "analysis/profiles.csv",
          "metamodels": "analysis/metamodels.json", "optimum": "analysis/optimum.json",
-         "validation": "validation/validation.json"}
+         "validation": "validation/validation.json", "calibration": "analysis/calibration.json",
+         "calibrated_set": "analysis/calibrated_set.csv", "surrogates": "analysis/surrogates.csv",
+         "sobol": "analysis/sobol.csv", "pareto": "analysis/pareto.csv", "rig_check": "rig_check/rig_check.json"}
 
 class Missing(Exception):
     """Input files of a report part are absent; the message names them."""

@@ -38,6 +38,21 @@ def _fig_piles(study, path):
     auger = study.need("validation")["auger"]
     return figures.pile_profiles({rpm: pile_curves(study, a) for rpm, a in auger.items()}, path)
 
+def _fig_calibrated(study, path):
+    opt = study.need("optimum")
+    bounds = {f: tuple(b) for f, b in study.cfg["doe"]["bounds"].items()}
+    return figures.calibrated_pairs(study.need("calibrated_set"), bounds, opt["optimum"], path)
+
+
+def _fig_pareto(study, path):
+    errors, opt = study.need("errors"), study.need("optimum")
+    best = errors[errors["shape"] == opt["best_shape"]]
+    design = best.pivot_table(index="point", columns="test", values="mse")
+    predicted = opt["predicted_mse"]
+    return figures.pareto_front(study.need("pareto"), design, (predicted.get("mse_mm2"), predicted.get("mse_deg2")),
+                                path)
+
+
 FIGURES = (
     ("fig1_bucket_mse.png", "MSE of every bucket run (eq. 1) per design point, one panel per shape (cf. paper Fig. 6).",
      partial(_fig_mse, "bucket")),
@@ -56,6 +71,11 @@ FIGURES = (
      "and the lab mass flow as a slope.", _fig_auger),
     ("fig8_pile_profiles.png", "Auger: pile profiles on the steel plate per speed, one curve per pile mass.",
      _fig_piles),
+    ("fig9_calibrated_set.png", "Calibrated set: 2-D projections of the parameter sets whose predicted bucket and "
+     "anchor angles both match the lab within the combined uncertainty; the desirability optimum in red.",
+     _fig_calibrated),
+    ("fig10_pareto.png", "Pareto front of the two MSE surrogates (bucket against anchor), the design points' "
+     "observed MSEs and the desirability optimum.", _fig_pareto),
 )
 
 def draw_figures(study, outdir):

@@ -4,8 +4,9 @@ numbers (§Sensitivity..., §Validation of DEM corn model, T4) -> validation/val
 """
 from pathlib import Path
 
-from core import layout, names
-from core.jsonio import read_json
+import numpy as np
+
+from core import layout, names, result_schema
 
 
 def speeds(cfg):
@@ -18,30 +19,47 @@ def rel_err_pct(ours, ref):
     return None if ours is None or ref is None else 100.0 * (ours - ref) / ref
 
 
+def replicates(root, test, rig=None):
+    """[result.json] of verify_<test> and its replicate seeds (verify_<test>_seed<k>), schema-checked."""
+    folders = [Path(root) / layout.VALIDATION / f"verify_{test}",
+               *sorted(Path(root, layout.VALIDATION).glob(f"verify_{test}_seed*"))]
+    return [result_schema.load(rig or test, f / names.RESULT) for f in folders]
+
+
+def spread(results, key="aor_deg"):
+    """{mean_deg, sd_deg (seed-to-seed, ddof 1; None for one run), n, replicates_deg}."""
+    values = [r[key] for r in results]
+    return {"mean_deg": float(np.mean(values)), "sd_deg": float(np.std(values, ddof=1)) if len(values) > 1 else None,
+            "n": len(values), "replicates_deg": values}
+
+
 def summarise(cfg, root, shape, optimum):
     """validation.json content from the finished validation runs."""
     root = Path(root)
     lab, paper = cfg["lab"], cfg["paper_dem"]
 
-    def result(name):
-        return read_json(root / layout.VALIDATION / name / names.RESULT)
+    def result(name, rig):
+        return result_schema.load(rig, root / layout.VALIDATION / name / names.RESULT)
 
-    b, a = result("verify_bucket"), result("verify_anchor")
+    bs, as_ = replicates(root, "bucket"), replicates(root, "anchor")
+    b, a = bs[0], as_[0]
     verification = {
         "bucket": {"aor_deg": b["aor_deg"], "mse_mm2": b["mse_mm2"], "lab_deg": lab["bucket_aor_deg"],
                    "lab_sd_deg": lab["bucket_aor_sd_deg"], "paper_dem_deg": paper["bucket_aor_deg"],
                    "rel_err_pct": rel_err_pct(b["aor_deg"], lab["bucket_aor_deg"]),
-                   "paper_rel_err_pct": paper["bucket_rel_err_pct"], "run_dir": "validation/verify_bucket"},
+                   "paper_rel_err_pct": paper["bucket_rel_err_pct"], "run_dir": "validation/verify_bucket",
+                   **spread(bs)},
         "anchor": {"aor_deg": a["aor_deg"], "aor_positions_deg": a["aor_positions_deg"], "mse_deg2": a["mse_deg2"],
                    "lab_deg": lab["anchor_aor_deg"], "lab_sd_deg": lab["anchor_aor_sd_deg"],
                    "paper_dem_deg": paper["anchor_aor_deg"],
                    "rel_err_pct": rel_err_pct(a["aor_deg"], lab["anchor_aor_deg"]),
-                   "paper_rel_err_pct": paper["anchor_rel_err_pct"], "run_dir": "validation/verify_anchor"}}
+                   "paper_rel_err_pct": paper["anchor_rel_err_pct"], "run_dir": "validation/verify_anchor",
+                   **spread(as_)}}
     lab_masses = [f"{m:.6g}" for m in cfg["rigs"]["auger"]["pile_masses_kg"]]
     auger = {}
     rpms = speeds(cfg)
     for rpm in rpms:
-        r = result(f"auger_{rpm}")
+        r = result(f"auger_{rpm}", "auger")
         ours = r["pile_aor_deg"]
         lab_pile = dict(zip(lab_masses, lab["pile_aor_deg"][rpm]))
         auger[rpm] = {

@@ -95,8 +95,13 @@ class Anchor(scene.Rig):
         """Angles at the 4 sides from the silhouettes above the rim, eq. 2 against the lab AOR of params.json."""
         c, r = bed.spheres(self.heap)
         rim = self.p["anchor_wall_mm"] * 1e-3                       # heights are read above the rim: the heap proper
-        fit = angles.heap_angles(c, r, (0.0, 0.0), self.half, floor=self.plate_z + rim, tube_radius=self.r_tube)
+        available = self.filled["fill_height_mm"] * 1e-3 - self.rim_top   # fill that stood above the rim
+        fit = angles.heap_angles(c, r, (0.0, 0.0), self.half, floor=self.plate_z + rim, tube_radius=self.r_tube,
+                                 kernel_d=2 * self.scene.template[:, 3].max(), fill_height_m=available)
         return {"aor_deg": fit["mean_deg"], "aor_positions_deg": fit["angles_deg"],
+                "saturated": fit["saturated"], "saturation_reason": fit["saturation_reason"],
+                "apex_height_mm": fit["apex_height_m"] * 1e3, "available_mm": available * 1e3,
+                "flank_len_kernels": min(fit["flank_len_kernels"]),
                 "aor_fit_methods": [f["method"] for f in fit["fits"]],
                 "mse_deg2": mse.anchor_mse(fit["angles_deg"], self.scene.lab["anchor_aor_deg"]),
                 "heap_mass_kg": bed.total_mass(self.heap), "n_clumps": len(self.heap), **self.filled,

@@ -111,10 +111,12 @@ class Bucket(scene.Rig):
         h = self.band_profile()
         x_mm = 0.5 * (self.x_edges[:-1] + self.x_edges[1:]) * 1e3
         h_mm = h * 1e3
-        fit = angles.bucket_angle(x_mm * 1e-3, h, self.L)
+        fit = angles.bucket_angle(x_mm * 1e-3, h, self.L, kernel_d=2 * self.scene.template[:, 3].max())
         h_ref = np.asarray(self.scene.lab["bucket_reference_h_mm"])
         return {"aor_deg": fit["angle_deg"], "aor_fit_r2": fit["r2"], "aor_fit_method": fit["method"],
-                "aor_plateau_cells": fit["plateau_cells"], "mse_mm2": mse.bucket_mse(h_mm, h_ref),
+                "aor_plateau_cells": fit["plateau_cells"], "flank_cells": fit["flank_cells"],
+                "flank_len_kernels": fit["flank_len_kernels"], "flank_too_short": fit["flank_too_short"],
+                "flank_reason": fit["reason"], "mse_mm2": mse.bucket_mse(h_mm, h_ref),
                 "profile_x_mm": x_mm, "profile_h_mm": h_mm, "profile_lab_mm": h_ref, **self.filled,
                 "n_clumps": len(self.kernels), "mass_in_box_kg": bed.total_mass(self.kernels),
                 "mass_discharged_kg": self.discharged, "discharge_stopped_by": self.stopped_by,

@@ -1,0 +1,67 @@
+"""`./study rig-check`: do a profile's calibration rigs respond to friction as the paper's rigs do?
+
+Each rig (bucket, anchor) runs at the low corner of [doe].bounds, at Table 2 (the [pairs]
+friction of the config) and at the high corner, with several seeds each (batch/<rig>_s<shape>.table
+under results/<profile>/rig_check/). postproc.rig_check turns the angles into the verdicts
+(monotone, not_saturated, tracks_paper, pass) against the paper-scale reference runs kept in
+reference/ (REFERENCE_DIR/<rig>_<point>_s<shape>/result.json), where they exist.
+"""
+from pathlib import Path
+
+import pandas as pd
+
+from core import layout, names
+from core.config import ROOT
+from core.jsonio import read_json
+from core.names import FACTORS, TESTS
+from doe.design import clear_tables, corners, run_row
+from runs.runners import is_done
+from runs.tables import write_table
+
+POINTS = ("low", "table2", "high")
+REFERENCE_DIR = ROOT / "reference"
+DIAGNOSTICS = {"bucket": {"plateau_cells": "aor_plateau_cells", "flank_len_kernels": "flank_len_kernels",
+                          "flank_too_short": "flank_too_short"},
+               "anchor": {"apex_height_mm": "apex_height_mm", "available_mm": "available_mm",
+                          "flank_len_kernels": "flank_len_kernels", "saturated": "saturated"}}   # column: result key
+
+
+def points(cfg):
+    """{point: {factor: value}}: the low corner, Table 2 (the config's [pairs]) and the high corner."""
+    pairs, corner = cfg["pairs"], corners(cfg)
+    table2 = {"cc_stat": pairs["corn-corn"]["static"], "cc_roll": pairs["corn-corn"]["rolling"],
+              "ca_stat": pairs["corn-acrylic"]["static"], "ca_roll": pairs["corn-acrylic"]["rolling"]}
+    return {"low": corner["low"], "table2": {f: float(table2[f]) for f in FACTORS}, "high": corner["high"]}
+
+
+def write(cfg, profile, shape, seeds, root, density=None):
+    """One table per rig under `root`/batch: every point x seed; density [kg/m3] when not the config's."""
+    clear_tables(root)
+    for rig in TESTS:
+        rows = [run_row(f"{rig}_s{shape}_{point}_seed{seed}", shape, profile, seed, values, density)
+                for point, values in points(cfg).items() for seed in seeds]
+        write_table(Path(root) / layout.BATCH / f"{rig}_s{shape}.table", rows)
+
+
+def angles(cfg, jobs):
+    """One row per finished run: rig, point, seed, aor_deg and the rig's diagnostics (DIAGNOSTICS)."""
+    rows = []
+    for j in jobs:
+        if not is_done(j, cfg):
+            continue
+        _, _, point, seed = j.name.split("_")
+        res = read_json(j.run_dir / names.RESULT)
+        rows.append({"rig": j.test, "point": point, "seed": int(seed[4:]), "aor_deg": res["aor_deg"],
+                     **{col: res[key] for col, key in DIAGNOSTICS[j.test].items()}})
+    return pd.DataFrame(rows)
+
+
+def references(shape):
+    """{rig: {point: aor_deg}} of the paper-scale reference runs of `shape` in reference/."""
+    out = {}
+    for rig in TESTS:
+        for point in POINTS:
+            path = REFERENCE_DIR / f"{rig}_{point}_s{shape}" / names.RESULT
+            if path.is_file():
+                out.setdefault(rig, {})[point] = read_json(path)["aor_deg"]
+    return out

@@ -1,0 +1,108 @@
+"""Report sections of the calibration beside the paper's method: the headline answer, the noise
+floor and the surrogates, the calibrated set, the Sobol indices, the rig check and the scale bridge
+(inputs: analysis/calibration.json and its CSVs, validation/validation.json, rig_check/rig_check.json,
+the reference runs in reference/)."""
+from core.names import FACTORS, TESTS
+from postproc.html import bullets, fmt, para, pm, table
+from postproc.report_data import Missing
+
+RESPONSE_LABEL = {"bucket_aor_deg": "bucket angle (deg)", "anchor_aor_deg": "anchor angle (deg)",
+                  "bucket_mse_mm2": "bucket MSE (mm²)", "anchor_mse_deg2": "anchor MSE (deg²)"}
+
+
+def calibrated_text(calibration, optimum):
+    """'cc_stat 0.17 [0.12, 0.25] pinned; ...' from calibration.json and the optimum."""
+    cs = calibration["calibrated_set"]
+    return "; ".join(f"{f} {fmt(optimum[f], '.3g')} [{fmt(cs[f]['lo'], '.3g')}, {fmt(cs[f]['hi'], '.3g')}] "
+                     f"{cs[f]['verdict']}" for f in FACTORS)
+
+
+def headline(study, scale_sentence):
+    """The answer first: calibrated parameters with intervals, verification and validation against
+    the lab, the noise floor and what the reduced scale means."""
+    cal, opt, v = study.files["calibration"], study.files["optimum"], study.files["validation"]
+    items = []
+    if cal and opt:
+        items.append(f"Calibrated parameters ({opt['best_shape']}-sphere kernel; desirability optimum, "
+                     f"[2.5 %, 97.5 %] of the calibrated set, verdict): {calibrated_text(cal, opt['optimum'])}.")
+        noise = ", ".join(f"{RESPONSE_LABEL[r]} sd {fmt(n['sd'], '.3g')} (n = {n['n']})" for r, n in cal["noise"].items())
+        items.append(f"Noise floor (replicates at the design centre): {noise}.")
+    if v:
+        for test in TESTS:
+            e = v["verification"][test]
+            items.append(f"Verification, {test}: {pm(e.get('mean_deg', e['aor_deg']), e.get('sd_deg'))}° over "
+                         f"{e.get('n', 1)} seeds, lab {pm(e['lab_deg'], e['lab_sd_deg'])}°, paper DEM "
+                         f"{fmt(e['paper_dem_deg'])}°.")
+        for rpm, a in sorted(v["auger"].items(), key=lambda kv: float(kv[0])):
+            items.append(f"Validation, auger at {rpm} rpm: {fmt(a['mass_flow_kg_s'], '.3g')} kg/s, lab "
+                         f"{pm(a['lab_kg_s'], a['lab_sd_kg_s'])} kg/s ({fmt(a['rel_err_pct'], '.3g')} %), paper DEM "
+                         f"{fmt(a['paper_dem_kg_s'])} kg/s.")
+    if not items:
+        raise Missing("analysis/calibration.json and validation/validation.json not found")
+    return bullets(items) + para(scale_sentence, note=True)
+
+
+def noise_section(study):
+    """Noise floor per response and the surrogate families compared by k-fold CV."""
+    cal, sur = study.need("calibration"), study.need("surrogates")
+    rows = [(RESPONSE_LABEL[r.response], r.family, r.cv_rmse, r.noise_sd,
+             (r.cv_rmse / r.noise_sd) if r.noise_sd else None, r.lack_of_fit_p_stepwise, "yes" if r.best else "")
+            for r in sur.itertuples()]
+    return (para(f"Shape {cal['shape']}: each response modelled on the design points and the replicates; the "
+                 "family with the lowest CV RMSE (within 5 %, the simplest first) is used for the calibrated set, "
+                 "the Sobol indices and the Pareto front. Lack of fit: pure-error F test of the stepwise model "
+                 "against the replicates (small p: the model misses structure the replicates show is not noise).")
+            + table(["Response", "Family", "CV RMSE", "Replicate sd", "CV RMSE / sd", "Lack-of-fit p (stepwise)",
+                     "Chosen"], rows, "Surrogates compared by k-fold cross-validation"))
+
+
+def calibrated_section(study):
+    """The parameter sets matching both lab angles: intervals and a sentence per factor."""
+    cal, opt = study.need("calibration"), study.need("optimum")
+    cs = cal["calibrated_set"]
+    inside = opt.get("optimum_in_calibrated_set")
+    reasons = opt.get("free_factor_reasons", {})
+    return (para(f"{cal['calibrated_set_size']} of the sampled parameter sets "
+                 f"({fmt(100 * cal['calibrated_set_acceptance'], '.3g')} %) predict both the bucket and the anchor "
+                 "angle within 2 combined sd of the lab (lab sd, replicate sd and the surrogate's sd). The "
+                 f"desirability optimum lies {'inside' if inside else 'OUTSIDE'} every factor interval of the set.")
+            + table(["Factor", "Optimum", "Set 2.5 %", "Set 97.5 %", "Verdict"],
+                    [(f, opt["optimum"][f], cs[f]["lo"], cs[f]["hi"], cs[f]["verdict"]) for f in FACTORS],
+                    "Calibrated set per factor")
+            + bullets([cs[f]["text"] for f in FACTORS]
+                      + [f"{f} is free at the optimum: {why}." for f, why in reasons.items()]))
+
+
+def sobol_section(study):
+    """First- and total-order Sobol indices per response on its chosen surrogate (SALib)."""
+    sob = study.need("sobol")
+    rows = [(RESPONSE_LABEL[r.response], r.factor, pm(r.S1, r.S1_conf), pm(r.ST, r.ST_conf)) for r in sob.itertuples()]
+    return table(["Response", "Factor", "S1 ± 95 % half-width", "ST ± 95 % half-width"], rows,
+                 "Sobol indices on the chosen surrogates (SALib, Saltelli sampling)")
+
+
+def rig_check_section(study):
+    """Rig check verdicts and the scale bridge to the paper-scale reference runs."""
+    rc = study.need("rig_check")
+    rows, bridge = [], []
+    for rig, r in rc["rigs"].items():
+        for point, p in r["points"].items():
+            rows.append((rig, point, p["mean_deg"], p["sd_deg"], p["n"], p.get("paper_deg")))
+            if p.get("paper_deg") is not None:
+                bridge.append((rig, point, p["mean_deg"], p["paper_deg"], p["mean_deg"] - p["paper_deg"], p["sd_deg"]))
+    verdicts = [(rig, *(str(r["verdicts"].get(k)) for k in ("monotone", "not_saturated", "tracks_paper", "pass")))
+                for rig, r in rc["rigs"].items()]
+    can = all(r["verdicts"]["pass"] for r in rc["rigs"].values())
+    return (table(["Rig", "Point", "Mean (deg)", "Seed sd (deg)", "Seeds", "Paper-scale reference (deg)"], rows,
+                  f"./study rig-check --profile {rc['profile']} --shape {rc['shape']} (seeds {rc['seeds']})")
+            + table(["Rig", "monotone", "not_saturated", "tracks_paper", "pass"], verdicts, "Rig-check verdicts")
+            + (table(["Rig", "Point", "Reduced rig (deg)", "Paper rig (deg)", "Difference (deg)", "Seed sd (deg)"],
+                     bridge, "Scale bridge: reduced rig beside the paper-size rig (reference/)") if bridge else
+               para("No paper-scale reference runs in reference/ for this shape: no scale bridge.", note=True))
+            + para("The default calibration can be read as a paper-scale one: the reduced rigs pass the rig check."
+                   if can else "The default calibration can NOT be read as a paper-scale one: a reduced rig fails "
+                   "the rig check (verdicts above).", note=not can))
+
+
+SECTIONS = (("Noise floor and surrogates", noise_section), ("Calibrated set", calibrated_section),
+            ("Sensitivity: Sobol indices", sobol_section), ("Rig check and scale bridge", rig_check_section))
