@@ -15,7 +15,7 @@ from core.params import child_input, resolve
 from core.versions import versions
 from doe import cost
 from physics import clumps, elastic
-from runs.launch import run_one, start, yade_command
+from runs.launch import RunFailed, run_one, start, yade_command
 
 SHAPE = 2
 
@@ -35,7 +35,7 @@ def bare_yade(bed_file, steps, timeout, out):
     text = log.read_text()
     line = [ln for ln in text.splitlines() if ln.startswith("JSON")]
     if rc or not line:
-        raise RuntimeError(f"bare YADE bench failed (exit {rc}):\n{text[-2000:]}")
+        raise RunFailed(f"bare YADE bench failed (exit {rc}):\n{text[-2000:]}")
     return json.loads(line[-1][4:])
 
 
@@ -83,7 +83,7 @@ def bench_run(cfg, out, profile, timeout, **extra):
     doc = child_input(cfg, "bucket", {"profile": profile, "shape": SHAPE, **extra}, out.name, "bench")
     rc = run_one(doc, out, timeout)
     if rc != 0:
-        raise RuntimeError(f"bench run failed (exit {rc}); log: {out / names.LOG}")
+        raise RunFailed(f"bench run failed (exit {rc}); log: {out / names.LOG}")
     return read_json(out / names.RESULT)
 
 

@@ -346,8 +346,13 @@ def cmd_density(cfg, args):
     from doe import density
     target = args.target or cfg["kernel"]["loose_fill_bulk_density_kg_m3"]
     shapes = [args.shape] if args.shape else cfg["profiles"][args.profile]["shapes"]
-    density.adjust(cfg, args.profile, shapes, target, layout.results_dir(args.profile),
-                   log=lambda m: print(m, flush=True))
+    root = layout.results_dir(args.profile)
+    try:
+        with owned(root, "./study density"):
+            density.adjust(cfg, args.profile, shapes, target, root, log=lambda m: print(m, flush=True))
+    except KeyboardInterrupt:
+        print("[density] interrupted: the fill in flight is stopped", file=sys.stderr)
+        return 130
     return 0
 
 
@@ -427,6 +432,7 @@ def main(argv=None):
     if args.results:
         os.environ["STUDY_RESULTS"] = str(Path(args.results).resolve())
     from core.result_schema import BadResult
+    from runs.launch import RunFailed
     from runs.lock import LockHeld
     try:
         cfg = config.load()
@@ -441,3 +447,6 @@ def main(argv=None):
     except LockHeld as e:
         print(f"study {args.cmd}: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except RunFailed as e:
+        print(f"study {args.cmd}: {e}", file=sys.stderr)
+        return 1

@@ -14,7 +14,7 @@ from core import names
 from core.jsonio import read_json, write_json
 from core.params import child_input
 from core.schema import ConfigError
-from runs.launch import run_one
+from runs.launch import RunFailed, run_one
 
 
 def fill(cfg, profile, shape, density, out):
@@ -23,7 +23,7 @@ def fill(cfg, profile, shape, density, out):
                 "density_kg_m3": float(density)}
     rc = run_one(child_input(cfg, "bucket", explicit, Path(out).name, "density"), out, cfg["runner"]["run_timeout_s"])
     if rc != 0:
-        raise RuntimeError(f"density fill failed (exit {rc}); log: {Path(out) / names.LOG}")
+        raise RunFailed(f"density fill failed (exit {rc}); log: {Path(out) / names.LOG}")
     return read_json(Path(out) / names.RESULT)
 
 

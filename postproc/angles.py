@@ -59,7 +59,9 @@ def slope_angle(s, h, exclude_top=KERNEL_DIAMETER_M, exclude_toe=KERNEL_DIAMETER
                     method="flat")
     slope, intercept = np.polyfit(s[used], h[used], 1)
     resid = h[used] - (slope * s[used] + intercept)
-    r2 = 1.0 - np.sum(resid ** 2) / np.sum((h[used] - h[used].mean()) ** 2)
+    ss_tot = np.sum((h[used] - h[used].mean()) ** 2)
+    level = ss_tot <= 1e-12 * np.sum(h[used] ** 2)                       # level cells: nothing to explain
+    r2 = 0.0 if level else 1.0 - np.sum(resid ** 2) / ss_tot
     return dict(angle_deg=float(np.degrees(np.arctan(abs(slope)))), slope=float(slope),
                 intercept=float(intercept), r2=float(r2), used=used, sloping=sloping, method=method)
 

@@ -14,6 +14,10 @@ SCRIPTS = ROOT / "yade_scripts"
 POLL_S = 2.0                  # [s] between progress calls while a child runs
 
 
+class RunFailed(RuntimeError):
+    """A run a study step needs did not finish; the message names its log."""
+
+
 def yade_command(script, *args):
     """Command line of a YADE script (yade_scripts/<script>.py): no GUI, one thread."""
     return ["yade", "-j1", "-n", "-x", str(SCRIPTS / f"{script}.py"), *map(str, args)]

@@ -16,8 +16,20 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     root = tmp_path / "smoke"
     summary = json.loads((root / "report" / "summary.json").read_text())
     html = (root / "report" / "index.html").read_text()
-    for key in ("optimum", "best_shape", "metamodels", "verification", "validation", "profile"):
+    for key in ("optimum", "best_shape", "metamodels", "verification", "validation", "profile",
+                "noise", "surrogates", "calibrated_set", "sobol"):
         assert key in summary
+    calibration = json.loads((root / "analysis" / "calibration.json").read_text())
+    for response in ("bucket_aor_deg", "anchor_aor_deg", "bucket_mse_mm2", "anchor_mse_deg2"):
+        assert summary["noise"][response]["n"] == 3 and summary["noise"][response]["sd"] > 0   # the replicates
+        assert summary["surrogates"][response]["family"] in ("stepwise", "quadratic", "gp")
+        assert set(summary["sobol"][response]) == {"cc_stat", "cc_roll", "ca_stat", "ca_roll"}
+    assert summary["calibrated_set"] == {f: {k: c[k] for k in ("lo", "hi", "verdict")}
+                                         for f, c in calibration["calibrated_set"].items()}
+    seeds = [json.loads((root / "validation" / name / "result.json").read_text())["aor_deg"]
+             for name in ("verify_bucket", "verify_bucket_seed20190102", "verify_bucket_seed20190103")]
+    assert summary["verification"]["bucket_n"] == 3
+    assert abs(summary["verification"]["bucket_mean_deg"] - sum(seeds) / 3) < 1e-9
     assert summary["profile"] == "smoke" and "smoke" in html
     optimum = json.loads((root / "analysis" / "optimum.json").read_text())
     assert summary["best_shape"] == optimum["best_shape"]

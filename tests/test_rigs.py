@@ -72,3 +72,13 @@ def test_adjusted_density_profile_needs_the_adjustment_first(tmp_path, config_co
     p = study("--config", path, "--results", tmp_path, "design", "--profile", "smoke")
     assert p.returncode == 2 and "particle_density" in p.stderr and "./study density" in p.stderr
     assert not (tmp_path / "smoke").exists()
+
+
+def test_a_material_limited_heap_is_flagged_not_measured(tmp_path):
+    """The smoke anchor (25 mm of fill on a 46 mm plate) cannot hold a heap at high friction: its flat top
+    reaches the plate edge, and the result says so; the mid-size rig at low friction holds a real heap."""
+    limited = run_rig(tmp_path / "limited", "anchor", *HIGH, shape=1)
+    assert limited["saturated"] and limited["saturation_reason"]
+    heap = run_rig(tmp_path / "heap", "anchor", *MID["anchor"], *LOW, shape=1)
+    assert not heap["saturated"] and heap["saturation_reason"] is None
+    assert heap["apex_height_mm"] < heap["available_mm"]

@@ -340,3 +340,9 @@ def test_lab_profile_rejects_a_wrong_header(tmp_path):
     path.write_text("# comment\nx,h\n1,2\n")
     with pytest.raises(ValueError):
         lab.lab_profile(path)
+
+
+def test_level_cells_give_a_flat_angle_not_nan():
+    """Grain left as an even layer (all cells at one height): angle 0, a finite r2 (a drained rig is a result)."""
+    fit = angles.slope_angle(np.arange(6) * 5e-3, np.full(6, 0.012))
+    assert abs(fit["angle_deg"]) < 1e-9 and fit["r2"] == 0.0
