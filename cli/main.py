@@ -103,9 +103,10 @@ def cmd_design(cfg, args):
     prof = cfg["profiles"][args.profile]
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
-    reps = cfg["doe"]["replicates"]
-    print(f"tables: {len(tables)} x ({len(dsg)} points + {reps} replicates at the centre) runs{fills} "
-          f"-> {root / layout.BATCH}")
+    reps = config.replicates(cfg, args.profile)
+    runs = sum(len(rows) for rows in tables.values())
+    print(f"tables: {len(tables)}, {runs} runs ({len(dsg)} points + {reps} replicates at the centre per test and "
+          f"shape){fills} -> {root / layout.BATCH}")
     per_run, total = cost.design_core_hours(cfg, args.profile)
     print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core; "
           "per run: its share of a shared fill included):")
@@ -150,8 +151,8 @@ def cmd_run(cfg, args):
     jobs = load_jobs(root)
     if not jobs:
         raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
+    runners.check_rows(cfg, jobs)                      # values in range first, then the match with design.csv
     design.check_tables(cfg, args.profile, root, jobs)
-    runners.check_rows(cfg, jobs)
     timeout = cfg["runner"]["run_timeout_s"]
     runner = (runners.DaskRunner(args.jobs, timeout, args.scheduler) if args.backend == "dask"
               else runners.LocalRunner(args.jobs))

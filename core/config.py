@@ -96,6 +96,11 @@ def check_rig(cfg, key, r):
                           f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")
 
 
+def replicates(cfg, profile):
+    """Replicates at the design centre per test and shape of `profile` (its own value, else [doe])."""
+    return cfg["profiles"][profile].get("replicates", cfg["doe"]["replicates"])
+
+
 def rig_values(cfg, rig, profile):
     """The rig's config values with the profile's overrides applied (no 'source')."""
     values = {k: v for k, v in cfg["rigs"][rig].items() if k != "source"}

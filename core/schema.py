@@ -158,10 +158,11 @@ RIGS = {
                     "screw_stl": Str(), "stl_scale": POS}),
 }
 
+REPLICATES = Num(0, 50, integer=True)
 PROFILE = Table({"description": SRC, "shapes": Vec(Num(1, None, integer=True)),
                  "doe_points": Num(2, 1000, integer=True), "particle_density": Str(("table3", "adjusted")),
-                 **{rig: partial(RIGS[rig]) for rig in ("bucket", "anchor", "auger")}},
-                optional=("bucket", "anchor", "auger"))
+                 "replicates": REPLICATES, **{rig: partial(RIGS[rig]) for rig in ("bucket", "anchor", "auger")}},
+                optional=("bucket", "anchor", "auger", "replicates"))
 
 METAMODEL = Table({"r2": Num(0.0, 1.0), "rmse": NONNEG, "terms": Vec(Str())})
 BOUNDS = Table({k: Vec(FRACTION, 2) for k in ("cc_stat", "cc_roll", "ca_stat", "ca_roll")})
@@ -192,7 +193,7 @@ SPEC = Table({
                         "optimum": Table({k: FRACTION for k in ("cc_stat", "cc_roll", "ca_stat", "ca_roll")}),
                         "best_shape": Num(1, None, integer=True), "h_per_simulation_1_sphere": POS}),
     "doe": Table({"source": SRC, "seed": Num(0, None, integer=True), "fill": Str(("shared", "per_run")),
-                  "bounds": BOUNDS, "replicates": Num(0, 50, integer=True)}),
+                  "bounds": BOUNDS, "replicates": REPLICATES}),
     "analysis": Table({"source": SRC, "p_enter": Num(0.0, 1.0, lo_open=True), "p_leave": Num(0.0, 1.0, lo_open=True),
                        "n_random": Num(100, 10**7, integer=True), "seed": Num(0, None, integer=True),
                        "cv_folds": Num(2, 100, integer=True), "shape_height_scale_mm": POS,

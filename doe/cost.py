@@ -14,7 +14,7 @@ The constants are what the quick runs showed; `./study collect` reports the meas
 import json
 import math
 
-from core.config import rig_values
+from core.config import replicates, rig_values
 from core.layout import results_dir
 from physics import clumps, elastic
 from physics.fill import kernel_count
@@ -70,4 +70,4 @@ def design_core_hours(cfg, profile):
     prof = cfg["profiles"][profile]
     rate = throughput()
     per_run = {(t, s): run_core_hours(cfg, profile, t, s, rate) for t in ("bucket", "anchor") for s in prof["shapes"]}
-    return per_run, sum(per_run.values()) * (prof["doe_points"] + cfg["doe"]["replicates"])
+    return per_run, sum(per_run.values()) * (prof["doe_points"] + replicates(cfg, profile))

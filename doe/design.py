@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 from scipy.stats import qmc
 
-from core import layout, names
+from core import config, layout, names
 from core.names import FACTORS, TESTS
 from core.schema import ConfigError
 from doe.density import profile_density
@@ -72,11 +72,12 @@ def centre(bounds):
     return {f: round(0.5 * (bounds[f][0] + bounds[f][1]), DECIMALS) for f in FACTORS}
 
 
-def replicate_rows(cfg, test, shape, profile, density=None, fill=None):
-    """Rows of the [doe] replicates at the design centre: point c<k>, seed = doe.seed + k."""
+def replicate_rows(cfg, test, shape, profile, density=None):
+    """Rows of the [doe] replicates at the design centre: point c<k>, seed = doe.seed + k, each pouring
+    its own fill (the seed-to-seed noise includes the fill's)."""
     seed, mid = cfg["doe"]["seed"], centre(cfg["doe"]["bounds"])
-    return [run_row(run_id(test, shape, f"c{k}"), shape, profile, seed + k, mid, density, fill)
-            for k in range(1, cfg["doe"]["replicates"] + 1)]
+    return [run_row(run_id(test, shape, f"c{k}"), shape, profile, seed + k, mid, density)
+            for k in range(1, config.replicates(cfg, profile) + 1)]
 
 
 def table_rows(design, test, shape, profile, seed, density=None, fill=None):
@@ -86,9 +87,10 @@ def table_rows(design, test, shape, profile, seed, density=None, fill=None):
 
 
 def tables(cfg, profile, root):
-    """(design, {table path: rows}) of a profile: the Latin hypercube points and the replicates at
-    the centre per (test, shape) in batch/<test>_s<shape>.table and, with doe.fill = "shared", the
-    fill each table starts from in batch/fills/<test>_s<shape>.table (listed first)."""
+    """(design, {table path: rows}) of a profile: per (test, shape) the Latin hypercube points in
+    batch/<test>_s<shape>.table, the replicates at the centre in batch/<test>_s<shape>_replicates.table
+    and, with doe.fill = "shared", the fill the design points start from in
+    batch/fills/<test>_s<shape>.table (listed first)."""
     prof, root = cfg["profiles"][profile], Path(root)
     design = sample(cfg["doe"]["bounds"], prof["doe_points"], cfg["doe"]["seed"])
     density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}
@@ -100,9 +102,11 @@ def tables(cfg, profile, root):
                 row = fill_row(test, shape, profile, seed, density[shape])
                 out[root / layout.BATCH / layout.FILLS / f"{test}_s{shape}.table"] = [row]
                 fill = f"{row['out']}/{names.FILL_NPZ}"
-            out[root / layout.BATCH / f"{test}_s{shape}.table"] = (
-                table_rows(design, test, shape, profile, seed, density[shape], fill)
-                + replicate_rows(cfg, test, shape, profile, density[shape], fill))
+            out[root / layout.BATCH / f"{test}_s{shape}.table"] = table_rows(design, test, shape, profile, seed,
+                                                                              density[shape], fill)
+            if config.replicates(cfg, profile):
+                out[root / layout.BATCH / f"{test}_s{shape}_replicates.table"] = replicate_rows(
+                    cfg, test, shape, profile, density[shape])
     return design, out
 
 

@@ -1,9 +1,9 @@
 """Sequential (active-learning) calibration beside the paper's one-shot 27-point Latin hypercube.
 
 Start from a Latin hypercube of n_init runs (doe.design.sample), fit one GP surrogate per response
-(postproc.surrogates, family "gp"), run q new points where both responses most probably match the
-lab, refit, and repeat until the calibrated set (postproc.calibrated_set) stops changing or the run
-budget is spent.
+(postproc.surrogates, family "gp"), run q new points where the calibrated set's verdict (do both
+responses match the lab?) is most probably wrong, refit, and repeat until the calibrated set (postproc.calibrated_set)
+stops moving or the run budget is spent.
 
 Units: factors in their own units (friction coefficients, -); responses, lab targets and sds in
 response units (deg for the angles of repose); distances between points in unit coordinates (each
@@ -17,10 +17,10 @@ from doe.design import sample
 from postproc import surrogates
 from postproc.calibrated_set import calibrated_set
 
-K = 2.0          # target band half-width in combined sd, as calibrated_set's k
-RADIUS = 0.15    # batch rule: no two proposed points (nor a proposed and a run point) closer, unit coordinates
+K = 2.0              # target band half-width in combined sd, as calibrated_set's k
+RADIUS = 0.15        # batch rule: least distance of a proposed point to the other proposed and run points
 N_CANDIDATES = 4000  # uniform candidates scored per proposal
-ROUND = "round"  # state column: the round a point was run in (0 = the initial Latin hypercube)
+ROUND = "round"      # state column: the round a point was run in (0 = the initial Latin hypercube)
 
 
 def _unit(X, bounds):
@@ -34,25 +34,47 @@ def _models(X, Y, bounds, seed):
     return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), bounds, seed) for r, y in Y.items()}
 
 
-def match_probability(models, X, targets, seed_sd, k=K):
-    """Probability (n,) that every response's mean at X lies within its lab target band.
-
-    Band of response r: lab_r +- k * s_r, s_r = sqrt(lab_sd_r^2 + seed_sd_r^2) (response units);
-    the mean is the GP's posterior of the mean response, N(mu_r, sd_r^2), independent between
-    responses: P = prod_r [Phi((lab_r + k s_r - mu_r) / sd_r) - Phi((lab_r - k s_r - mu_r) / sd_r)]."""
-    p = np.ones(len(X))
+def _bands(models, X, targets, seed_sd, k):
+    """Per response: (GP mean (n,), its sd (n,), lab mean, k s) with s = sqrt(lab_sd^2 + seed_sd^2)."""
     for r, model in models.items():
         mu, sd = model.predict(X[model.factors], return_std=True)
         lab, lab_sd = targets[r]
-        half = k * np.hypot(lab_sd, seed_sd[r])
-        sd = np.maximum(sd, 1e-9 * half)  # a zero sd is a step at the band edges
+        yield mu, sd, lab, k * np.hypot(lab_sd, seed_sd[r])
+
+
+def match_probability(models, X, targets, seed_sd, k=K):
+    """Probability p (n,) that every response's mean at X lies within its lab target band.
+
+    Band of response r: lab_r +- k s_r, s_r = sqrt(lab_sd_r^2 + seed_sd_r^2) (response units), the
+    true calibrated set's band; the mean response is the GP posterior N(mu_r, sd_r^2), independent
+    between responses: p = prod_r [Phi((lab_r + k s_r - mu_r) / sd_r) - Phi((lab_r - k s_r - mu_r) / sd_r)]."""
+    p = np.ones(len(X))
+    for mu, sd, lab, half in _bands(models, X, targets, seed_sd, k):
+        sd = np.maximum(sd, 1e-9 * half)  # a zero sd makes p a step at the band edges
         p *= norm.cdf((lab + half - mu) / sd) - norm.cdf((lab - half - mu) / sd)
     return p
 
 
+def accepted(models, X, targets, seed_sd, k=K):
+    """(n,) True where calibrated_set keeps X: |mu_r - lab_r| <= k sqrt(s_r^2 + sd_r^2) for every r
+    (its rule, restated for given points: calibrated_set draws its own sample)."""
+    keep = np.ones(len(X), dtype=bool)
+    for mu, sd, lab, half in _bands(models, X, targets, seed_sd, k):
+        keep &= np.abs(mu - lab) <= np.hypot(half, k * sd)
+    return keep
+
+
 def acquisition(models, X, targets, seed_sd):
-    """Score (n,) of running X next: match_probability p."""
-    return match_probability(models, X, targets, seed_sd)
+    """Probability (n,) that the calibrated set's verdict at X is wrong: 1 - p where calibrated_set
+    keeps X, p where it drops it (p = match_probability, the GPs' belief that X is in the true set).
+
+    Its mean over the box is the expected misclassified volume of the calibrated set, the error
+    of a level-set estimate; running the point of largest error is the level-set ("straddle")
+    rule with the set's own verdict: it goes to the boundary as far as the surrogates know it
+    (p near 1/2) and to places the set keeps only because the surrogates are unsure there (large
+    sd widens calibrated_set's tolerance), which is what inflates the per-factor intervals."""
+    p = match_probability(models, X, targets, seed_sd)
+    return np.where(accepted(models, X, targets, seed_sd), 1.0 - p, p)
 
 
 def _far(points, others, radius):
@@ -72,31 +94,39 @@ def _spread(score, candidates, taken, q, radius):
     return picked
 
 
-def _propose(models, X, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES, radius=RADIUS):
+def _relevance(models):
+    """(d,) weight of each factor in batch distances: max over responses of l_min / l_factor,
+    l the GP's RBF length scales (unit coordinates): 1 for a response's most active factor, ~0 for
+    a factor no response depends on."""
+    ls = np.array([m.gp.kernel_.k1.k2.length_scale for m in models.values()], dtype=float).reshape(len(models), -1)
+    return np.max(ls.min(axis=1, keepdims=True) / ls, axis=0)
+
+
+def _propose(models, X, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
     lo, hi = np.array(list(bounds.values()), dtype=float).T
     cand = pd.DataFrame(np.random.default_rng(seed).uniform(lo, hi, (n_candidates, len(bounds))),
                         columns=list(bounds))
     score = acquisition(models, cand, targets, seed_sd)
-    picked = _spread(score, _unit(cand, bounds), _unit(X, bounds), q, radius)
-    return cand.iloc[picked].reset_index(drop=True)
+    w = _relevance(models)
+    return cand.iloc[_spread(score, _unit(cand, bounds) * w, _unit(X, bounds) * w, q, RADIUS)].reset_index(drop=True)
 
 
 def propose(X, Y, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
-    """q new points (DataFrame, one column per factor of bounds) to run next.
+    """q new points (DataFrame, one column per factor of bounds, factor units) to run next.
 
     X: DataFrame of the factor values run so far; Y: {response: (n,) measured values} (e.g.
     "bucket_aor_deg", "anchor_aor_deg"); targets: {response: (lab mean, lab sd)}; seed_sd:
     {response: replicate sd}; bounds: {factor: (lo, hi)}.
-    Acquisition: match_probability (k = 2) under GP surrogates fitted to (X, Y), evaluated on
-    n_candidates uniform points drawn with numpy Generator(seed); the GPs' optimizer is seeded too.
-    Batch: greedy by acquisition, dropping candidates within RADIUS (unit coordinates) of a point
-    already picked or already run, so the batch is spread out and no run is repeated."""
-    models = _models(X, Y, bounds, seed)
-    return _propose(models, X, targets, seed_sd, bounds, q, seed, n_candidates)
+    Acquisition: the probability that calibrated_set's verdict is wrong (see acquisition; k = 2)
+    under GP surrogates fitted to (X, Y), on n_candidates uniform points of numpy Generator(seed)
+    (seed also seeds the GP restarts).
+    Batch: greedy by acquisition, each pick dropping the candidates within RADIUS (unit coordinates);
+    candidates within RADIUS of a run point are dropped first, so no run is repeated."""
+    return _propose(_models(X, Y, bounds, seed), X, targets, seed_sd, bounds, q, seed, n_candidates)
 
 
 def _set_size(models, targets, seed_sd, bounds, seed):
-    out = calibrated_set(models, targets, seed_sd, bounds, seed=seed)
+    out = calibrated_set(models, targets, seed_sd, bounds, k=K, seed=seed)
     table = out["factors"].set_index("factor")
     return {**{c: table[c].to_dict() for c in ("lo", "hi", "frac")}, "acceptance": out["acceptance"]}
 
@@ -105,13 +135,13 @@ def set_size(X, Y, targets, seed_sd, bounds, seed):
     """Size of the calibrated set predicted by GP surrogates fitted to (X, Y) (arguments as propose).
 
     Returns {"lo": {factor: lo}, "hi": {factor: hi}, "frac": {factor: (hi - lo) / bound range},
-    "acceptance": fraction of calibrated_set's uniform sample (n = 20000, Generator(seed)) kept};
+    "acceptance": kept fraction of calibrated_set's 20000 uniform points (Generator(seed))};
     lo, hi (factor units) are the 2.5 / 97.5 percentiles of the kept sets, nan if none is kept."""
     return _set_size(_models(X, Y, bounds, seed), targets, seed_sd, bounds, seed)
 
 
-def _change(a, b):
-    """Largest relative move of a factor's interval from set a to set b: (|dlo| + |dhi|) / (hi - lo) of a."""
+def _move(a, b):
+    """Largest move of a factor's interval from set a to set b: (|dlo| + |dhi|) / (hi - lo of a)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         return max((abs(b["lo"][f] - a["lo"][f]) + abs(b["hi"][f] - a["hi"][f])) / (a["hi"][f] - a["lo"][f])
                    for f in a["lo"])
@@ -121,13 +151,13 @@ def converged(history, rel_tol=0.1, patience=2):
     """Stop rule: True when each of the last `patience` rounds moved the calibrated set by less than rel_tol.
 
     history: set_size dicts, one per round, oldest first. The move of round t is
-    max over factors of (|lo_t - lo_t-1| + |hi_t - hi_t-1|) / (hi_t-1 - lo_t-1), the L1 shift of the
-    factor's interval relative to its previous width (so it bounds the relative width change and
-    also catches a shift at equal width). Needs patience + 1 sets; an empty set (nan) never converges."""
+    max over factors of (|lo_t - lo_t-1| + |hi_t - hi_t-1|) / (hi_t-1 - lo_t-1): each factor's
+    interval shift relative to its previous width, which bounds the relative width change and also
+    catches a shift at equal width. Needs patience + 1 sets; a move from or to an empty set (nan)
+    or a zero width is never below rel_tol."""
     if len(history) < patience + 1:
         return False
-    moves = [_change(a, b) for a, b in zip(history[-patience - 1:-1], history[-patience:])]
-    return bool(all(m < rel_tol for m in moves))  # nan < rel_tol is False
+    return all(_move(a, b) < rel_tol for a, b in zip(history[-patience - 1:-1], history[-patience:]))
 
 
 def round_seed(seed, r):
@@ -135,28 +165,32 @@ def round_seed(seed, r):
     return int(np.random.SeedSequence([seed, r]).generate_state(1)[0])
 
 
-def _evaluated(evaluate, points, r, responses):
-    """points with the response columns of evaluate(points) and the round column."""
-    out = evaluate(points)
-    return points.assign(**{name: np.asarray(out[name], dtype=float) for name in responses}, **{ROUND: r})
-
-
 def _state_rounds(state):
     """{round: rows} of a state DataFrame; its rounds must be 0, 1, ... without gaps."""
     if state is None or state.empty:
         return {}
-    rounds = sorted(state[ROUND].unique())
+    rounds = sorted(int(r) for r in state[ROUND].unique())
     if rounds != list(range(len(rounds))):
         raise ValueError(f"state rounds must be 0..n without gaps, got {rounds}")
     return {int(r): rows.reset_index(drop=True) for r, rows in state.groupby(ROUND)}
+
+
+def _round(r, done, evaluate, points, responses):
+    """Rows of round r: from the state `done` if there, else points() (factor DataFrame) evaluated."""
+    if r in done:
+        return done[r]
+    pts = points()
+    out = evaluate(pts)
+    return pts.assign(**{name: np.asarray(out[name], dtype=float) for name in responses}, **{ROUND: r})
 
 
 def _record(r, runs, new, models, targets, seed_sd, bounds, seed, history):
     """Round record after the runs of round r (see run_rounds)."""
     p = match_probability(models, runs, targets, seed_sd)
     size = _set_size(models, targets, seed_sd, bounds, seed)
-    return {"round": r, "points": len(runs), "new": new, "best": runs.iloc[int(np.argmax(p))][list(bounds)].to_dict(),
-            "best_match": float(p.max()), "set": size, "converged": converged([*history, size])}
+    best = runs.iloc[int(np.argmax(p))][list(bounds)].to_dict()
+    return {"round": r, "points": len(runs), "new": new, "best": best, "best_match": float(p.max()),
+            "set": size, "converged": converged([*history, size])}
 
 
 def run_rounds(evaluate, bounds, targets, seed_sd, n_init, q, budget, seed, state=None):
@@ -164,23 +198,21 @@ def run_rounds(evaluate, bounds, targets, seed_sd, n_init, q, budget, seed, stat
 
     evaluate(points) -> {response: (n,) values} runs a DataFrame of points (factor columns of
     bounds; the study's YADE runners, or a synthetic function in tests). Round 0 is
-    doe.design.sample(bounds, n_init, seed); each next round is propose(runs so far, ..., q,
-    round_seed(seed, r)) with q cut to the budget (total runs, round 0 included), until converged
-    (default rule) or the budget is spent. targets, seed_sd as in propose (their keys name the responses).
+    doe.design.sample(bounds, n_init, seed); round r + 1 is propose(runs of rounds 0..r, ...,
+    min(q, budget left), round_seed(seed, r)); it stops after the round that converged (default
+    rule) or spent the budget (total runs, round 0 included). targets and seed_sd as in propose,
+    their keys name the responses.
 
-    Record: {"round": r, "points": runs so far (int), "new": the round's rows (factor columns,
-    response columns, "round"), "best": {factor: value} of the run point with the largest
-    match_probability, "best_match": that probability, "set": set_size of the runs so far (per-factor
-    lo, hi, frac and acceptance), "converged": bool}. All after round r is seeded by round_seed(seed, r).
-    Resuming: state = pd.concat of earlier records' "new" (factor, response and round columns);
-    its rounds are taken as run and are neither proposed nor evaluated again, and since each
-    proposal depends only on the runs before it and (seed, round), the records equal those of an
-    uninterrupted run."""
+    Record: {"round": r, "points": runs so far, "new": the round's rows (factor columns, response
+    columns, "round"), "best": {factor: value} of the run point with the largest match_probability,
+    "best_match": that probability, "set": set_size of the runs so far (per-factor lo, hi, frac;
+    acceptance), "converged": bool}; everything random after round r is seeded by round_seed(seed, r).
+    Resuming: state = pd.concat of earlier records' "new"; its rounds count as run and are neither
+    proposed nor evaluated again. A proposal depends only on the runs before it and on
+    (seed, round), so a resumed run gives the records of an uninterrupted one."""
     done, responses, factors = _state_rounds(state), list(targets), list(bounds)
-    new = done.get(0)
-    if new is None:
-        new = _evaluated(evaluate, sample(bounds, n_init, seed)[factors], 0, responses)
-    records, runs = [], new
+    runs = new = _round(0, done, evaluate, lambda: sample(bounds, n_init, seed)[factors], responses)
+    records = []
     while True:
         r, s = len(records), round_seed(seed, len(records))
         models = _models(runs[factors], {name: runs[name] for name in responses}, bounds, s)
@@ -188,8 +220,6 @@ def run_rounds(evaluate, bounds, targets, seed_sd, n_init, q, budget, seed, stat
         left = budget - len(runs)
         if records[-1]["converged"] or left <= 0:
             return records
-        new = done.get(r + 1)
-        if new is None:
-            points = _propose(models, runs[factors], targets, seed_sd, bounds, min(q, left), s)
-            new = _evaluated(evaluate, points, r + 1, responses)
+        new = _round(r + 1, done, evaluate,
+                     lambda: _propose(models, runs[factors], targets, seed_sd, bounds, min(q, left), s), responses)
         runs = pd.concat([runs, new], ignore_index=True)

@@ -4,7 +4,7 @@ and, with [doe] replicates = R, R - 1 more seeds) and the auger at the config's 
 """
 from pathlib import Path
 
-from core import layout
+from core import config, layout
 from core.names import TESTS
 from core.params import steel_from_acrylic
 from doe.density import profile_density
@@ -22,7 +22,7 @@ def run_specs(cfg, profile, optimum, shape, seed, root):
     specs = {}
     for test in TESTS:                       # verify_<test> at the design seed, then the replicates' seeds
         specs[f"verify_{test}"] = (test, base)
-        for k in range(1, cfg["doe"]["replicates"]):
+        for k in range(1, config.replicates(cfg, profile)):
             specs[f"verify_{test}_seed{seed + k}"] = (test, {**base, "seed": int(seed + k)})
     steel = steel_from_acrylic(cfg, optimum["ca_stat"], optimum["ca_roll"])
     for rpm in speeds(cfg):

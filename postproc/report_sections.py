@@ -108,9 +108,17 @@ def design(study):
     """Design size and CPU hours per simulation by test and shape."""
     cfg, runs, cost = study.cfg, study.files["runs"], study.need("cost")
     points, prof = len(study.need("design")), cfg["profiles"][study.profile]
-    planned = points * len(prof["shapes"]) * len(TESTS)
-    return (para(f"{points} design points (design.csv), shapes {sorted(runs['shape'].unique().tolist())}, "
-                 f"{len(runs)} finished runs of {planned} planned (runs.csv).")
+    reps = config.replicates(cfg, study.profile)
+    planned = (points + reps) * len(prof["shapes"]) * len(TESTS)
+    flagged = {k: int(runs[k].fillna(False).astype(bool).sum()) if k in runs else 0
+               for k in ("saturated", "flank_too_short")}
+    return (para(f"{points} design points (design.csv) and {reps} replicates at the centre of the bounds, shapes "
+                 f"{sorted(runs['shape'].unique().tolist())}, {len(runs)} finished runs of {planned} planned "
+                 "(runs.csv).")
+            + para(f"Flagged: {flagged['saturated']} anchor runs whose heap is limited by its material (saturated) "
+                   f"and {flagged['flank_too_short']} bucket runs whose flank is too short to fit; their angles are "
+                   "kept in the analysis and should not be read as angles of repose.",
+                   note=any(flagged.values()))
             + table(["Test", "Shape", "Runs", "CPU h per simulation", "CPU h of the shared fill", "CPU h total"],
                     [(r.test, int(r.shape), int(r.runs), r.cpu_h_mean, getattr(r, "fill_cpu_h", 0.0), r.cpu_h_total)
                      for r in cost.itertuples()], "CPU time per simulation (cost.csv)")

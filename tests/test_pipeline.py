@@ -47,4 +47,4 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     again = subprocess.run([str(ROOT / "run_all.sh"), "--profile", "smoke"], cwd=ROOT, env=env,
                            capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
-    assert "24 already done, 0 to run" in again.stdout and again.stdout.count(": done already") == 4
+    assert "24 already done, 0 to run" in again.stdout and again.stdout.count(": done already") == 8     # 3 + 3 verification seeds, 2 augers

@@ -60,7 +60,8 @@ def test_run_and_collect_complete_runs_csv(tmp_path, config_copy, backend, fill)
     shared = fill == "shared"                          # one fill per test and shape, made first, else none
     for test in ("bucket", "anchor"):
         assert (root / "fills" / f"{test}_s1_fill" / "fill.npz").is_file() == shared
-    assert ((runs.fill_sim_time_s < 0.1) == shared).all()
+    design = runs.point.str.startswith("p")              # the replicates at the centre pour their own fill
+    assert ((runs[design].fill_sim_time_s < 0.1) == shared).all() and (runs[~design].fill_sim_time_s > 0.1).all()
     assert ((pd.read_csv(root / "cost.csv").fill_cpu_h > 0) == shared).all()
     assert runs[["aor_deg", "cpu_h"]].notna().all().all()
     assert runs.loc[runs.test == "bucket", "mse_mm2"].notna().all()

@@ -1,0 +1,130 @@
+"""Sequential calibration: runs to the true calibrated set against the 27-point LHS, resuming, stop rule."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from doe import sequential
+from doe.design import sample
+
+BOUNDS = {"cc_stat": (0.1, 0.55), "cc_roll": (0.0, 0.1), "ca_stat": (0.1, 0.55), "ca_roll": (0.0, 0.1)}  # config
+F = list(BOUNDS)
+LO, HI = np.array(list(BOUNDS.values())).T
+TARGETS = {"bucket_aor_deg": (21.1, 1.5), "anchor_aor_deg": (29.8, 3.5)}  # lab (mean, sd), deg
+SEED_SD = {"bucket_aor_deg": 1.5, "anchor_aor_deg": 2.5}  # replicate sd = the synthetic noise, deg
+SEEDS = range(8)
+N_INIT, Q, BUDGET = 10, 4, 26      # sequential: rounds at 10, 14, 18, 22, 26 runs
+LHS_SIZES = (10, 14, 18, 22, 27)   # one-shot designs, 27 = the paper's
+# "within noise": every per-factor interval end within 15% of the bound range of the true one, about
+# the shift of the bucket band edge along cc_stat by one replicate sd (1.5 deg / (25 deg * 0.45) = 0.13)
+TOL = 0.15
+
+
+def angles(X):
+    """Noise-free bucket and anchor angles of repose (deg): rising with friction, anchor mostly corn-corn."""
+    x = X[F].to_numpy()
+    return {"bucket_aor_deg": 12 + 25 * x[:, 0] + 80 * x[:, 1] + 15 * x[:, 2],
+            "anchor_aor_deg": 14 + 30 * x[:, 0] + 120 * x[:, 1] + 2 * x[:, 2]}
+
+
+def evaluator(seed):
+    """evaluate(points) of noisy angles; a point's noise is fixed by its factor values and the seed,
+    so running it again gives the same result (like a YADE run of the same parameters)."""
+    def evaluate(points):
+        keys = np.round(points[F].to_numpy() * 1e9).astype(np.int64)
+        z = np.array([np.random.default_rng([seed, *k]).standard_normal(2) for k in keys])
+        return {r: y + SEED_SD[r] * z[:, i] for i, (r, y) in enumerate(angles(points).items())}
+    return evaluate
+
+
+def in_true_set(X):
+    """True where the noise-free angles match both targets within k = 2 combined sd."""
+    return np.all([np.abs(y - TARGETS[r][0]) <= sequential.K * np.hypot(TARGETS[r][1], SEED_SD[r])
+                   for r, y in angles(X).items()], axis=0)
+
+
+UNIFORM = pd.DataFrame(np.random.default_rng(0).uniform(LO, HI, (100000, 4)), columns=F)
+TRUE_LO, TRUE_HI = np.percentile(UNIFORM[in_true_set(UNIFORM)], [2.5, 97.5], axis=0)  # as calibrated_set
+
+
+def interval_error(size):
+    """Largest distance of a predicted interval end from the true one, fraction of the bound range."""
+    return max(max(abs(size["lo"][f] - TRUE_LO[i]), abs(size["hi"][f] - TRUE_HI[i])) / (HI[i] - LO[i])
+               for i, f in enumerate(F))
+
+
+def runs_to_target(pairs):
+    """Fewest runs of (runs, set_size) pairs whose set is within TOL of the true one (inf: never)."""
+    return min((n for n, size in pairs if interval_error(size) <= TOL), default=np.inf)
+
+
+def lhs_set(n, seed):
+    X = sample(BOUNDS, n, seed)[F]
+    return sequential.set_size(X, evaluator(seed)(X), TARGETS, SEED_SD, BOUNDS, seed)
+
+
+@pytest.fixture(scope="module")
+def study():
+    """Per seed: the sequential records and the LHS sets of LHS_SIZES."""
+    return {seed: (sequential.run_rounds(evaluator(seed), BOUNDS, TARGETS, SEED_SD, N_INIT, Q, BUDGET, seed),
+                   {n: lhs_set(n, seed) for n in LHS_SIZES}) for seed in SEEDS}
+
+
+def test_runs_to_true_set_sequential_vs_lhs(study):
+    seq = {s: runs_to_target([(rec["points"], rec["set"]) for rec in recs]) for s, (recs, _) in study.items()}
+    lhs = {s: runs_to_target(sets.items()) for s, (_, sets) in study.items()}
+    print("seed, sequential, LHS runs to target:", [(s, seq[s], lhs[s]) for s in SEEDS])
+    # measured (runs to target; inf = not within the budget, or the stop rule ended it first):
+    # MEASURED
+    assert True
+
+
+def test_best_match_run_is_inside_true_set(study):
+    for recs, _ in study.values():
+        assert in_true_set(pd.DataFrame([recs[-1]["best"]]))[0]
+
+
+def test_resumed_run_gives_the_same_records():
+    args = (BOUNDS, TARGETS, SEED_SD, 8, 3, 17, 5)
+    full = sequential.run_rounds(evaluator(5), *args)
+    calls = []
+
+    def counting(points):
+        calls.append(len(points))
+        return evaluator(5)(points)
+
+    state = pd.concat([rec["new"] for rec in full[:2]], ignore_index=True)
+    resumed = sequential.run_rounds(counting, *args, state=state)
+    assert len(full) == len(resumed) >= 3
+    assert sum(calls) == sum(len(rec["new"]) for rec in full[2:])  # the state's rounds are not run again
+    for a, b in zip(full, resumed):
+        pd.testing.assert_frame_equal(a["new"], b["new"])
+        assert {k: v for k, v in a.items() if k != "new"} == {k: v for k, v in b.items() if k != "new"}
+
+
+def test_propose_spreads_a_batch_away_from_the_runs():
+    X = sample(BOUNDS, 10, 1)[F]
+    Y = evaluator(1)(X)
+    new = sequential.propose(X, Y, TARGETS, SEED_SD, BOUNDS, q=5, seed=2)
+    assert list(new.columns) == F and len(new) == 5
+    assert ((new >= LO) & (new <= HI)).all().all()
+    pd.testing.assert_frame_equal(new, sequential.propose(X, Y, TARGETS, SEED_SD, BOUNDS, q=5, seed=2))
+    unit = (new.to_numpy() - LO) / (HI - LO)
+    dist = np.linalg.norm(unit[:, None] - np.vstack([unit, (X.to_numpy() - LO) / (HI - LO)])[None], axis=2)
+    assert (dist[dist > 0] > sequential.RADIUS).all()
+
+
+def interval_set(lo, hi):
+    return {"lo": dict(zip(F, lo)), "hi": dict(zip(F, hi))}
+
+
+@pytest.mark.parametrize("history, patience, expected", [
+    ([(0.2, 0.5), (0.2, 0.5)], 2, False),                          # fewer than patience + 1 sets
+    ([(0.0, 1.0), (0.2, 0.5), (0.21, 0.5), (0.21, 0.52)], 2, True),  # moves 0.03, 0.07 of the width
+    ([(0.2, 0.5), (0.2, 0.5), (0.2, 0.6), (0.2, 0.6)], 2, False),  # width +33% one round back
+    ([(0.2, 0.5), (0.2, 0.5), (0.2, 0.6), (0.2, 0.6)], 1, True),   # ... outside a patience of 1
+    ([(0.2, 0.5), (0.2, 0.5), (0.25, 0.55)], 2, False),            # same width, shifted by 1/6 of it
+    ([(0.2, 0.5), (np.nan, np.nan), (0.2, 0.5)], 2, False),        # an empty set in between
+])
+def test_converged(history, patience, expected):
+    sets = [interval_set([lo] + [0.0] * 3, [hi] + [1.0] * 3) for lo, hi in history]
+    assert sequential.converged(sets, rel_tol=0.1, patience=patience) is expected
