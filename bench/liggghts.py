@@ -93,7 +93,7 @@ def input_script(template, n_kernels, box_mm, m, dt, steps):
     walls = [("x0", "xplane 0"), ("x1", f"xplane {L:.6g}"), ("y0", "yplane 0"), ("y1", f"yplane {W:.6g}"),
              ("z0", "zplane 0")]
     return f"""\
-# written by studylib/liggghts_bench.py
+# written by bench/liggghts.py
 atom_style granular
 atom_modify map array
 boundary f f f

@@ -276,11 +276,11 @@ def cmd_bench(cfg, args):
     return 0
 
 
-def check_shape_and_seeds(cfg, args):
+def check_shape_and_seeds(cfg, args, seeds=True):
     """Bad-input errors for --shape (a clump template) and --seeds (2 or more, >= 0)."""
     if str(args.shape) not in cfg["clumps"]:
         raise ConfigError("--shape", args.shape, f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
-    if len(set(args.seeds)) < 2 or min(args.seeds) < 0:
+    if seeds and (len(set(args.seeds)) < 2 or min(args.seeds) < 0):
         raise ConfigError("--seeds", args.seeds, "at least 2 different seeds >= 0 (the scatter needs them)")
 
 
@@ -341,6 +341,38 @@ def cmd_rig_check(cfg, args):
     print(f"rig-check: {'PASS' if passed else 'FAIL'} -> {root / 'rig_check.json'}"
           + (f"; {len(failed)} runs FAILED" if failed else ""))
     return 0 if passed and not failed else 1
+
+
+def cmd_calibrate(cfg, args):
+    from doe import calibrate
+    from doe.density import profile_density
+    from runs import runners
+    check_shape_and_seeds(cfg, args, seeds=False)
+    q = args.batch or args.jobs or os.cpu_count() or 1
+    for key, value, least in (("--batch", q, 1), ("--init", args.init, 2), ("--budget", args.budget, args.init)):
+        if value < least:
+            raise ConfigError(key, value, f"an integer >= {least}")
+    top = layout.results_dir(args.profile)
+    root = top / "calibrate"
+    density = profile_density(cfg, args.profile, args.shape, top)
+    sds, source = calibrate.seed_sd(cfg, top)
+    print(f"[calibrate] {args.shape}-sphere, {args.init} initial points, batches of {q}, budget {args.budget} points "
+          f"(each run on both rigs); seed sd from {source}", flush=True)
+    rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, runners.LocalRunner(args.jobs), density,
+                              log=lambda m: print(m, flush=True))
+    try:
+        with owned(root, "./study calibrate"):
+            records = calibrate.calibrate(cfg, args.profile, args.shape, args.budget, q, args.init, root, rounds, sds)
+    except KeyboardInterrupt:
+        print("[calibrate] interrupted: the runs in flight are stopped; ./study calibrate resumes at this round",
+              file=sys.stderr)
+        return 130
+    last = records[-1]
+    print(f"[calibrate] {len(records)} rounds, {last['points']} points ({2 * last['points']} runs), "
+          f"{'converged' if last['converged'] else 'budget spent'}; calibrated set: "
+          + ", ".join(f"{f} [{last['set']['lo'][f]:.3g}, {last['set']['hi'][f]:.3g}]" for f in last["set"]["lo"])
+          + f" -> {root / 'rounds.csv'}")
+    return 0
 
 
 def cmd_density(cfg, args):
@@ -416,6 +448,14 @@ def build_parser():
                 "as on the paper's rigs?", cmd_rig_check)
     s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
     s.add_argument("--seeds", type=int, nargs="+", default=[11, 12], help="seeds (default 11 12)")
+    s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
+
+    s = command("calibrate", "sequential calibration: Gaussian-process rounds aimed at the calibrated set",
+                cmd_calibrate)
+    s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
+    s.add_argument("--budget", type=int, default=16, help="most design points, each run on both rigs (default 16)")
+    s.add_argument("--batch", type=int, help="points per round (default: --jobs, else the cores)")
+    s.add_argument("--init", type=int, default=8, help="points of the initial Latin hypercube (default 8)")
     s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")

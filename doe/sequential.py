@@ -2,12 +2,12 @@
 
 Start from a Latin hypercube of n_init runs (doe.design.sample), fit one GP surrogate per response
 (postproc.surrogates, family "gp"), run q new points where the calibrated set's verdict (do both
-responses match the lab?) is most probably wrong, refit, and repeat until the calibrated set (postproc.calibrated_set)
-stops moving or the run budget is spent.
+responses match the lab?) is most probably wrong, refit, and repeat until the calibrated set
+(postproc.calibrated_set) stops moving or the run budget is spent.
 
 Units: factors in their own units (friction coefficients, -); responses, lab targets and sds in
 response units (deg for the angles of repose); distances between points in unit coordinates (each
-factor scaled to [0, 1] by its bounds).
+factor scaled to [0, 1] by its bounds), weighted by factor relevance for the batch rule (propose).
 """
 import numpy as np
 import pandas as pd
@@ -18,7 +18,7 @@ from postproc import surrogates
 from postproc.calibrated_set import calibrated_set
 
 K = 2.0              # target band half-width in combined sd, as calibrated_set's k
-RADIUS = 0.15        # batch rule: least distance of a proposed point to the other proposed and run points
+RADIUS = 0.15        # batch rule: least distance of a proposed point to the others and to the runs (see propose)
 N_CANDIDATES = 4000  # uniform candidates scored per proposal
 ROUND = "round"      # state column: the round a point was run in (0 = the initial Latin hypercube)
 
@@ -34,12 +34,12 @@ def _models(X, Y, bounds, seed):
     return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), bounds, seed) for r, y in Y.items()}
 
 
-def _bands(models, X, targets, seed_sd, k):
-    """Per response: (GP mean (n,), its sd (n,), lab mean, k s) with s = sqrt(lab_sd^2 + seed_sd^2)."""
+def _bands(models, X, targets, seed_sd):
+    """Per response: (GP mean (n,), its sd (n,), lab mean, s) with s = sqrt(lab_sd^2 + seed_sd^2)."""
     for r, model in models.items():
         mu, sd = model.predict(X[model.factors], return_std=True)
         lab, lab_sd = targets[r]
-        yield mu, sd, lab, k * np.hypot(lab_sd, seed_sd[r])
+        yield mu, sd, lab, np.hypot(lab_sd, seed_sd[r])
 
 
 def match_probability(models, X, targets, seed_sd, k=K):
@@ -49,19 +49,18 @@ def match_probability(models, X, targets, seed_sd, k=K):
     true calibrated set's band; the mean response is the GP posterior N(mu_r, sd_r^2), independent
     between responses: p = prod_r [Phi((lab_r + k s_r - mu_r) / sd_r) - Phi((lab_r - k s_r - mu_r) / sd_r)]."""
     p = np.ones(len(X))
-    for mu, sd, lab, half in _bands(models, X, targets, seed_sd, k):
-        sd = np.maximum(sd, 1e-9 * half)  # a zero sd makes p a step at the band edges
-        p *= norm.cdf((lab + half - mu) / sd) - norm.cdf((lab - half - mu) / sd)
+    for mu, sd, lab, s in _bands(models, X, targets, seed_sd):
+        sd = np.maximum(sd, 1e-9 * s)  # a zero sd makes p a step at the band edges
+        p *= norm.cdf((lab + k * s - mu) / sd) - norm.cdf((lab - k * s - mu) / sd)
     return p
 
 
-def accepted(models, X, targets, seed_sd, k=K):
-    """(n,) True where calibrated_set keeps X: |mu_r - lab_r| <= k sqrt(s_r^2 + sd_r^2) for every r
-    (its rule, restated for given points: calibrated_set draws its own sample)."""
-    keep = np.ones(len(X), dtype=bool)
-    for mu, sd, lab, half in _bands(models, X, targets, seed_sd, k):
-        keep &= np.abs(mu - lab) <= np.hypot(half, k * sd)
-    return keep
+def z_max(models, X, targets, seed_sd):
+    """(n,) largest |z_r| over the responses, z_r = (mu_r - lab_r) / sqrt(s_r^2 + sd_r^2) as in
+    calibrated_set (restated for given points: calibrated_set draws its own), which keeps X where
+    z_max <= k; the smallest z_max is the best match."""
+    return np.max([np.abs(mu - lab) / np.hypot(s, sd) for mu, sd, lab, s in _bands(models, X, targets, seed_sd)],
+                  axis=0)
 
 
 def acquisition(models, X, targets, seed_sd):
@@ -69,22 +68,22 @@ def acquisition(models, X, targets, seed_sd):
     keeps X, p where it drops it (p = match_probability, the GPs' belief that X is in the true set).
 
     Its mean over the box is the expected misclassified volume of the calibrated set, the error
-    of a level-set estimate; running the point of largest error is the level-set ("straddle")
-    rule with the set's own verdict: it goes to the boundary as far as the surrogates know it
+    of a level-set estimate (Bect et al. 2012); running the point of largest error is the
+    level-set ("straddle", Bryan et al. 2005) rule with the set's own verdict: it goes to the boundary as far as the surrogates know it
     (p near 1/2) and to places the set keeps only because the surrogates are unsure there (large
     sd widens calibrated_set's tolerance), which is what inflates the per-factor intervals."""
     p = match_probability(models, X, targets, seed_sd)
-    return np.where(accepted(models, X, targets, seed_sd), 1.0 - p, p)
+    return np.where(z_max(models, X, targets, seed_sd) <= K, 1.0 - p, p)
 
 
 def _far(points, others, radius):
-    """(n,) True where a point is farther than radius from every one of `others` (unit coordinates)."""
+    """(n,) True where a point is farther than radius from every one of `others` ((m, d), same coordinates)."""
     return np.all(np.linalg.norm(points[:, None, :] - others[None, :, :], axis=2) > radius, axis=1)
 
 
 def _spread(score, candidates, taken, q, radius):
     """Indices of q candidates picked greedily by descending score, each farther than radius from
-    the picked ones and from `taken` (unit coordinates, (n, d) arrays)."""
+    the picked ones and from `taken` (candidates (n, d), taken (m, d), same coordinates)."""
     free, picked = _far(candidates, taken, radius), []
     for _ in range(q):
         if not free.any():
@@ -95,10 +94,10 @@ def _spread(score, candidates, taken, q, radius):
 
 
 def _relevance(models):
-    """(d,) weight of each factor in batch distances: max over responses of l_min / l_factor,
-    l the GP's RBF length scales (unit coordinates): 1 for a response's most active factor, ~0 for
-    a factor no response depends on."""
-    ls = np.array([m.gp.kernel_.k1.k2.length_scale for m in models.values()], dtype=float).reshape(len(models), -1)
+    """(d,) weight of each factor in batch distances: max over responses of l_min / l_factor, l the
+    fitted RBF length scales (unit coordinates; GPSurrogate's kernel ConstantKernel * RBF + White):
+    1 for a response's most active factor, ~0 for a factor no response depends on."""
+    ls = np.array([m.gp.kernel_.k1.k2.length_scale for m in models.values()], dtype=float)
     return np.max(ls.min(axis=1, keepdims=True) / ls, axis=0)
 
 
@@ -106,9 +105,10 @@ def _propose(models, X, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDID
     lo, hi = np.array(list(bounds.values()), dtype=float).T
     cand = pd.DataFrame(np.random.default_rng(seed).uniform(lo, hi, (n_candidates, len(bounds))),
                         columns=list(bounds))
-    score = acquisition(models, cand, targets, seed_sd)
     w = _relevance(models)
-    return cand.iloc[_spread(score, _unit(cand, bounds) * w, _unit(X, bounds) * w, q, RADIUS)].reset_index(drop=True)
+    picked = _spread(acquisition(models, cand, targets, seed_sd), _unit(cand, bounds) * w, _unit(X, bounds) * w,
+                     q, RADIUS)
+    return cand.iloc[picked].reset_index(drop=True)
 
 
 def propose(X, Y, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
@@ -120,8 +120,10 @@ def propose(X, Y, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
     Acquisition: the probability that calibrated_set's verdict is wrong (see acquisition; k = 2)
     under GP surrogates fitted to (X, Y), on n_candidates uniform points of numpy Generator(seed)
     (seed also seeds the GP restarts).
-    Batch: greedy by acquisition, each pick dropping the candidates within RADIUS (unit coordinates);
-    candidates within RADIUS of a run point are dropped first, so no run is repeated."""
+    Batch: greedy by acquisition, each pick dropping the candidates within RADIUS of it; candidates
+    within RADIUS of a run point are dropped first, so no run is repeated. Distances are in unit
+    coordinates weighted by factor relevance (_relevance), so a batch does not spread along a
+    factor the responses ignore (an inert ca_roll) instead of the active ones."""
     return _propose(_models(X, Y, bounds, seed), X, targets, seed_sd, bounds, q, seed, n_candidates)
 
 
@@ -186,10 +188,11 @@ def _round(r, done, evaluate, points, responses):
 
 def _record(r, runs, new, models, targets, seed_sd, bounds, seed, history):
     """Round record after the runs of round r (see run_rounds)."""
-    p = match_probability(models, runs, targets, seed_sd)
+    z = z_max(models, runs, targets, seed_sd)
+    best = runs.iloc[[int(np.argmin(z))]]
     size = _set_size(models, targets, seed_sd, bounds, seed)
-    best = runs.iloc[int(np.argmax(p))][list(bounds)].to_dict()
-    return {"round": r, "points": len(runs), "new": new, "best": best, "best_match": float(p.max()),
+    return {"round": r, "points": len(runs), "new": new, "best": best[list(bounds)].iloc[0].to_dict(),
+            "best_z": float(z.min()), "best_match": float(match_probability(models, best, targets, seed_sd)[0]),
             "set": size, "converged": converged([*history, size])}
 
 
@@ -204,9 +207,10 @@ def run_rounds(evaluate, bounds, targets, seed_sd, n_init, q, budget, seed, stat
     their keys name the responses.
 
     Record: {"round": r, "points": runs so far, "new": the round's rows (factor columns, response
-    columns, "round"), "best": {factor: value} of the run point with the largest match_probability,
-    "best_match": that probability, "set": set_size of the runs so far (per-factor lo, hi, frac;
-    acceptance), "converged": bool}; everything random after round r is seeded by round_seed(seed, r).
+    columns, "round"), "best": {factor: value} of the best-matching run point (smallest z_max),
+    "best_z": its z_max, "best_match": its match_probability, "set": set_size of the runs so far
+    (per-factor lo, hi, frac; acceptance), "converged": bool}; everything random after round r is
+    seeded by round_seed(seed, r).
     Resuming: state = pd.concat of earlier records' "new"; its rounds count as run and are neither
     proposed nor evaluated again. A proposal depends only on the runs before it and on
     (seed, round), so a resumed run gives the records of an uninterrupted one."""

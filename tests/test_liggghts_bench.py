@@ -1,4 +1,4 @@
-"""studylib.liggghts_bench: None without liggghts; a tiny settled multisphere bed timed with it."""
+"""bench.liggghts: None without liggghts; a tiny settled multisphere bed timed with it."""
 import shutil
 
 import pytest

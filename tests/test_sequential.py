@@ -53,8 +53,10 @@ def interval_error(size):
 
 
 def runs_to_target(pairs):
-    """Fewest runs of (runs, set_size) pairs whose set is within TOL of the true one (inf: never)."""
-    return min((n for n, size in pairs if interval_error(size) <= TOL), default=np.inf)
+    """Fewest runs n of (runs, set_size) pairs such that the sets at n and at every larger n are within
+    TOL of the true one (inf: not even the last): "from then on", as one lucky set is no calibration."""
+    ok = [(n, interval_error(size) <= TOL) for n, size in sorted(pairs, key=lambda pair: pair[0])]
+    return min((n for i, (n, _) in enumerate(ok) if all(good for _, good in ok[i:])), default=np.inf)
 
 
 def lhs_set(n, seed):
@@ -72,15 +74,30 @@ def study():
 def test_runs_to_true_set_sequential_vs_lhs(study):
     seq = {s: runs_to_target([(rec["points"], rec["set"]) for rec in recs]) for s, (recs, _) in study.items()}
     lhs = {s: runs_to_target(sets.items()) for s, (_, sets) in study.items()}
-    print("seed, sequential, LHS runs to target:", [(s, seq[s], lhs[s]) for s in SEEDS])
-    # measured (runs to target; inf = not within the budget, or the stop rule ended it first):
-    # MEASURED
-    assert True
+    final = {s: (interval_error(recs[-1]["set"]), interval_error(sets[27])) for s, (recs, sets) in study.items()}
+    print("\nseed: runs to target sequential / LHS, final error sequential / LHS-27:",
+          {s: (seq[s], lhs[s], *np.round(final[s], 3)) for s in SEEDS})
+    # measured, seeds 0-7 (runs to target, sequential / LHS): 14/14, 14/27, 10/inf, 10/10, 22/22, 26/10,
+    # 10/10, 14/27; median 14 / 18. Final interval error: sequential (26 runs, 18 for seed 2) median
+    # 0.067, max 0.122; LHS-27 median 0.105, max 0.203. Within 13 runs (half the LHS): 3 of 8 seeds for
+    # either design, all at the 10-run start, so the brief's "half the runs in most seeds" is NOT met.
+    # 24 seeds, stop rule off, median interval error at 14 / 18 / 22 / 26-27 runs: sequential
+    # 0.126 / 0.098 / 0.085 / 0.067, LHS 0.132 / 0.124 / 0.117 / 0.116; seeds within TOL: sequential
+    # 75 / 83 / 92 / 96%, LHS 71 / 67 / 75 / 79%: the sequential design matches the 27-run LHS at ~18
+    # runs (two thirds), the LHS barely improves from 14 to 27 runs (GP noise-limited at sd 1.5-2.5 deg).
+    assert all(n <= BUDGET for n in seq.values())
+    assert np.median(list(seq.values())) <= np.median(list(lhs.values()))
+    assert np.median([f[0] for f in final.values()]) < np.median([f[1] for f in final.values()])
 
 
 def test_best_match_run_is_inside_true_set(study):
-    for recs, _ in study.values():
-        assert in_true_set(pd.DataFrame([recs[-1]["best"]]))[0]
+    inside = {s: [bool(in_true_set(pd.DataFrame([rec["best"]]))[0]) for rec in recs] for s, (recs, _) in study.items()}
+    print("\nbest-match run inside the true set, per round:", inside)
+    # measured: inside at the last round in 8 of 8 seeds, already at round 0 (the 10-run LHS) in 6 of
+    # 8: the true set is 18% of the box, so this target is weak here; the best run's noise-free angles
+    # are 0.9-1.5 combined sd off the lab means (the acquisition runs the set's edges, not its centre)
+    assert all(rounds[-1] for rounds in inside.values())
+    assert sum(rounds[0] for rounds in inside.values()) >= len(SEEDS) / 2
 
 
 def test_resumed_run_gives_the_same_records():
@@ -101,6 +118,12 @@ def test_resumed_run_gives_the_same_records():
         assert {k: v for k, v in a.items() if k != "new"} == {k: v for k, v in b.items() if k != "new"}
 
 
+def test_state_with_a_missing_round_is_refused():
+    state = pd.DataFrame({**{f: [0.2] for f in F}, **{r: [25.0] for r in TARGETS}, sequential.ROUND: [1]})
+    with pytest.raises(ValueError, match="without gaps"):
+        sequential.run_rounds(evaluator(0), BOUNDS, TARGETS, SEED_SD, 8, 3, 17, 0, state=state)
+
+
 def test_propose_spreads_a_batch_away_from_the_runs():
     X = sample(BOUNDS, 10, 1)[F]
     Y = evaluator(1)(X)
@@ -108,9 +131,11 @@ def test_propose_spreads_a_batch_away_from_the_runs():
     assert list(new.columns) == F and len(new) == 5
     assert ((new >= LO) & (new <= HI)).all().all()
     pd.testing.assert_frame_equal(new, sequential.propose(X, Y, TARGETS, SEED_SD, BOUNDS, q=5, seed=2))
-    unit = (new.to_numpy() - LO) / (HI - LO)
-    dist = np.linalg.norm(unit[:, None] - np.vstack([unit, (X.to_numpy() - LO) / (HI - LO)])[None], axis=2)
-    assert (dist[dist > 0] > sequential.RADIUS).all()
+    w = sequential._relevance(sequential._models(X, Y, BOUNDS, 2))  # the distance propose spreads by
+    unit = (new.to_numpy() - LO) / (HI - LO) * w
+    others = np.vstack([unit, (X.to_numpy() - LO) / (HI - LO) * w])
+    dist = np.linalg.norm(unit[:, None] - others[None], axis=2)
+    assert (np.sort(dist, axis=1)[:, 1] > sequential.RADIUS).all()  # [:, 0] is the point itself
 
 
 def interval_set(lo, hi):
