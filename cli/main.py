@@ -115,6 +115,11 @@ def cmd_design(cfg, args):
     cores = os.cpu_count() or 1
     print(f"  total {total:.2f} core-h: {total / cores:.2f} h on this machine ({cores} cores), "
           f"{total / 64:.2f} h on 64 cores")
+    lhs, seq = cost.calibration_core_hours(cfg, "paper", 2)
+    print(f"a paper-scale 2-sphere calibration (both tests): Latin hypercube of "
+          f"{cfg['profiles']['paper']['doe_points']} points {lhs:.1f} core-h; ./study calibrate (default budget "
+          f"{cost.SEQUENTIAL_BUDGET} points, fewer when it converges) at most {seq:.1f} core-h; wall time on N workers: "
+          + ", ".join(f"N={n}: {lhs / n:.1f} h vs {seq / n:.1f} h" for n in (cores, 16, 64)))
     return 0
 
 
@@ -390,6 +395,7 @@ def cmd_density(cfg, args):
 
 
 def build_parser():
+    from doe.cost import SEQUENTIAL_BUDGET
     ap = argparse.ArgumentParser(prog="study", description=__doc__)
     ap.add_argument("--config", help="config file (default: config/study.toml or $STUDY_CONFIG)")
     ap.add_argument("--results", help="results root (default: results/ or $STUDY_RESULTS)")
@@ -453,7 +459,8 @@ def build_parser():
     s = command("calibrate", "sequential calibration: Gaussian-process rounds aimed at the calibrated set",
                 cmd_calibrate)
     s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
-    s.add_argument("--budget", type=int, default=16, help="most design points, each run on both rigs (default 16)")
+    s.add_argument("--budget", type=int, default=SEQUENTIAL_BUDGET, help="most design points, each run on both rigs "
+                   f"(default {SEQUENTIAL_BUDGET})")
     s.add_argument("--batch", type=int, help="points per round (default: --jobs, else the cores)")
     s.add_argument("--init", type=int, default=8, help="points of the initial Latin hypercube (default 8)")
     s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")

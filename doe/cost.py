@@ -71,3 +71,14 @@ def design_core_hours(cfg, profile):
     rate = throughput()
     per_run = {(t, s): run_core_hours(cfg, profile, t, s, rate) for t in ("bucket", "anchor") for s in prof["shapes"]}
     return per_run, sum(per_run.values()) * (prof["doe_points"] + replicates(cfg, profile))
+
+
+SEQUENTIAL_BUDGET = 16            # ./study calibrate --budget default [design points]
+
+
+def calibration_core_hours(cfg, profile, shape, budget=SEQUENTIAL_BUDGET):
+    """(Latin hypercube of the profile's doe_points, sequential calibration of `budget` points) core-hours
+    of one shape on both tests (doe.fill as configured)."""
+    rate = throughput()
+    per_point = sum(run_core_hours(cfg, profile, t, shape, rate) for t in ("bucket", "anchor"))
+    return per_point * cfg["profiles"][profile]["doe_points"], per_point * budget
