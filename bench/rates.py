@@ -98,7 +98,7 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
     out.mkdir(parents=True, exist_ok=True)
     os.environ["STUDY_BENCH_STEPS"] = str(steps)
     poured = bench_run(cfg, out / "poured", profile, timeout)
-    from_fill = bench_run(cfg, out / "from_fill", profile, timeout, fill_file=str(out / "poured" / "fill.npz"))
+    from_fill = bench_run(cfg, out / "from_fill", profile, timeout, fill_file=str(out / "poured" / names.FILL_NPZ))
     ours = from_fill if cfg["doe"]["fill"] == "shared" else poured
     bare = bare_yade(out / "from_fill" / "bed.yade.gz", ours["settled"]["steps"], timeout, out)
     lig = liggghts(cfg, profile, ours, out)

@@ -6,6 +6,8 @@ value, so the user sees exactly which field to fix.
 """
 import math
 
+from core.names import SCALED_RIGS, SURFACES
+
 
 class ConfigError(ValueError):
     """A config or parameter value outside what the study allows."""
@@ -129,7 +131,7 @@ SRC = Str()
 TRIPLE = Vec(POS, 3)
 PER_RPM = Table(each=POS, key_pattern=_positive_int_key)
 PER_RPM_LIST = Table(each=Vec(Num(0.0, 90.0)), key_pattern=_positive_int_key)
-SURFACES = ("acrylic", "smooth_steel", "steel_plate")
+
 SHAPE = Num(1, None, integer=True)
 
 MATERIAL = Table({"source": SRC, "density_kg_m3": POS, "shear_modulus_pa": POS, "poisson": Num(0.0, 0.5)})
@@ -161,8 +163,8 @@ RIGS = {
 REPLICATES = Num(0, 50, integer=True)
 PROFILE = Table({"description": SRC, "shapes": Vec(Num(1, None, integer=True)),
                  "doe_points": Num(2, 1000, integer=True), "particle_density": Str(("table3", "adjusted")),
-                 "replicates": REPLICATES, **{rig: partial(RIGS[rig]) for rig in ("bucket", "anchor", "auger")}},
-                optional=("bucket", "anchor", "auger", "replicates"))
+                 "replicates": REPLICATES, **{rig: partial(RIGS[rig]) for rig in SCALED_RIGS}},
+                optional=(*SCALED_RIGS, "replicates"))
 
 METAMODEL = Table({"r2": Num(0.0, 1.0), "rmse": NONNEG, "terms": Vec(Str())})
 BOUNDS = Table({k: Vec(FRACTION, 2) for k in ("cc_stat", "cc_roll", "ca_stat", "ca_roll")})

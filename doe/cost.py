@@ -15,6 +15,7 @@ import json
 import math
 
 from core.config import replicates, rig_values
+from core.names import TESTS
 from core.layout import results_dir
 from physics import clumps, elastic
 from physics.fill import kernel_count
@@ -69,7 +70,7 @@ def design_core_hours(cfg, profile):
     fills included)."""
     prof = cfg["profiles"][profile]
     rate = throughput()
-    per_run = {(t, s): run_core_hours(cfg, profile, t, s, rate) for t in ("bucket", "anchor") for s in prof["shapes"]}
+    per_run = {(t, s): run_core_hours(cfg, profile, t, s, rate) for t in TESTS for s in prof["shapes"]}
     return per_run, sum(per_run.values()) * (prof["doe_points"] + replicates(cfg, profile))
 
 
@@ -80,5 +81,5 @@ def calibration_core_hours(cfg, profile, shape, budget=SEQUENTIAL_BUDGET):
     """(Latin hypercube of the profile's doe_points, sequential calibration of `budget` points) core-hours
     of one shape on both tests (doe.fill as configured)."""
     rate = throughput()
-    per_point = sum(run_core_hours(cfg, profile, t, shape, rate) for t in ("bucket", "anchor"))
+    per_point = sum(run_core_hours(cfg, profile, t, shape, rate) for t in TESTS)
     return per_point * cfg["profiles"][profile]["doe_points"], per_point * budget

@@ -25,7 +25,7 @@ import pandas as pd
 
 from core import jsonio, lab, layout, names, result_schema
 from core.config import data_path
-from core.names import FACTORS
+from core.names import FACTORS, TESTS
 from postproc import calibration, desirability, mse, stepwise
 
 RESPONSE = {"bucket": "mse_mm2", "anchor": "mse_deg2"}
@@ -73,7 +73,7 @@ def compare_shapes(cfg, errors):
     rows = []
     for shape, g in errors.groupby("shape"):
         row = {"shape": int(shape)}
-        for test in ("bucket", "anchor"):
+        for test in TESTS:
             e = g.loc[g.test == test, "mean_abs_error"]
             for p in PERCENTILES:
                 row[f"{test}_p{p}"] = float(np.percentile(e, p)) if len(e) else np.nan
@@ -110,7 +110,7 @@ def best_observed(errors):
     """Factors of the design point with the highest desirability of its observed MSEs."""
     wide = errors.pivot_table(index="point", columns="test", values="mse")
     d = desirability.overall([desirability.d_minimize(wide[t].to_numpy(), wide[t].min(), wide[t].max())
-                              for t in ("bucket", "anchor")])
+                              for t in TESTS])
     point = wide.index[int(np.argmax(d))]
     row = errors[errors.point == point].iloc[0]
     return {f: float(row[f]) for f in FACTORS}

@@ -18,7 +18,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from core import layout
+from core import layout, names
 from core.names import TESTS
 from core.params import NOT_COMPARED
 from core.schema import ConfigError
@@ -151,7 +151,7 @@ class LocalRunner:
         for k, batch in enumerate(batches(jobs)):
             test, root = batch[0].test, batch[0].root
             table = write_table(root / layout.BATCH / f"pending_{test}_{k}.table", [j.row for j in batch])
-            logs = Path(batch[0].row["out"]).parent / "@" / "log.txt"     # out = <folder>/<description>
+            logs = Path(batch[0].row["out"]).parent / "@" / names.LOG     # out = <folder>/<description>
             cmd = launch.yade_batch_command(table, test, self.jobs_n, logs)
             log = root / layout.BATCH / f"yade-batch_{test}_{k}.log"
             log.unlink(missing_ok=True)
@@ -186,7 +186,7 @@ def run_design(cfg, jobs, runner, retries, out=sys.stdout):
     that still failed (a run whose fill failed is not started and is among them)."""
     fills = [j for j in jobs if j.is_fill]
     failed = run_stage(cfg, fills, runner, retries, out, "fill") if fills else []
-    lost = {j.run_dir / "fill.npz" for j in failed}
+    lost = {j.run_dir / names.FILL_NPZ for j in failed}
     runs = [j for j in jobs if not j.is_fill]
     blocked = [j for j in runs if j.fill_file in lost]
     if blocked:

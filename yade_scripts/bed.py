@@ -5,6 +5,7 @@ import json
 import numpy as np
 from yade import O, Quaternion
 
+from core import names
 from core import params as P
 from physics import fill
 
@@ -56,8 +57,8 @@ def load_fill(run, path):
 def stop_if_fill_only(run, ids, record):
     """A save_fill run ends here: fill.npz in the run folder, result.json = the fill `record`, exit 0."""
     if run.p["save_fill"]:
-        save_fill(run, ids, run.out / "fill.npz")
-        run.finish(dict(record, fill_file=str(run.out / "fill.npz")))
+        save_fill(run, ids, run.out / names.FILL_NPZ)
+        run.finish(dict(record, fill_file=str(run.out / names.FILL_NPZ)))
         raise SystemExit(0)
 
 
