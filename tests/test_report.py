@@ -126,8 +126,8 @@ def test_report_without_validation_builds_and_says_so(tmp_path, cfg):
     for src in re.findall(r'<img src="([^"]+)"', page):
         assert (root / "report" / src).is_file()
     assert len(re.findall("<img ", page)) == 4 and page.count("not drawn (validation not run)") == 4
-    assert summary["verification"] == dict.fromkeys(["bucket_aor_deg", "bucket_rel_err_pct", "anchor_aor_deg",
-                                                     "anchor_rel_err_pct"])
+    assert summary["verification"] == dict.fromkeys(f"{t}_{k}" for t in ("bucket", "anchor")
+                                                    for k in ("aor_deg", "rel_err_pct", "mean_deg", "sd_deg", "n"))
     masses = [str(float(m)) for m in config.rig_values(cfg, "auger", "smoke")["pile_masses_kg"]]
     assert summary["validation"]["mass_flow_kg_s"] == {"250": None, "450": None}
     assert summary["validation"]["pile_aor_deg"]["450"] == dict.fromkeys(masses)
