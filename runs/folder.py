@@ -47,9 +47,9 @@ def read(run_dir, name):
 
 def schema_name(doc):
     """The result schema of a run from its params.json: the fill of a save_fill run, else its
-    script's (None for a script without one, e.g. the bench)."""
+    script's ("any", the keys every run writes, for a script without one, e.g. the bench)."""
     name = "fill" if doc["params"].get("save_fill") else doc.get("script", doc["rig"])
-    return name if name in result_schema.SCHEMAS else None
+    return name if name in result_schema.SCHEMAS else "any"
 
 
 def problem(run_dir):
@@ -67,7 +67,7 @@ def problem(run_dir):
     if not isinstance(result, dict) or result.get("run_token") != params["run_token"]:
         return f"{path}: not written by the process this runner started for it (run token differs)"
     try:
-        result_schema.check(schema_name(params) or "any", result, path)
+        result_schema.check(schema_name(params), result, path)
     except result_schema.BadResult as e:
         return str(e)
     return None

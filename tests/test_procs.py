@@ -53,7 +53,8 @@ def until(test, timeout=5.0):
 def fake_runner(root, guard):
     """A runner process with one child group (sh + sleep) running; returns (runner Popen, child pid)."""
     runner = subprocess.Popen(["/usr/bin/python3", "-c", RUNNER, str(ROOT), str(root), "guard" if guard else "bare"],
-                              stdout=subprocess.PIPE, text=True)
+                              stdout=subprocess.PIPE, text=True,      # SIGINT as in a terminal, even under a
+                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))   # background pytest
     child = int(runner.stdout.readline())
     until(lambda: len(group(child)) == 2)        # sh and its sleep
     return runner, child

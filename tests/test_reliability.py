@@ -71,10 +71,16 @@ def pids_under(root):
     return found
 
 
+def default_sigint():
+    """preexec_fn: SIGINT handled as in a terminal, even when pytest itself was started in the background
+    (a non-interactive shell starts background jobs with SIGINT ignored, and children inherit that)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start_run(env, *extra):
     return subprocess.Popen([str(ROOT / "study"), "run", "--profile", "smoke", "--jobs", "1", *extra],
                             env=dict(os.environ, **env), cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+                            text=True, preexec_fn=default_sigint)
 
 
 def wait_for(cond, timeout=600):
@@ -201,7 +207,7 @@ def test_run_all_reruns_a_moved_run_and_passes_an_interruption_on(finished, tmp_
     shutil.move(root / "runs" / "anchor_s1_p02", tmp_path / "moved")
     proc = subprocess.Popen([str(ROOT / "run_all.sh"), "--profile", "smoke", "--jobs", "1"], cwd=ROOT,
                             env=dict(os.environ, **env), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=default_sigint)
     wait_for(lambda: yade_running(root))
     os.killpg(proc.pid, signal.SIGINT)                       # Ctrl-C: SIGINT to the whole foreground group
     out, _ = proc.communicate(timeout=300)
