@@ -303,19 +303,30 @@ def run_checked(cfg, root, jobs_n, label):
         return None
 
 
-def cmd_fill_bias(cfg, args):
-    from doe import fill_bias
+def side_study(cfg, args, study, label):
+    """Write a side study's tables under results/<profile>/<label> (study: doe.fill_bias or
+    doe.rig_check), run them (run_checked) and write their angles to runs.csv there; returns
+    (root, angles DataFrame, failed jobs), or None when interrupted."""
     from doe.density import profile_density
     check_shape_and_seeds(cfg, args)
-    root = layout.results_dir(args.profile) / "fill_bias"
+    root = layout.results_dir(args.profile) / label.replace("-", "_")
     density = profile_density(cfg, args.profile, args.shape, layout.results_dir(args.profile))
-    fill_bias.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
-    done = run_checked(cfg, root, args.jobs, "fill-bias")
+    study.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
+    done = run_checked(cfg, root, args.jobs, label)
+    if done is None:
+        return None
+    jobs, failed = done
+    runs = study.angles(cfg, jobs)
+    runs.to_csv(root / layout.RUNS_CSV, index=False)
+    return root, runs, failed
+
+
+def cmd_fill_bias(cfg, args):
+    from doe import fill_bias
+    done = side_study(cfg, args, fill_bias, "fill-bias")
     if done is None:
         return 130
-    jobs, failed = done
-    runs = fill_bias.angles(cfg, jobs)
-    runs.to_csv(root / layout.RUNS_CSV, index=False)
+    root, runs, failed = done
     verdict = fill_bias.verdict(runs)
     verdict.to_csv(root / "fill_bias.csv", index=False)
     print(verdict.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -325,18 +336,11 @@ def cmd_fill_bias(cfg, args):
 
 def cmd_rig_check(cfg, args):
     from doe import rig_check
-    from doe.density import profile_density
     from postproc.rig_check import rig_check as verdicts
-    check_shape_and_seeds(cfg, args)
-    root = layout.results_dir(args.profile) / "rig_check"
-    density = profile_density(cfg, args.profile, args.shape, layout.results_dir(args.profile))
-    rig_check.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
-    done = run_checked(cfg, root, args.jobs, "rig-check")
+    done = side_study(cfg, args, rig_check, "rig-check")
     if done is None:
         return 130
-    jobs, failed = done
-    runs = rig_check.angles(cfg, jobs)
-    runs.to_csv(root / "runs.csv", index=False)
+    root, runs, failed = done
     result, table = verdicts(runs, rig_check.references(args.shape))
     write_json(root / "rig_check.json", {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
                                          "points": rig_check.points(cfg), **result})
