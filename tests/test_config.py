@@ -17,7 +17,7 @@ BAD = {
                           "[pairs.corn-acrylic]\nsource = \"x\"\nstatic = 1.45"), "pairs.corn-acrylic.static", "[0, 1]"),
     "negative radius": (("[[0.0, 0.0, 0.0, 4.0]]", "[[0.0, 0.0, 0.0, -4.0]]"), "clumps.1.spheres_mm[0][3] (radius_mm)", "(0, inf]"),
     "missing pair": (("[pairs.corn-steel_plate]", "[pairs.corn-steel_platx]"), "pairs.corn-steel_plate", "required"),
-    "wrong type": (("doe_points = 6", "doe_points = \"eight\""), "profiles.quick.doe_points", "integer"),
+    "wrong type": (("doe_points = 8", "doe_points = \"eight\""), "profiles.quick.doe_points", "integer"),
     "p_enter above p_leave": (("p_enter = 0.05", "p_enter = 0.5"), "analysis.p_enter", "p_leave"),
     "fill above rig": (("fill_height_mm = 100.0, time_cap_s = 3.0", "fill_height_mm = 300.0, time_cap_s = 3.0"),
                        "profiles.quick.bucket.fill_height_mm", "rig height"),
