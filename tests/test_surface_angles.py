@@ -271,6 +271,14 @@ def test_flat_top_near_the_plate_edge_is_saturated():
     assert long_flank["mean_deg"] == pytest.approx(50.0, abs=2.0) and not long_flank["saturated"]
 
 
+def test_a_low_heap_with_few_sloping_cells_is_not_material_limited():
+    """The same short flanks on a heap far below the fill it had: a small plate, not the material, limits it."""
+    c, r = cone(60.0, cap=QUICK_FILL)
+    res = quick_heap(c, r, fill_height_m=3 * QUICK_FILL)
+    assert max(res["flank_cells"]) < 4 and max(res["edge_height_frac"]) < 0.6
+    assert not res["saturated"] and res["saturation_reason"] is None
+
+
 @pytest.mark.parametrize("cap, method", [(0.015, "all_cells"), (0.02, "flank")])
 def test_bucket_short_flank_is_flagged(cap, method):
     x, h = bucket_profile(35.0, cap=cap)                         # the fill top meets the slope near the gate
