@@ -49,12 +49,12 @@ class Rounds:
 
     def __call__(self, points):
         points = points[list(FACTORS)].round(DECIMALS)
-        jobs = []
+        tables = set()
         for test in TESTS:
             rows = [run_row(f"{test}_s{self.shape}_r{self.round:02d}_{i:02d}", self.shape, self.profile,
                             self.cfg["doe"]["seed"], rec, self.density) for i, rec in enumerate(points.to_dict("records"))]
-            table = write_table(self.root / layout.BATCH / f"{test}_s{self.shape}_r{self.round:02d}.table", rows)
-            jobs += [j for j in runners.load_jobs(self.root) if j.table == table]
+            tables.add(write_table(self.root / layout.BATCH / f"{test}_s{self.shape}_r{self.round:02d}.table", rows))
+        jobs = [j for j in runners.load_jobs(self.root) if j.table in tables]
         self.log(f"[calibrate] round {self.round}: {len(points)} points on both rigs")
         runners.check_rows(self.cfg, jobs)
         failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
