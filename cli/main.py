@@ -225,9 +225,10 @@ def cmd_validate(cfg, args):
     specs = validate.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
     try:
         with owned(root, "./study validate"):
-            codes = validate.run_all(cfg, root, specs, log=lambda m: print(m, flush=True))
+            codes = validate.run_all(cfg, root, specs, args.jobs or os.cpu_count() or 1,
+                                     log=lambda m: print(m, flush=True))
     except KeyboardInterrupt:
-        print("[validate] interrupted: the run in flight is stopped and not counted", file=sys.stderr)
+        print("[validate] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
         return 130
     failed = [n for n, c in codes.items() if c != 0]
     if failed:
@@ -384,6 +385,36 @@ def cmd_calibrate(cfg, args):
     return 0
 
 
+def run_named(cfg, root, docs, jobs, label):
+    """run_many of `docs` under `root`, locked as `./study <label>`; {name: exit code}, None when interrupted."""
+    from runs.launch import run_many
+    try:
+        with owned(root, f"./study {label}"):
+            return run_many(docs, root, cfg["runner"]["run_timeout_s"], root, jobs or os.cpu_count() or 1, label,
+                            log=lambda m: print(m, flush=True))
+    except KeyboardInterrupt:
+        print(f"[{label}] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
+        return None
+
+
+def cmd_auger_assumptions(cfg, args):
+    import pandas as pd
+    from doe import auger_assumptions as aa
+    from core import result_schema
+    root = layout.results_dir(args.profile) / "auger_assumptions"
+    docs = aa.docs(cfg, args.profile, args.shape)
+    codes = run_named(cfg, root, docs, args.jobs, "auger-assumptions")
+    if codes is None:
+        return 130
+    results = {n: result_schema.load("auger", root / n / names.RESULT) for n, c in codes.items() if c == 0}
+    rows = pd.DataFrame(aa.table(cfg, args.profile, results))
+    rows.to_csv(root / "assumptions.csv", index=False)
+    print(rows.drop(columns="what").to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    failed = sorted(n for n, c in codes.items() if c != 0)
+    print(f"auger-assumptions: {root / 'assumptions.csv'}" + (f"; FAILED: {', '.join(failed)}" if failed else ""))
+    return 1 if failed else 0
+
+
 def cmd_density(cfg, args):
     from doe import density
     target = args.target or cfg["kernel"]["loose_fill_bulk_density_kg_m3"]
@@ -441,8 +472,14 @@ def build_parser():
     s.add_argument("--allow-missing", action="store_true", help="write runs.csv even if runs are missing")
 
     command("analyze", "MSE, shape comparison, stepwise meta-models, desirability optimum", cmd_analyze)
-    command("validate", "verification runs at the optimum and the auger at 250/450 rpm", cmd_validate)
+    s = command("validate", "verification runs at the optimum and the auger at 250/450 rpm", cmd_validate)
+    s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
     command("report", "headless HTML report with figures and paper-vs-ours tables", cmd_report)
+
+    s = command("auger-assumptions", "the auger rig's assumptions one at a time at Table 2, both speeds",
+                cmd_auger_assumptions)
+    s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
+    s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
 
     s = command("density", "adjust the particle density so the loose fill reaches a bulk density", cmd_density)
     s.add_argument("--shape", type=int, help="one shape (default: the profile's shapes)")

@@ -112,6 +112,7 @@ _RIGS = {
                "flank_len_kernels": NUM,
                "heap_mass_kg": NUM, "n_clumps": INT, "lift_sim_time_s": NUM, "heap_stopped_by": STR, **FILL},
     "auger": {"rpm": NUM, "mass_flow_kg_s": NUM, "mass_flow_r2": NUM, "fit_window_s": NUMLIST, "fit_method": STR,
+              "steady": BOOL, "steady_rule": STR, "t_end_s": NUM,
               "mass_series": LIST(NUMLIST), "mass_discharged_kg": NUM, "pile_aor_deg": MAP(OPTIONAL(NUM)),
               "piles": MAP(RECORD({"t_s": NUM, "aor_deg": OPTIONAL(NUM), "n_kernels": INT, "file": OPTIONAL(STR)})),
               "pile_snapshots": MAP(STR), "pile_masses_not_reached_kg": NUMLIST, "n_clumps_max": INT,

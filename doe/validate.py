@@ -1,17 +1,15 @@
 """`./study validate`, the runs: verification at the optimum (bucket, anchor; at the design seed
 and, with [doe] replicates = R, R - 1 more seeds) and the auger at the config's speeds ([lab].mass_flow_kg_s keys), into results/<profile>/validation/<name>/
-(skipped when finished with the same physics); postproc.validation summarises them.
+(skipped when finished with the same physics), `jobs` at a time; postproc.validation summarises them.
 """
 from pathlib import Path
 
 from core import config, layout
 from core.names import TESTS
-from core.params import steel_from_acrylic
+from core.params import child_input, steel_from_acrylic
 from doe.density import profile_density
 from postproc.validation import speeds
-from runs import folder
-from core.params import child_input
-from runs.launch import run_one
+from runs.launch import run_many
 
 
 def run_specs(cfg, profile, optimum, shape, seed, root):
@@ -30,17 +28,10 @@ def run_specs(cfg, profile, optimum, shape, seed, root):
     return specs
 
 
-def run_all(cfg, root, specs, log=print):
-    """Run the validation runs not yet finished; returns {name: exit code}."""
-    codes = {}
-    for k, (name, (rig, explicit)) in enumerate(specs.items(), 1):
-        out = Path(root) / layout.VALIDATION / name
-        doc = child_input(cfg, rig, explicit, name)
-        if folder.current(out, doc["physics_hash"]):
-            log(f"[validate] {k}/{len(specs)} {name}: done already")
-            codes[name] = 0
-            continue
-        log(f"[validate] {k}/{len(specs)} {name}: running {rig} ...")
-        codes[name] = run_one(doc, out, cfg["runner"]["run_timeout_s"], root)
-        log(f"[validate] {k}/{len(specs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}")
-    return codes
+def run_all(cfg, root, specs, jobs=1, log=print):
+    """Run the validation runs not yet finished, `jobs` at a time, the augers (the longest) first;
+    returns {name: exit code}."""
+    docs = {name: child_input(cfg, rig, explicit, name) for name, (rig, explicit) in specs.items()}
+    order = sorted(docs, key=lambda n: docs[n]["rig"] != "auger")
+    return run_many({n: docs[n] for n in order}, Path(root) / layout.VALIDATION, cfg["runner"]["run_timeout_s"],
+                    root, jobs, "validate", log)

@@ -1,6 +1,16 @@
 """Steady-state mass flow from a discharged-mass series (§Grain auger test:
-the lab sampled the scale at 4 Hz and fitted the steady part linearly)."""
+the lab sampled the scale at 4 Hz and fitted the steady part linearly).
+
+Steady-state rule (STEADY_RULE): on the 4 Hz series, the mean rate over the
+last `window_s` is within `tol` of the mean rate over the window before it
+(both > 0); the flow is then fitted from the start of those two windows to the
+end of the series. A run stops there (yade_scripts/auger.py) or at its time cap,
+in which case the fit is over the last two windows and marked "not_steady".
+"""
 import numpy as np
+
+STEADY_RULE = ("steady when the rate over the last {w:g} s is within {tol:.0%} of the rate over the "
+               "{w:g} s before it; fitted from the start of those two windows")
 
 
 def resample(t, m, hz):
@@ -11,24 +21,37 @@ def resample(t, m, hz):
     return ticks, m[idx]
 
 
-def steady_rate(t, m, start_fraction=0.4):
-    """Slope [kg/s] of a least-squares line over the steady part of m(t), its R2 and window.
-
-    The steady part is taken as the last (1 - start_fraction) of the time after the first
-    discharge (the screw fills first); at least 3 samples are used, else the fit is marked
-    'short'. No discharge at all gives rate 0 (method 'none').
-    """
+def steady_since(t, m, window_s, tol):
+    """Start [s] of the first two consecutive windows of `window_s` [s] whose mean rates agree
+    within `tol` (a fraction) on the series (t [s], m [kg]), or None (module doc)."""
     t, m = np.asarray(t, float), np.asarray(m, float)
-    flowing = np.flatnonzero(m > 0)
-    if flowing.size == 0:
+    for k in range(len(t)):
+        t_end = t[k]
+        if t_end - 2 * window_s < t[0] - 1e-9:
+            continue
+        m0, m1 = np.interp([t_end - 2 * window_s, t_end - window_s], t, m)
+        before, last = (m1 - m0) / window_s, (m[k] - m1) / window_s
+        if last > 0 and before > 0 and abs(last - before) <= tol * last:
+            return float(t_end - 2 * window_s)
+    return None
+
+
+def steady_rate(t, m, window_s, tol):
+    """Slope [kg/s] of a least-squares line over the steady part of m(t) (module doc), its R2,
+    window [s] and method: "steady", "not_steady" (the last two windows, the rule never held),
+    "short" (under 3 samples in the window) or "none" (nothing discharged: rate 0)."""
+    t, m = np.asarray(t, float), np.asarray(m, float)
+    if not (m > 0).any():
         return {"rate_kg_s": 0.0, "r2": 0.0, "window_s": [float(t[0]), float(t[-1])], "method": "none"}
-    t0 = t[max(flowing[0] - 1, 0)]
-    use = t >= t0 + start_fraction * (t[-1] - t0)
-    method = "steady"
+    start = steady_since(t, m, window_s, tol)
+    method = "steady" if start is not None else "not_steady"
+    if start is None:
+        start = t[-1] - 2 * window_s
+    use = t >= start - 1e-9
     if use.sum() < 3:
-        use, method = t >= t0, "short"
+        method, use = "short", t >= t[max(np.flatnonzero(m > 0)[0] - 1, 0)]
     if use.sum() < 2:
-        return {"rate_kg_s": 0.0, "r2": 0.0, "window_s": [float(t0), float(t[-1])], "method": "short"}
+        return {"rate_kg_s": 0.0, "r2": 0.0, "window_s": [float(t[0]), float(t[-1])], "method": "short"}
     slope, icpt = np.polyfit(t[use], m[use], 1)
     resid = m[use] - (slope * t[use] + icpt)
     ss = np.sum((m[use] - m[use].mean()) ** 2)

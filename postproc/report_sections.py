@@ -188,15 +188,20 @@ def validation_section(study):
     v, lab = study.need("validation"), study.cfg["lab"]
     aug = dict(sorted(v["auger"].items(), key=lambda kv: float(kv[0])))
     flow = [(rpm, a["mass_flow_kg_s"], pm(a["lab_kg_s"], a["lab_sd_kg_s"]), a["paper_dem_kg_s"], a["rel_err_pct"],
-             a["mass_flow_r2"], lab["mass_flow_r2"][rpm], a["capacity_estimate_kg_s"], a["volumetric_efficiency"])
-            for rpm, a in aug.items()]
+             a["mass_flow_r2"], lab["mass_flow_r2"][rpm], "{:.2f}-{:.2f}".format(*a["fit_window_s"]),
+             "yes" if a["steady"] else "NO (time cap)", a["capacity_estimate_kg_s"], a["volumetric_efficiency"],
+             a["cpu_s"] / 3600) for rpm, a in aug.items()]
+    first = next(iter(aug.values()))
+    size = ("the full-size auger (§Grain auger test)" if all(a["full_size"] for a in aug.values())
+            else "a REDUCED auger (scale-downs under Numbers the paper leaves open): its flow is not a validation")
     piles = [(float(m), rpm, a["lab_pile_aor_deg"].get(m), a["paper_pile_aor_deg"].get(m), a["pile_aor_deg"][m],
               a["pile_rel_err_pct"].get(m)) for rpm, a in aug.items() for m in sorted(a["pile_aor_deg"], key=float)]
     r = v["ratio_450_250"]
-    return (table(["Auger speed (rpm)", "Ours (kg/s)", "Lab mean ± sd (kg/s)", "Paper DEM (kg/s)",
-                   "Our rel. error (%)", "Our fit R²", "Lab fit R²", "Analytic capacity estimate (kg/s)",
-                   "Volumetric efficiency (-)"],
-                  flow, "Steady-state mass flow through the auger")
+    return (para(f"Mass flow of {size}; steady state: {first['steady_rule']}, on the 4 Hz series.")
+            + table(["Auger speed (rpm)", "Ours (kg/s)", "Lab mean ± sd (kg/s)", "Paper DEM (kg/s)",
+                     "Our rel. error (%)", "Our fit R²", "Lab fit R²", "Fit window (s)", "Steady",
+                     "Analytic capacity estimate (kg/s)", "Volumetric efficiency (-)", "CPU (h)"],
+                    flow, "Steady-state mass flow through the auger")
             + table(["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)"], piles,
                     "Angle of repose (deg) of the pile on the steel plate, laid out as paper Table 4 "
                     "(Test = lab, Paper DEM = the paper's DEM, rel. error = ours vs Test)")

@@ -64,6 +64,9 @@ def summarise(cfg, root, shape, optimum):
         lab_pile = dict(zip(lab_masses, lab["pile_aor_deg"][rpm]))
         auger[rpm] = {
             "rpm": r["rpm"], "mass_flow_kg_s": r["mass_flow_kg_s"], "mass_flow_r2": r["mass_flow_r2"],
+            "fit_window_s": r["fit_window_s"], "steady": r["steady"], "steady_rule": r["steady_rule"],
+            "t_end_s": r["t_end_s"], "cpu_s": r["cpu_s"],
+            "full_size": not any(k.endswith("_mm") for k in r["scale"]),
             "lab_kg_s": lab["mass_flow_kg_s"][rpm], "lab_sd_kg_s": lab["mass_flow_sd_kg_s"][rpm],
             "paper_dem_kg_s": paper["mass_flow_kg_s"][rpm],
             "rel_err_pct": rel_err_pct(r["mass_flow_kg_s"], lab["mass_flow_kg_s"][rpm]),

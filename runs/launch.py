@@ -3,6 +3,7 @@ then `yade` (one run) or `yade-batch` (a table of runs) as a child process in it
 process group, owned by this process (runs.procs)."""
 import os
 import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from core import names
@@ -72,3 +73,21 @@ def run_one(doc, out, timeout=None, root=None):
     folder.prepare(out, doc)
     table = write_table(out / "run.table", [{"description": out.name, "out": str(out)}])
     return run_yade(doc["script"], table, 2, out, out, root or out, timeout)
+
+
+def run_many(docs, base, timeout, root, jobs=1, label="run", log=print):
+    """Run the resolved runs `docs` ({name: child_input doc}) into `base`/<name>, `jobs` at a
+    time in the given order, skipping those finished with the same physics; returns {name: exit
+    code}. Progress: runs done / total."""
+    base = Path(base)
+    todo = [n for n, doc in docs.items() if not folder.current(base / n, doc["physics_hash"])]
+    codes = {n: 0 for n in docs if n not in todo}
+    log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} workers")
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        running = {pool.submit(run_one, docs[n], base / n, timeout, root): n for n in todo}
+        for future in as_completed(running):
+            name = running[future]
+            codes[name] = future.result()
+            log(f"[{label}] {len(codes)}/{len(docs)} {name}: "
+                f"{'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}")
+    return codes

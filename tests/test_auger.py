@@ -35,6 +35,15 @@ def test_screw_from_a_users_stl_in_mm_conveys_corn(tmp_path):
     assert np.abs(used.points).max() == pytest.approx(np.abs(points).max(), rel=1e-6)     # metres again
 
 
+def test_run_stops_once_the_flow_is_steady(tmp_path):
+    r = run_rig(tmp_path / "q", "auger", "rpm=250", "keep_pile=no", "time_cap_s=3.0", shape=1)
+    assert r["steady"] and r["fit_method"] == "steady" and r["t_end_s"] < 2.5
+    t, m = np.array(r["mass_series"]).T
+    w0, w1 = r["fit_window_s"]
+    assert t[m > 0][0] < w0 and w1 == pytest.approx(t[-1])          # the fit starts after the first discharge
+    assert r["mass_flow_kg_s"] == pytest.approx(np.polyfit(t[t >= w0], m[t >= w0], 1)[0])
+
+
 def test_standing_screw_conveys_nothing(tmp_path):
     r = run_rig(tmp_path / "s", "auger", "rpm=0", "time_cap_s=0.6", shape=1)
     assert r["mass_discharged_kg"] == 0.0 and r["mass_flow_kg_s"] == 0.0
@@ -43,9 +52,20 @@ def test_standing_screw_conveys_nothing(tmp_path):
 def test_steady_rate_ignores_the_filling_transient():
     t = np.arange(0, 10.01, 0.25)
     m = np.where(t < 2, 0.0, np.where(t < 4, 0.5 * (t - 2) ** 2 / 2, 1.0 + 1.5 * (t - 4)))
-    fit = massflow.steady_rate(t, m)
+    fit = massflow.steady_rate(t, m, 0.5, 0.05)
     assert fit["rate_kg_s"] == pytest.approx(1.5, rel=1e-6) and fit["r2"] == pytest.approx(1.0)
-    assert fit["window_s"][0] >= 4.0
+    assert fit["method"] == "steady" and fit["window_s"][0] == pytest.approx(4.0)
+    assert massflow.steady_since(t, m, 0.5, 0.05) == pytest.approx(4.0)    # not in the rising transient
+
+
+def test_steady_rule_holds_only_once_the_rate_settles():
+    t = np.arange(0, 3.01, 0.25)
+    rising = 0.4 * t ** 2                                           # rate keeps growing: never steady
+    fit = massflow.steady_rate(t, rising, 0.5, 0.05)
+    assert massflow.steady_since(t, rising, 0.5, 0.05) is None and fit["method"] == "not_steady"
+    assert fit["window_s"] == pytest.approx([2.0, 3.0])             # the last two windows
+    loose = massflow.steady_since(t, rising, 0.5, 0.5)               # a loose tolerance accepts it
+    assert loose is not None and loose < 3.0
 
 
 def test_resample_reads_like_a_4_hz_scale():

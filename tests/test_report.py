@@ -85,6 +85,8 @@ def make_results(root, cfg, validation=False):
                         "lab_deg": 29.8, "lab_sd_deg": 3.5, "paper_dem_deg": 31.9, "rel_err_pct": 1.68,
                         "paper_rel_err_pct": 7.0, "run_dir": run("verify_anchor", ["particles.vtk"])}},
          "auger": {rpm: {"rpm": float(rpm), "mass_flow_kg_s": flow, "mass_flow_r2": 0.999,
+                         "fit_window_s": [0.5, 1.5], "steady": rpm == "250", "t_end_s": 1.5, "cpu_s": 1800.0,
+                         "steady_rule": "steady when the rate over the last 0.5 s ...", "full_size": True,
                          "lab_kg_s": lab["mass_flow_kg_s"][rpm],
                          "lab_sd_kg_s": lab["mass_flow_sd_kg_s"][rpm], "paper_dem_kg_s": paper["mass_flow_kg_s"][rpm],
                          "rel_err_pct": 100 * (flow / lab["mass_flow_kg_s"][rpm] - 1),
@@ -158,6 +160,8 @@ def test_report_with_validation_matches_validation_json(tmp_path, cfg):
     assert [row[3] for row in t4[1:]] == [fmt(a) for rpm in ("250", "450") for a in paper[rpm]]
     flow = table_starting(page, "Steady-state mass flow")
     assert flow[0][3] == "Paper DEM (kg/s)" and flow[1][3] == fmt(cfg["paper_dem"]["mass_flow_kg_s"]["250"])
+    assert [row[7:9] for row in flow[1:]] == [["0.50-1.50", "yes"], ["0.50-1.50", "NO (time cap)"]]
+    assert "Mass flow of the full-size auger" in page and "steady when the rate over the last 0.5 s" in page
     assert table_starting(page, "Verification")[0][3] == "Paper DEM (deg)"
     assert "validation not run" not in page
     curves = pile_curves(Study(cfg, root), v["auger"]["250"])      # snapshot keys '10' vs '10.0' in validation.json

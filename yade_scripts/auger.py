@@ -13,7 +13,9 @@ fill is not modelled (hopper_height_mm is an assumption).
 
 Measured: mass past the outlet against time, read at sample_hz like the lab
 scale; steady mass flow = slope of a line over the steady part
-(postproc.massflow.steady_rate) with its R2; the pile on the plate when the
+(postproc.massflow.steady_rate: the rule of steady_window_s and steady_tol) with
+its R2; the run ends once the flow is steady and every pile is taken, or at
+time_cap_s; the pile on the plate when the
 discharged mass reaches each of pile_masses_kg (snapshot + angle,
 postproc.angles.pile_angle; kernels in flight, i.e. faster than 0.3 m/s or
 touching nothing, are left out). After the last pile mass, or throughout with
@@ -73,7 +75,8 @@ class Auger(scene.Rig):
         return bed.pour(self.scene, self.in_slab, self.slab_lo, self.slab_hi, self.per_refill, existing=(c, r))
 
     def run(self):
-        """Convey for time_cap_s: refill, advance, count kernels past the outlet, take the piles."""
+        """Convey until steady with every pile taken, or time_cap_s: refill, advance, count kernels
+        past the outlet, take the piles."""
         p, L, R, plate_z = self.p, self.L, self.R, self.plate_z
         kernels, counted = [], set()
         self.discharged, self.t_series, self.m_series = 0.0, [], []
@@ -102,6 +105,13 @@ class Auger(scene.Rig):
             self.m_series.append(self.discharged)
             while self.keep and len(self.piles) < len(self.targets) and self.discharged >= self.targets[len(self.piles)]:
                 self.take_pile([i for i in kernels if i in counted])
+            if (not self.keep or len(self.piles) == len(self.targets)) and self.steady():
+                break
+
+    def steady(self):
+        """Has the 4 Hz mass series met the steady-state rule (postproc.massflow)?"""
+        t, m = massflow.resample(self.t_series, self.m_series, self.p["sample_hz"])
+        return massflow.steady_since(t, m, self.p["steady_window_s"], self.p["steady_tol"]) is not None
 
     def take_pile(self, counted):
         """Snapshot and angle of the pile on the plate (kernels at rest and touching, not in flight)."""
@@ -122,13 +132,15 @@ class Auger(scene.Rig):
         """Mass flow at sample_hz (steady part), pile angles, the analytic capacity beside them."""
         p, piles = self.p, self.piles
         t_scale, m_scale = massflow.resample(self.t_series, self.m_series, p["sample_hz"])
-        flow = massflow.steady_rate(t_scale, m_scale)
+        flow = massflow.steady_rate(t_scale, m_scale, p["steady_window_s"], p["steady_tol"])
         bulk = self.scene.lab["bulk_density_kg_m3"]
         cap = massflow.capacity(p["flight_diameter_mm"] * 1e-3, p["shaft_diameter_mm"] * 1e-3, p["pitch_mm"] * 1e-3,
                                  p["rpm"], bulk)
         return {
             "rpm": p["rpm"], "mass_flow_kg_s": flow["rate_kg_s"], "mass_flow_r2": flow["r2"],
-            "fit_window_s": flow["window_s"], "fit_method": flow["method"],
+            "fit_window_s": flow["window_s"], "fit_method": flow["method"], "steady": flow["method"] == "steady",
+            "steady_rule": massflow.STEADY_RULE.format(w=p["steady_window_s"], tol=p["steady_tol"]),
+            "t_end_s": float(O.time),
             "mass_series": [[float(a), float(b)] for a, b in zip(t_scale, m_scale)],
             "mass_discharged_kg": self.discharged,
             "pile_aor_deg": {k: v["aor_deg"] for k, v in piles.items()}, "piles": piles,

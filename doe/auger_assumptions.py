@@ -1,0 +1,71 @@
+"""`./study auger-assumptions`: the auger rig's assumptions measured one at a time (issue:
+validation that validates), at Table 2 on the profile's auger, each at every validation speed.
+
+Each variant changes one thing from the config (`baseline`); the runs go under
+results/<profile>/auger_assumptions/<variant>_<rpm>/ through the same launcher as the
+validation. The fit window is a post-processing choice: the baseline runs to its time cap
+(steady_tol = 0, the rule never stops it early) and its series is re-fitted with each window of
+FIT_WINDOWS_S.
+"""
+from core.config import rig_values
+from core.params import child_input
+from postproc import massflow
+from postproc.validation import speeds
+
+FIT_WINDOWS_S = (0.25, 0.5, 1.0)
+
+
+def variants(cfg):
+    """{name: (what changes and why, explicit parameters)} from the config's auger."""
+    rig, ca = cfg["rigs"]["auger"], cfg["pairs"]["corn-acrylic"]
+    ratio = cfg["steel_from_acrylic"]["steel_plate_static"]           # the paper's 1.58 (§Validation; T2 note b)
+    roll = min(1.0, ca["rolling"] * ratio)
+    steel = {"cs_stat": min(1.0, ca["static"] * ratio), "cs_roll": roll,
+             "cp_roll": roll}     # the plate is never reached without a pile; one wall mu_r keeps rolling native
+    gap = (rig["tube_inner_diameter_mm"] - rig["flight_diameter_mm"]) / 2
+    return {
+        "baseline": (f"the config: hopper {rig['hopper_height_mm']:g} mm, corn-steel = corn-acrylic (T2 note a), "
+                     f"feed {rig['feed_rate_kg_s']:g} kg/s, clearance {gap:g} mm as drawn", {"steady_tol": 0.0}),
+        "hopper_100": ("hopper head 100 mm above the axis (half the baseline's)", {"hopper_height_mm": 100.0}),
+        "steel_x1.58": ("corn-steel friction 1.58 x corn-acrylic (the paper's text, §Validation)",
+                        steel),
+        "clearance_2mm": ("tube-flight clearance 2 mm instead of as drawn",
+                          {"flight_diameter_mm": rig["tube_inner_diameter_mm"] - 4.0}),
+        "feed_5": ("feed offered 5 kg/s instead of the lab's 20", {"feed_rate_kg_s": 5.0}),
+    }
+
+
+def docs(cfg, profile, shape=2):
+    """{run name: child_input doc} of every variant at every validation speed (mass flow only)."""
+    out = {}
+    for name, (_, explicit) in variants(cfg).items():
+        for rpm in speeds(cfg):
+            run = f"{name}_{rpm}"
+            out[run] = child_input(cfg, "auger", {"profile": profile, "shape": int(shape), "rpm": float(rpm),
+                                                  "keep_pile": "no", **explicit}, run)
+    return out
+
+
+def table(cfg, profile, results):
+    """Rows (variant, what, rpm, mass flow [kg/s], R2, steady, lab [kg/s], rel. error [%], CPU [h]) from
+    {run name: result.json}, plus the baseline re-fitted with each of FIT_WINDOWS_S."""
+    lab, rows, tol = cfg["lab"]["mass_flow_kg_s"], [], rig_values(cfg, "auger", profile)["steady_tol"]
+    for name, (what, _) in variants(cfg).items():
+        for rpm in speeds(cfg):
+            r = results.get(f"{name}_{rpm}")
+            if r is None:
+                continue
+            rows.append(_row(name, what, rpm, r["mass_flow_kg_s"], r["mass_flow_r2"], r["fit_method"], lab[rpm],
+                             r["cpu_s"] / 3600))
+            if name == "baseline":
+                t, m = (list(col) for col in zip(*r["mass_series"]))
+                for w in FIT_WINDOWS_S:
+                    fit = massflow.steady_rate(t, m, w, tol)
+                    rows.append(_row(f"fit_window_{w:g}s", f"baseline series, steady rule over {w:g} s windows",
+                                     rpm, fit["rate_kg_s"], fit["r2"], fit["method"], lab[rpm], None))
+    return rows
+
+
+def _row(name, what, rpm, flow, r2, method, lab, cpu_h):
+    return {"variant": name, "what": what, "rpm": rpm, "mass_flow_kg_s": flow, "r2": r2, "fit": method,
+            "lab_kg_s": lab, "rel_err_pct": 100 * (flow - lab) / lab, "cpu_h": cpu_h}
