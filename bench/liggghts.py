@@ -148,16 +148,22 @@ label end
 
 def materials(m):
     """property/global lines for atom types 1 = corn, 2 = wall (wall-wall pairs never occur)."""
-    def pair(corn_corn, corn_wall):
-        return f"2 {corn_corn:.6g} {corn_wall:.6g} {corn_wall:.6g} {corn_wall:.6g}"
+    return type_properties([m["young_pa"], m["wall_young_pa"]], [m["poisson"], m["wall_poisson"]],
+                           [m["restitution"], m["wall_restitution"]], [m["friction"], m["wall_friction"]],
+                           [m["rolling_friction"], m["wall_rolling_friction"]])
+
+
+def type_properties(young, poisson, restitution, friction, rolling_friction):
+    """property/global lines for atom types 1 = corn, 2.. = walls: per type its Young's modulus [Pa]
+    and Poisson's ratio, and its pair value with corn (index 0 = corn-corn). Wall-wall pairs never
+    occur; they repeat the later wall's corn pair so that every matrix is symmetric."""
+    def pairs(values):
+        n = len(values)
+        return f"{n} " + " ".join(f"{values[max(i, j)]:.6g}" for i in range(n) for j in range(n))
     return "\n".join([
-        f"fix m1 all property/global youngsModulus peratomtype {m['young_pa']:.6g} {m['wall_young_pa']:.6g}",
-        f"fix m2 all property/global poissonsRatio peratomtype {m['poisson']:.6g} {m['wall_poisson']:.6g}",
-        "fix m3 all property/global coefficientRestitution peratomtypepair "
-        + pair(m["restitution"], m["wall_restitution"]),
-        "fix m4 all property/global coefficientFriction peratomtypepair " + pair(m["friction"], m["wall_friction"]),
-        "fix m5 all property/global coefficientRollingFriction peratomtypepair "
-        + pair(m["rolling_friction"], m["wall_rolling_friction"]),
+        "fix m1 all property/global youngsModulus peratomtype " + " ".join(f"{y:.6g}" for y in young),
+        "fix m2 all property/global poissonsRatio peratomtype " + " ".join(f"{v:.6g}" for v in poisson),
+        "fix m3 all property/global coefficientRestitution peratomtypepair " + pairs(restitution),
+        "fix m4 all property/global coefficientFriction peratomtypepair " + pairs(friction),
+        "fix m5 all property/global coefficientRollingFriction peratomtypepair " + pairs(rolling_friction),
     ])
-
-

@@ -217,16 +217,19 @@ def cmd_analyze(cfg, args):
 
 
 def cmd_validate(cfg, args):
+    from bench.crosscheck_runs import validation_twins
     from doe import validate
     from postproc import validation
     root = layout.results_dir(args.profile)
     need(root / layout.ANALYSIS / "optimum.json", args.profile, "analyze")
     opt = read_json(root / layout.ANALYSIS / "optimum.json")
     specs = validate.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
+    jobs, log = args.jobs or os.cpu_count() or 1, (lambda m: print(m, flush=True))
     try:
         with owned(root, "./study validate"):
-            codes = validate.run_all(cfg, root, specs, args.jobs or os.cpu_count() or 1,
-                                     log=lambda m: print(m, flush=True))
+            codes = validate.run_all(cfg, root, specs, jobs, log)
+            if all(c == 0 for c in codes.values()):
+                validation_twins(cfg, root, specs, jobs, log)
     except KeyboardInterrupt:
         print("[validate] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
         return 130
@@ -415,6 +418,27 @@ def cmd_auger_assumptions(cfg, args):
     return 1 if failed else 0
 
 
+def cmd_crosscheck(cfg, args):
+    from bench import crosscheck_runs as cr
+    from postproc.validation import speeds
+    root = layout.results_dir(args.profile) / "crosscheck"
+    rpms = args.rpm or [float(r) for r in speeds(cfg)]
+    docs = cr.docs(cfg, args.profile, args.shape, rpms, sorted(set(args.seeds)), parse_sets(args.set))
+    try:
+        with owned(root, "./study crosscheck"):
+            yade, lig, failed = cr.run(cfg, root, docs, args.jobs or os.cpu_count() or 1,
+                                       log=lambda m: print(m, flush=True))
+    except KeyboardInterrupt:
+        print("[crosscheck] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
+        return 130
+    summary = cr.compare(docs, yade, lig)
+    write_json(root / "crosscheck.json", {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
+                                          "sets": args.set or [], "rpm": summary})
+    print("\n".join(cr.lines(summary)))
+    print(f"crosscheck: {root / 'crosscheck.json'}" + (f"; FAILED: {', '.join(failed)}" if failed else ""))
+    return 1 if failed else 0
+
+
 def cmd_density(cfg, args):
     from doe import density
     target = args.target or cfg["kernel"]["loose_fill_bulk_density_kg_m3"]
@@ -479,6 +503,14 @@ def build_parser():
     s = command("auger-assumptions", "the auger rig's assumptions one at a time at Table 2, both speeds",
                 cmd_auger_assumptions)
     s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
+    s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
+
+    s = command("crosscheck", "the same auger in YADE and in LIGGGHTS 3.8, side by side", cmd_crosscheck)
+    s.add_argument("rig", choices=("auger",))
+    s.add_argument("--rpm", type=float, action="append", help="speed [rpm] (repeatable; default: the validation's)")
+    s.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one parameter (repeatable)")
+    s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
+    s.add_argument("--seeds", type=int, nargs="+", default=[1], help="seeds (default 1; two or more give the scatter)")
     s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
 
     s = command("density", "adjust the particle density so the loose fill reaches a bulk density", cmd_density)

@@ -62,3 +62,21 @@ def steady_rate(t, m, window_s, tol):
 def capacity(flight_d, shaft_d, pitch, rpm, bulk_density):
     """Volumetric capacity [kg/s] = swept annulus per turn x turns per second x bulk density (SI units)."""
     return np.pi / 4 * (flight_d ** 2 - shaft_d ** 2) * pitch * rpm / 60.0 * bulk_density
+
+
+def flow_result(t, m, p, bulk_density):
+    """The auger result's mass-flow part (both codes report it alike): the series (t [s], m [kg]
+    cumulative discharged mass) read at p["sample_hz"], its steady rate under the rule of
+    p["steady_window_s"] and p["steady_tol"], and the analytic capacity at `bulk_density` [kg/m3];
+    p: the auger's run parameters (params.json)."""
+    t_scale, m_scale = resample(t, m, p["sample_hz"])
+    flow = steady_rate(t_scale, m_scale, p["steady_window_s"], p["steady_tol"])
+    cap = capacity(p["flight_diameter_mm"] * 1e-3, p["shaft_diameter_mm"] * 1e-3, p["pitch_mm"] * 1e-3, p["rpm"],
+                   bulk_density)
+    return {"rpm": p["rpm"], "mass_flow_kg_s": flow["rate_kg_s"], "mass_flow_r2": flow["r2"],
+            "fit_window_s": flow["window_s"], "fit_method": flow["method"], "steady": flow["method"] == "steady",
+            "steady_rule": STEADY_RULE.format(w=p["steady_window_s"], tol=p["steady_tol"]),
+            "t_end_s": float(t[-1]), "mass_series": [[float(a), float(b)] for a, b in zip(t_scale, m_scale)],
+            "mass_discharged_kg": float(m[-1]), "capacity_estimate_kg_s": cap,
+            "capacity_bulk_density_kg_m3": bulk_density,
+            "volumetric_efficiency": flow["rate_kg_s"] / cap if cap > 0 else None}

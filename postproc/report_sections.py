@@ -187,7 +187,8 @@ def validation_section(study):
     """Auger mass flow, Table-4 pile angles and the 450/250 rpm ratio."""
     v, lab = study.need("validation"), study.cfg["lab"]
     aug = dict(sorted(v["auger"].items(), key=lambda kv: float(kv[0])))
-    flow = [(rpm, a["mass_flow_kg_s"], pm(a["lab_kg_s"], a["lab_sd_kg_s"]), a["paper_dem_kg_s"], a["rel_err_pct"],
+    flow = [(rpm, a["mass_flow_kg_s"], (a["liggghts"] or {}).get("mass_flow_kg_s", "not run"),
+             pm(a["lab_kg_s"], a["lab_sd_kg_s"]), a["paper_dem_kg_s"], a["rel_err_pct"],
              a["mass_flow_r2"], lab["mass_flow_r2"][rpm], "{:.2f}-{:.2f}".format(*a["fit_window_s"]),
              "yes" if a["steady"] else "NO (time cap)", a["capacity_estimate_kg_s"], a["volumetric_efficiency"],
              a["cpu_s"] / 3600) for rpm, a in aug.items()]
@@ -198,7 +199,8 @@ def validation_section(study):
               a["pile_rel_err_pct"].get(m)) for rpm, a in aug.items() for m in sorted(a["pile_aor_deg"], key=float)]
     r = v["ratio_450_250"]
     return (para(f"Mass flow of {size}; steady state: {first['steady_rule']}, on the 4 Hz series.")
-            + table(["Auger speed (rpm)", "Ours (kg/s)", "Lab mean ± sd (kg/s)", "Paper DEM (kg/s)",
+            + table(["Auger speed (rpm)", "Ours (kg/s)", "Same run in LIGGGHTS (kg/s)", "Lab mean ± sd (kg/s)",
+                     "Paper DEM (kg/s)",
                      "Our rel. error (%)", "Our fit R²", "Lab fit R²", "Fit window (s)", "Steady",
                      "Analytic capacity estimate (kg/s)", "Volumetric efficiency (-)", "CPU (h)"],
                     flow, "Steady-state mass flow through the auger")
@@ -208,7 +210,36 @@ def validation_section(study):
             + table(["", "Ours", "Lab", "Paper DEM"],
                     [("Mass flow ratio 450/250 rpm", r["ours"], r["lab"], r["paper_dem"])], "Mass flow ratio"))
 
+def assumptions_section(study):
+    """./study auger-assumptions: each rig assumption changed alone, mass flow at each speed."""
+    rows = study.need("assumptions")
+    return table(["Variant", "What changes", "Speed (rpm)", "Mass flow (kg/s)", "Fit R²", "Fit", "Lab (kg/s)",
+                  "Rel. error (%)", "CPU (h)"],
+                 [tuple(r) for r in rows[["variant", "what", "rpm", "mass_flow_kg_s", "r2", "fit", "lab_kg_s",
+                                          "rel_err_pct", "cpu_h"]].itertuples(index=False)],
+                 f"./study auger-assumptions --profile {study.profile}: the auger's assumptions one at a time "
+                 "(Table 2 parameters)")
+
+def crosscheck_section(study):
+    """./study crosscheck auger: YADE beside LIGGGHTS 3.8 on the same auger and parameters."""
+    c = study.need("crosscheck")
+
+    def both(r, key, scale=1.0):
+        v = r[key]
+        return tuple(None if v[k] is None else v[k] * scale for k in ("yade", "liggghts"))
+    rows = [(rpm, pm(r["mass_flow_kg_s"]["yade"], r["mass_flow_kg_s"]["yade_sd"]),
+             pm(r["mass_flow_kg_s"]["liggghts"], r["mass_flow_kg_s"]["liggghts_sd"]), r["flow_difference_pct"],
+             r["verdict"], *both(r, "mass_flow_r2"), *both(r, "n_clumps_max"), *both(r, "volumetric_efficiency"),
+             *both(r, "cpu_s", 1 / 3600)) for rpm, r in c["rpm"].items()]
+    sets = f", --set {' '.join(c['sets'])}" if c["sets"] else ""
+    return table(["Speed (rpm)", "YADE (kg/s)", "LIGGGHTS (kg/s)", "LIGGGHTS - YADE (%)", "Verdict", "YADE R²",
+                  "LIGGGHTS R²", "YADE kernels (max)", "LIGGGHTS kernels (max)", "YADE vol. eff.",
+                  "LIGGGHTS vol. eff.", "YADE CPU (h)", "LIGGGHTS CPU (h)"], rows,
+                 f"Code-to-code check: ./study crosscheck auger --profile {c['profile']} --shape {c['shape']} "
+                 f"(seeds {c['seeds']}{sets}); mean ± seed sd")
+
 SECTIONS = (("Numbers the paper leaves open", open_numbers), ("Materials and parameters", materials),
             ("Design of experiments", design), ("Shape comparison", shapes_section),
             ("Meta-models of the best shape", metamodels_section), ("Optimum vs paper Table 2", optimum_section),
-            ("Verification at the optimum", verification_section), ("Validation: grain auger", validation_section))
+            ("Verification at the optimum", verification_section), ("Validation: grain auger", validation_section),
+            ("Auger: YADE beside LIGGGHTS", crosscheck_section), ("Auger rig assumptions", assumptions_section))

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from core import layout, names, result_schema
+from core.jsonio import read_json
 
 
 def speeds(cfg):
@@ -31,6 +32,17 @@ def spread(results, key="aor_deg"):
     values = [r[key] for r in results]
     return {"mean_deg": float(np.mean(values)), "sd_deg": float(np.std(values, ddof=1)) if len(values) > 1 else None,
             "n": len(values), "replicates_deg": values}
+
+
+def liggghts(root, rpm):
+    """{mass_flow_kg_s, mass_flow_r2, fit_window_s, steady, n_clumps_max, volumetric_efficiency, cpu_s}
+    of the LIGGGHTS twin of the auger run at `rpm` (validation/liggghts_<rpm>), None if it did not run."""
+    path = Path(root) / layout.VALIDATION / f"liggghts_{rpm}" / names.RESULT
+    if not path.is_file():
+        return None
+    r = read_json(path)
+    return {k: r[k] for k in ("mass_flow_kg_s", "mass_flow_r2", "fit_window_s", "steady", "n_clumps_max",
+                              "volumetric_efficiency", "cpu_s")}
 
 
 def summarise(cfg, root, shape, optimum):
@@ -74,7 +86,7 @@ def summarise(cfg, root, shape, optimum):
             "pile_aor_deg": ours, "pile_masses_kg": sorted(float(m) for m in ours),
             "lab_pile_aor_deg": lab_pile, "paper_pile_aor_deg": dict(zip(lab_masses, paper["pile_aor_deg"][rpm])),
             "pile_rel_err_pct": {m: rel_err_pct(ours.get(m), lab_pile[m]) for m in lab_masses},
-            "run_dir": f"validation/auger_{rpm}"}
+            "run_dir": f"validation/auger_{rpm}", "liggghts": liggghts(root, rpm)}
     slow, fast = rpms[0], rpms[-1]
     low, high = auger[slow]["mass_flow_kg_s"], auger[fast]["mass_flow_kg_s"]
     ratio = {"ours": high / low if low else None,

@@ -87,6 +87,7 @@ def make_results(root, cfg, validation=False):
          "auger": {rpm: {"rpm": float(rpm), "mass_flow_kg_s": flow, "mass_flow_r2": 0.999,
                          "fit_window_s": [0.5, 1.5], "steady": rpm == "250", "t_end_s": 1.5, "cpu_s": 1800.0,
                          "steady_rule": "steady when the rate over the last 0.5 s ...", "full_size": True,
+                         "liggghts": {"mass_flow_kg_s": 1.9} if rpm == "250" else None,
                          "lab_kg_s": lab["mass_flow_kg_s"][rpm],
                          "lab_sd_kg_s": lab["mass_flow_sd_kg_s"][rpm], "paper_dem_kg_s": paper["mass_flow_kg_s"][rpm],
                          "rel_err_pct": 100 * (flow / lab["mass_flow_kg_s"][rpm] - 1),
@@ -159,8 +160,9 @@ def test_report_with_validation_matches_validation_json(tmp_path, cfg):
     paper = cfg["paper_dem"]["pile_aor_deg"]
     assert [row[3] for row in t4[1:]] == [fmt(a) for rpm in ("250", "450") for a in paper[rpm]]
     flow = table_starting(page, "Steady-state mass flow")
-    assert flow[0][3] == "Paper DEM (kg/s)" and flow[1][3] == fmt(cfg["paper_dem"]["mass_flow_kg_s"]["250"])
-    assert [row[7:9] for row in flow[1:]] == [["0.50-1.50", "yes"], ["0.50-1.50", "NO (time cap)"]]
+    assert flow[0][4] == "Paper DEM (kg/s)" and flow[1][4] == fmt(cfg["paper_dem"]["mass_flow_kg_s"]["250"])
+    assert [row[8:10] for row in flow[1:]] == [["0.50-1.50", "yes"], ["0.50-1.50", "NO (time cap)"]]
+    assert [row[2] for row in flow[1:]] == [fmt(1.9), "not run"]              # the LIGGGHTS twin
     assert "Mass flow of the full-size auger" in page and "steady when the rate over the last 0.5 s" in page
     assert table_starting(page, "Verification")[0][3] == "Paper DEM (deg)"
     assert "validation not run" not in page
@@ -185,3 +187,28 @@ def test_numbers_in_the_html_are_those_of_the_analysis_files(tmp_path, cfg):
     assert opt[0][2].startswith("Paper Table 2")
     assert [row[1] for row in opt[1:]] == [fmt(optimum["optimum"][f]) for f in FACTORS]
     assert optimum["method"] in page
+
+
+def test_report_shows_the_crosscheck_and_the_auger_assumptions(tmp_path, cfg):
+    from bench import crosscheck_runs as cr
+    root = tmp_path / "paper"
+    make_results(root, cfg, validation=True)
+    docs = cr.docs(cfg, "paper", 2, [250.0], [1, 2], {})
+    out = cr.compare(docs, {"250_seed1": {"mass_flow_kg_s": 1.1, "cpu_s": 3600.0},
+                            "250_seed2": {"mass_flow_kg_s": 1.2, "cpu_s": 3600.0}},
+                     {"250_seed1": {"mass_flow_kg_s": 1.4, "cpu_s": 360.0},
+                      "250_seed2": {"mass_flow_kg_s": 1.5, "cpu_s": 360.0}})
+    (root / "crosscheck").mkdir()
+    jsonio.write_json(root / "crosscheck/crosscheck.json",
+                      {"profile": "paper", "shape": 2, "seeds": [1, 2], "sets": [], "rpm": out})
+    (root / "auger_assumptions").mkdir()
+    pd.DataFrame([{"variant": "hopper_100", "what": "hopper head 100 mm", "rpm": 250, "mass_flow_kg_s": 1.0,
+                   "r2": 0.99, "fit": "steady", "lab_kg_s": 1.52, "rel_err_pct": -34.2, "cpu_h": 0.4}]
+                 ).to_csv(root / "auger_assumptions/assumptions.csv", index=False)
+    page = build_report(cfg, root).read_text()
+    cross = table_starting(page, "Code-to-code check")
+    assert cross[1][:4] == ["250", f"{fmt(1.15)} ± {fmt(np.std([1.1, 1.2], ddof=1))}",
+                            f"{fmt(1.45)} ± {fmt(np.std([1.4, 1.5], ddof=1))}", fmt(100 * 0.3 / 1.15)]
+    assert cross[1][4].startswith("differ") and cross[1][-2:] == [fmt(1.0), fmt(0.1)]
+    rows = table_starting(page, "./study auger-assumptions")
+    assert rows[1][:3] == ["hopper_100", "hopper head 100 mm", "250"] and rows[1][7] == fmt(-34.2)

@@ -131,24 +131,13 @@ class Auger(scene.Rig):
     def measure(self):
         """Mass flow at sample_hz (steady part), pile angles, the analytic capacity beside them."""
         p, piles = self.p, self.piles
-        t_scale, m_scale = massflow.resample(self.t_series, self.m_series, p["sample_hz"])
-        flow = massflow.steady_rate(t_scale, m_scale, p["steady_window_s"], p["steady_tol"])
-        bulk = self.scene.lab["bulk_density_kg_m3"]
-        cap = massflow.capacity(p["flight_diameter_mm"] * 1e-3, p["shaft_diameter_mm"] * 1e-3, p["pitch_mm"] * 1e-3,
-                                 p["rpm"], bulk)
         return {
-            "rpm": p["rpm"], "mass_flow_kg_s": flow["rate_kg_s"], "mass_flow_r2": flow["r2"],
-            "fit_window_s": flow["window_s"], "fit_method": flow["method"], "steady": flow["method"] == "steady",
-            "steady_rule": massflow.STEADY_RULE.format(w=p["steady_window_s"], tol=p["steady_tol"]),
-            "t_end_s": float(O.time),
-            "mass_series": [[float(a), float(b)] for a, b in zip(t_scale, m_scale)],
-            "mass_discharged_kg": self.discharged,
+            **massflow.flow_result(np.array(self.t_series), np.array(self.m_series), p,
+                                   self.scene.lab["bulk_density_kg_m3"]),
             "pile_aor_deg": {k: v["aor_deg"] for k, v in piles.items()}, "piles": piles,
             "pile_snapshots": {k: v["file"] for k, v in piles.items() if v["file"]},
             "pile_masses_not_reached_kg": self.targets[len(piles):] if self.keep else self.targets,
-            "n_clumps_max": self.n_max, "capacity_estimate_kg_s": cap, "capacity_bulk_density_kg_m3": bulk,
-            "volumetric_efficiency": flow["rate_kg_s"] / cap if cap > 0 else None,
-            "swept_volume_per_turn_m3": self.info["swept_volume_per_turn_m3"], "facets": self.info["facets"]}
+            "n_clumps_max": self.n_max, "swept_volume_per_turn_m3": self.info["swept_volume_per_turn_m3"], "facets": self.info["facets"]}
 
     def save(self, result):
         """Rig VTK files, result.json (pile snapshots were written as they were taken)."""
