@@ -63,3 +63,15 @@ def test_bad_run_parameters_write_nothing(tmp_path, sets, key):
 def test_unknown_shape_is_rejected(tmp_path):
     p = study("run-one", "drop", "--shape", "3", "--out", tmp_path / "r")
     assert p.returncode == 2 and "shape" in p.stderr and "[1, 2, 5, 13]" in p.stderr
+
+
+@pytest.mark.parametrize("args, named", [
+    (["crosscheck", "auger", "--rpm", "-5"], "rpm = -5.0: allowed a number in [0, inf]"),
+    (["crosscheck", "auger", "--set", "steady_tol=2"], "steady_tol"),
+    (["crosscheck", "auger", "--shape", "7"], "[1, 2, 5, 13]"),
+    (["auger-assumptions", "--shape", "9"], "[1, 2, 5, 13]"),
+])
+def test_bad_auger_study_input_is_named_and_runs_nothing(tmp_path, args, named):
+    p = study(*args, "--profile", "smoke", env={"STUDY_RESULTS": str(tmp_path)})
+    assert p.returncode == 2 and named in p.stderr, p.stderr
+    assert not any(tmp_path.iterdir())

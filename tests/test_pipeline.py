@@ -1,6 +1,7 @@
 """./run_all.sh --profile smoke end to end: a complete report whose numbers come from the runs."""
 import json
 import os
+import shutil
 import subprocess
 
 import pandas as pd
@@ -47,4 +48,11 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     again = subprocess.run([str(ROOT / "run_all.sh"), "--profile", "smoke"], cwd=ROOT, env=env,
                            capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
-    assert "24 already done, 0 to run" in again.stdout and again.stdout.count(": done already") == 8     # 3 + 3 verification seeds, 2 augers
+    assert "24 already done, 0 to run" in again.stdout
+    assert "[validate] 8 runs, 8 done already, 0 to run" in again.stdout        # 3 + 3 verification seeds, 2 augers
+    validation = json.loads((root / "validation" / "validation.json").read_text())
+    twin = root / "validation" / "liggghts_450" / "result.json"
+    if shutil.which("liggghts"):                                                 # the code-to-code twin, reused
+        assert validation["auger"]["450"]["liggghts"]["mass_flow_kg_s"] == json.loads(twin.read_text())["mass_flow_kg_s"]
+    else:
+        assert validation["auger"]["450"]["liggghts"] is None and not twin.exists()
