@@ -138,11 +138,11 @@ def heap_saturation(fits, kernel_d=KERNEL_DIAMETER_M, fill_height_m=None, edge_f
     """Is the heap material-limited, i.e. its angle read on a flat top rather than a flank?
 
     fits: heap_angles' flank fits, one per side (cells tube -> plate edge, heights above the floor [m]);
-    apex = the highest cell of all sides [m]. A side reads a flat top reaching the plate edge when it is
-    not drained (module doc) and either its outermost cell stands at >= edge_frac of the apex, or its
+    apex = the highest cell of all sides [m]. On a heap whose apex reached fill_frac of fill_height_m
+    (any apex when fill_height_m is None), a side reads a flat top reaching the plate edge when either
+    its outermost cell stands at >= edge_frac of the apex and it is not drained (module doc), or its
     flank is too short (fewer than min_flank_cells sloping cells or shorter than min_flank_kernels
-    kernel diameters kernel_d [m], module doc) on a heap whose apex reached fill_frac of fill_height_m
-    (any apex when fill_height_m is None). Saturated when
+    kernel diameters kernel_d [m], module doc). Saturated when
       (1) at least min_sides sides read a flat top reaching the plate edge, or
       (2) fill_height_m [m] is given (the material available: the depth of fill above the rim top
           before the lift, on the datum of the heights), the apex is >= fill_frac of it and the top
@@ -153,10 +153,11 @@ def heap_saturation(fits, kernel_d=KERNEL_DIAMETER_M, fill_height_m=None, edge_f
     apex = max(float(f["h"].max()) for f in fits)
     flanks = [_flank_extent(f, kernel_d, min_flank_cells, min_flank_kernels) for f in fits]
     edge = [float(f["h"][-1]) / apex if apex > 0 else 0.0 for f in fits]
-    # a short flank reads a flat top only on a heap that used the material it had (or when that is unknown):
-    # a low heap on a small plate has few sloping cells without being limited by its material
+    # a side reads a flat top only on a heap that used the material it had (or when that is unknown): a low
+    # heap on a small plate has few sloping cells, and its toe stands high on the grain the rim holds back,
+    # without being limited by its material
     used_up = fill_height_m is None or apex >= fill_frac * fill_height_m
-    flat = [(fl["flank_too_short"] and used_up) or (e >= edge_frac and not _drained(f))
+    flat = [used_up and (fl["flank_too_short"] or (e >= edge_frac and not _drained(f)))
             for f, fl, e in zip(fits, flanks, edge)]
     h = np.concatenate([f["h"] for f in fits])
     top_flat = float(np.mean((h > 0) & (h >= apex - 0.5 * kernel_d)))

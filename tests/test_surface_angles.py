@@ -199,12 +199,13 @@ def quick_heap(centers, radii, fill_height_m=QUICK_FILL, **kw):
                               **kw)
 
 
-def cone(angle_deg, cap=np.inf):
-    """Surface layer of a cone, toe at the plate edge (sphere tops on it), cut flat at height cap [m]."""
+def cone(angle_deg, cap=np.inf, toe=0.0):
+    """Surface layer of a cone, toe at the plate edge `toe` [m] above the floor (sphere tops on it), cut flat
+    at height cap [m]."""
     t = math.tan(math.radians(angle_deg))
 
     def top(x, y):
-        return np.minimum((QUICK_HALF - np.hypot(x, y)) * t, cap)
+        return np.minimum(toe + (QUICK_HALF - np.hypot(x, y)) * t, cap)
 
     def centre(x, y):
         return FLOOR + top(x, y) - np.where(top(x, y) < cap, R / math.cos(math.atan(t)), R)
@@ -277,6 +278,18 @@ def test_a_low_heap_with_few_sloping_cells_is_not_material_limited():
     res = quick_heap(c, r, fill_height_m=3 * QUICK_FILL)
     assert max(res["flank_cells"]) < 4 and max(res["edge_height_frac"]) < 0.6
     assert not res["saturated"] and res["saturation_reason"] is None
+
+
+def test_a_low_heap_whose_toe_stands_high_is_not_material_limited():
+    """Measured on the quick rig (Table 2, seed 12): a 22 deg heap whose toe stands at 65 % of an apex a third
+    of the fill it had. The toe is high because the rim holds grain back, not because the material ran out."""
+    c, r = cone(20.0, toe=0.025)
+    res = quick_heap(c, r, fill_height_m=3 * QUICK_FILL)
+    assert min(res["edge_height_frac"]) > 0.6 and res["apex_height_m"] < 0.5 * 3 * QUICK_FILL
+    assert res["mean_deg"] == pytest.approx(20.0, abs=TOL_DEG)
+    assert not res["saturated"] and res["saturation_reason"] is None
+    used_up = quick_heap(c, r, fill_height_m=res["apex_height_m"])        # the same heap with no material left
+    assert used_up["saturated"] and "flat top reaches the plate edge on 4 of 4 sides" in used_up["saturation_reason"]
 
 
 @pytest.mark.parametrize("cap, method", [(0.015, "all_cells"), (0.02, "flank")])
