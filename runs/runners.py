@@ -215,5 +215,6 @@ def run_stage(cfg, jobs, runner, retries, out, label):
 
         runner.run(pending, progress)
         pending = [j for j in pending if not is_done(j, cfg)]
+        finished.difference_update(j.name for j in pending)     # a run seen done whose folder went since
         bar.show(len(finished), len(pending))
     return pending
