@@ -122,9 +122,9 @@ def run_liggghts(exe, script, chunks, timeout, root=None):
     rc = launch.start(cmd, folder, out, root or folder, env=dict(os.environ, OMP_NUM_THREADS="1"), timeout=timeout)
     wall_s = time.monotonic() - wall0
     status = f"killed after {timeout} s" if rc == procs.EXIT_TIMEOUT else f"rc {rc}"
-    text = log.read_text() if log.is_file() else ""
+    text = log.read_text(errors="replace") if log.is_file() else ""   # LIGGGHTS may write stray bytes
     if rc != 0 or len(FLOW.findall(text)) != chunks:
-        tail = out.read_text()[-2000:] if out.is_file() else ""
+        tail = out.read_text(errors="replace")[-2000:] if out.is_file() else ""
         raise RuntimeError(f"liggghts failed ({status}), see {log}:\n{text[-2000:]}{tail}")
     cpu_s = sum(float(v) for v in cpu_file.read_text().split()[-2:])      # user + system [s]
     return text, cpu_s, wall_s
@@ -189,12 +189,23 @@ def box(rig, p):
     return lo, hi
 
 
+def kernel(t, density):
+    """Template lines of the kernel t ([x, y, z, r] rows [m]) at `density` [kg/m3]: a rigid multisphere body,
+    or a plain sphere for a 1-sphere kernel (LIGGGHTS refuses a multisphere of one sphere), each with its
+    integrator (fix multisphere moves the bodies; nve/sphere the plain spheres)."""
+    if len(t) == 1:
+        return (f"fix kernel all particletemplate/sphere {SEEDS[0]} atom_type 1 density constant {density:.6g} "
+                f"radius constant {t[0, 3]:.6g}\nfix integrate all nve/sphere\n")
+    spheres = " ".join(f"{x:.6g} {y:.6g} {z:.6g} {r:.6g}" for x, y, z, r in t)
+    return (f"fix kernel all particletemplate/multisphere {SEEDS[0]} atom_type 1 density constant {density:.6g} &\n"
+            f"    nspheres {len(t)} ntry 1000000 spheres {spheres} type 1\nfix ms all multisphere\n")
+
+
 def input_script(doc, rig):
     """The LIGGGHTS input: box, materials, meshes, spinning screw, feed, counting, FEED_S loop."""
     p, t = doc["params"], rig["template"]
     lo, hi = box(rig, p)
     s0, s1 = rig["slab"]
-    spheres = " ".join(f"{x:.6g} {y:.6g} {z:.6g} {r:.6g}" for x, y, z, r in t)
     meshes = "".join(f"fix {name} all mesh/surface file auger_{name}.stl type {typ}\n" for name, typ in MESHES.items())
     return f"""\
 # written by bench/crosscheck.py
@@ -222,10 +233,7 @@ fix gravi all gravity {doc['setup']['numerics']['gravity_m_s2']:.6g} vector 0.0 
     meshes {' '.join(MESHES)}
 {spin(rig['info']['conveying_spin_axis'], p['rpm'])}
 
-fix kernel all particletemplate/multisphere {SEEDS[0]} atom_type 1 density constant {p['density_kg_m3']:.6g} &
-    nspheres {len(t)} ntry 1000000 spheres {spheres} type 1
-fix pdd all particledistribution/discrete {SEEDS[1]} 1 kernel 1.0
-fix ms all multisphere
+{kernel(t, p['density_kg_m3'])}fix pdd all particledistribution/discrete {SEEDS[1]} 1 kernel 1.0
 region slab block {s0[0]:.6g} {s1[0]:.6g} {s0[1]:.6g} {s1[1]:.6g} {s0[2]:.6g} {s1[2]:.6g} units box
 fix feed all insert/rate/region seed {SEEDS[2]} distributiontemplate pdd nparticles INF &
     particlerate {rig['per_refill'] / (rig['chunk'] * rig['dt']):.9g} insert_every {rig['chunk']} &

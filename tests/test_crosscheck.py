@@ -139,3 +139,13 @@ def test_screw_at_rest_conveys_nothing(cfg, tmp_path):
     r = crosscheck.run_auger(smoke_doc(cfg, time_cap_s=CONVEY_S, rpm=0.0), tmp_path, timeout=600)
     assert r["mass_discharged_kg"] == 0 and r["n_clumps_max"] > 0
     assert r["volumetric_efficiency"] is None
+
+
+def test_a_one_sphere_kernel_is_a_plain_integrated_sphere(cfg):
+    """LIGGGHTS refuses a multisphere of one sphere: the 1-sphere kernel is a sphere with its own integrator."""
+    doc = smoke_doc(cfg, shape=1)
+    text = crosscheck.input_script(doc, crosscheck.derive(doc))
+    radius = doc["setup"]["clumps_mm"]["1"][0][3] * 1e-3
+    assert f"particletemplate/sphere {crosscheck.SEEDS[0]}" in text and f"radius constant {radius:.6g}" in text
+    assert "fix integrate all nve/sphere" in text
+    assert "multisphere" not in text
