@@ -16,10 +16,12 @@ def esc(text):
     return html.escape(str(text))
 
 def fmt(x, spec=".4g"):
-    """A value as table text: 'n/a' for None or NaN, integers and numbers >= 1e4 in full,
-    lists joined by commas, other numbers with `spec`."""
+    """A value as table text: 'n/a' for None or NaN, text as it is, integers and numbers >= 1e4 in
+    full, lists joined by commas, other numbers with `spec`."""
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "n/a"
+    if isinstance(x, str):
+        return x
     if isinstance(x, (list, tuple)):
         return ", ".join(fmt(v, spec) for v in x)
     if isinstance(x, (int, np.integer)) or abs(x) >= 1e4:

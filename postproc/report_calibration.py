@@ -92,16 +92,19 @@ def rig_check_section(study):
                 bridge.append((rig, point, p["mean_deg"], p["paper_deg"], p["mean_deg"] - p["paper_deg"], p["sd_deg"]))
     verdicts = [(rig, *(str(r["verdicts"].get(k)) for k in ("monotone", "not_saturated", "tracks_paper", "pass")))
                 for rig, r in rc["rigs"].items()]
-    can = all(r["verdicts"]["pass"] for r in rc["rigs"].values())
+    reasons = [f"the reduced {rig} reads {d:+.1f} deg against the paper-size rig at {point}, more than 2 seed sd "
+               f"({sd:.1f} deg)" for rig, point, _, _, d, sd in bridge if sd is not None and abs(d) > 2 * sd]
+    if not all(r["verdicts"]["pass"] for r in rc["rigs"].values()):
+        reasons.append("a reduced rig fails the rig check (verdicts above)")
     return (table(["Rig", "Point", "Mean (deg)", "Seed sd (deg)", "Seeds", "Paper-scale reference (deg)"], rows,
                   f"./study rig-check --profile {rc['profile']} --shape {rc['shape']} (seeds {rc['seeds']})")
             + table(["Rig", "monotone", "not_saturated", "tracks_paper", "pass"], verdicts, "Rig-check verdicts")
             + (table(["Rig", "Point", "Reduced rig (deg)", "Paper rig (deg)", "Difference (deg)", "Seed sd (deg)"],
                      bridge, "Scale bridge: reduced rig beside the paper-size rig (reference/)") if bridge else
                para("No paper-scale reference runs in reference/ for this shape: no scale bridge.", note=True))
-            + para("The default calibration can be read as a paper-scale one: the reduced rigs pass the rig check."
-                   if can else "The default calibration can NOT be read as a paper-scale one: a reduced rig fails "
-                   "the rig check (verdicts above).", note=not can))
+            + para("The default calibration can NOT be read as a paper-scale one: " + "; ".join(reasons) + "."
+                   if reasons else "The default calibration can be read as a paper-scale one: the reduced rigs pass "
+                   "the rig check and agree with the paper-size references within 2 seed sd.", note=bool(reasons)))
 
 
 SECTIONS = (("Noise floor and surrogates", noise_section), ("Calibrated set", calibrated_section),

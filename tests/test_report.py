@@ -212,3 +212,22 @@ def test_report_shows_the_crosscheck_and_the_auger_assumptions(tmp_path, cfg):
     assert cross[1][4].startswith("differ") and cross[1][-2:] == [fmt(1.0), fmt(0.1)]
     rows = table_starting(page, "./study auger-assumptions")
     assert rows[1][:3] == ["hopper_100", "hopper head 100 mm", "250"] and rows[1][7] == fmt(-34.2)
+
+
+@pytest.mark.parametrize("paper_table2, readable", [(24.0, True), (31.4, False)])
+def test_scale_bridge_says_whether_the_calibration_reads_at_paper_scale(tmp_path, cfg, paper_table2, readable):
+    from postproc.rig_check import rig_check
+    root = tmp_path / "quick"
+    make_results(root, cfg)
+    runs = pd.DataFrame([{"rig": "anchor", "point": pt, "seed": s, "aor_deg": a + d}
+                         for pt, a in (("low", 20.0), ("table2", 24.0), ("high", 36.0)) for s, d in ((11, -1), (12, 1))])
+    result, _ = rig_check(runs, {"anchor": {"table2": paper_table2}})
+    (root / "rig_check").mkdir()
+    jsonio.write_json(root / "rig_check/rig_check.json", {"profile": "quick", "shape": 2, "seeds": [11, 12], **result})
+    page = html.unescape(build_report(cfg, root).read_text())
+    bridge = table_starting(page, "Scale bridge")
+    assert bridge[1][:5] == ["anchor", "table2", fmt(24.0), fmt(paper_table2), fmt(24.0 - paper_table2)]
+    if readable:
+        assert "can be read as a paper-scale one" in page
+    else:
+        assert "can NOT be read as a paper-scale one: the reduced anchor reads -7.4 deg" in page
