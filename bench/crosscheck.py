@@ -65,7 +65,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.liggghts import SEEDS, type_properties
+from bench.liggghts import GRANULAR_SI, SEEDS, type_properties
 from geometry import auger as auger_mesh
 from geometry import export
 from geometry.meshes import rectangle
@@ -209,15 +209,7 @@ def input_script(doc, rig):
     meshes = "".join(f"fix {name} all mesh/surface file auger_{name}.stl type {typ}\n" for name, typ in MESHES.items())
     return f"""\
 # written by bench/crosscheck.py
-atom_style granular
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-soft_particles yes
-hard_particles yes
-
+{GRANULAR_SI}
 region domain block {lo[0]:.6g} {hi[0]:.6g} {lo[1]:.6g} {hi[1]:.6g} {lo[2]:.6g} {hi[2]:.6g} units box
 create_box 3 domain
 neighbor {0.5 * t[:, 3].min():.6g} bin

@@ -32,6 +32,16 @@ KE_STOP = 1e-4           # [J/kg] bed settled when translational KE / mass is be
 CHECK_S = 0.01           # [s] settling check interval
 SETTLE_MIN_S = 0.1       # [s] settle at least this long
 SETTLE_CAP_S = 3.0       # [s] and at most this long
+GRANULAR_SI = """\
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+soft_particles yes
+hard_particles yes
+"""                       # the opening lines of a granular LIGGGHTS input in SI units (bench and crosscheck)
 SEEDS = (15485863, 32452843, 49979687)   # primes > 10000, as LIGGGHTS asks
 LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", re.M)
 SHORT = re.compile(r"^SHORT .*", re.M)
@@ -94,15 +104,7 @@ def input_script(template, n_kernels, box_mm, m, dt, steps):
              ("z0", "zplane 0")]
     return f"""\
 # written by bench/liggghts.py
-atom_style granular
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-soft_particles yes
-hard_particles yes
-
+{GRANULAR_SI}
 region domain block {-pad:.6g} {L + pad:.6g} {-pad:.6g} {W + pad:.6g} {-pad:.6g} {top:.6g} units box
 create_box 2 domain
 neighbor {0.5 * template[:, 3].min():.6g} bin
