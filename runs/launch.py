@@ -78,16 +78,16 @@ def run_one(doc, out, timeout=None, root=None):
 def run_many(docs, base, timeout, root, jobs=1, label="run", log=print):
     """Run the resolved runs `docs` ({name: child_input doc}) into `base`/<name>, `jobs` at a
     time in the given order, skipping those finished with the same physics; returns {name: exit
-    code}. Progress: runs done / total."""
-    base = Path(base)
+    code}. Progress: runs done / total, elapsed and ETA."""
+    base, t0 = Path(base), time.monotonic()
     todo = [n for n, doc in docs.items() if not folder.current(base / n, doc["physics_hash"])]
     codes = {n: 0 for n in docs if n not in todo}
     log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} workers")
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         running = {pool.submit(run_one, docs[n], base / n, timeout, root): n for n in todo}
-        for future in as_completed(running):
-            name = running[future]
+        for k, future in enumerate(as_completed(running), 1):
+            name, elapsed = running[future], time.monotonic() - t0
             codes[name] = future.result()
-            log(f"[{label}] {len(codes)}/{len(docs)} {name}: "
-                f"{'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}")
+            log(f"[{label}] {len(codes)}/{len(docs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}"
+                f"; elapsed {elapsed / 60:.1f} min, ETA {elapsed / k * (len(todo) - k) / 60:.1f} min")
     return codes
