@@ -15,6 +15,7 @@ As in the YADE rig:
   is mu_r R Fn with R the member sphere radius; Young's modulus from shear modulus and Poisson's
   ratio (physics.elastic.young), corn density p["density_kg_m3"], the doc's gravity;
 * kernel: the clump template as a rigid `fix multisphere` body, inserted in random orientation;
+  LIGGGHTS' random generators are seeded from the run's seed (seeds()), so seeds give the scatter;
 * time step: p["dt_rayleigh_fraction"] x the Rayleigh time of the smallest member sphere;
 * flood feed: every FEED_S, the top SLAB_M of the hopper over the intake (x in [0, intake],
   |y| < R sin 60 deg) receives at most feed_rate_kg_s x FEED_S worth of kernels (YADE's count
@@ -65,7 +66,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.liggghts import GRANULAR_SI, SEEDS, type_properties
+from bench.liggghts import GRANULAR_SI, type_properties
 from geometry import auger as auger_mesh
 from geometry import export
 from geometry.meshes import rectangle
@@ -189,22 +190,33 @@ def box(rig, p):
     return lo, hi
 
 
-def kernel(t, density):
-    """Template lines of the kernel t ([x, y, z, r] rows [m]) at `density` [kg/m3]: a rigid multisphere body,
+def seeds(seed):
+    """Three primes > 10000 (as LIGGGHTS asks) for the template, distribution and insertion generators of
+    run seed `seed` (a non-negative integer): the first primes from 10007 + 3000 seed, one per 1000."""
+    def next_prime(n):
+        while any(n % d == 0 for d in range(2, math.isqrt(n) + 1)):
+            n += 1
+        return n
+    return tuple(next_prime(10007 + 3000 * seed + 1000 * k) for k in range(3))
+
+
+def kernel(t, density, seed):
+    """Template lines of the kernel t ([x, y, z, r] rows [m]) at `density` [kg/m3], its generator seeded
+    with the prime `seed`: a rigid multisphere body,
     or a plain sphere for a 1-sphere kernel (LIGGGHTS refuses a multisphere of one sphere), each with its
     integrator (fix multisphere moves the bodies; nve/sphere the plain spheres)."""
     if len(t) == 1:
-        return (f"fix kernel all particletemplate/sphere {SEEDS[0]} atom_type 1 density constant {density:.6g} "
+        return (f"fix kernel all particletemplate/sphere {seed} atom_type 1 density constant {density:.6g} "
                 f"radius constant {t[0, 3]:.6g}\nfix integrate all nve/sphere\n")
     spheres = " ".join(f"{x:.6g} {y:.6g} {z:.6g} {r:.6g}" for x, y, z, r in t)
-    return (f"fix kernel all particletemplate/multisphere {SEEDS[0]} atom_type 1 density constant {density:.6g} &\n"
+    return (f"fix kernel all particletemplate/multisphere {seed} atom_type 1 density constant {density:.6g} &\n"
             f"    nspheres {len(t)} ntry 1000000 spheres {spheres} type 1\nfix ms all multisphere\n")
 
 
 def input_script(doc, rig):
     """The LIGGGHTS input: box, materials, meshes, spinning screw, feed, counting, FEED_S loop."""
     p, t = doc["params"], rig["template"]
-    lo, hi = box(rig, p)
+    lo, hi, primes = *box(rig, p), seeds(p["seed"])
     s0, s1 = rig["slab"]
     meshes = "".join(f"fix {name} all mesh/surface file auger_{name}.stl type {typ}\n" for name, typ in MESHES.items())
     return f"""\
@@ -225,9 +237,9 @@ fix gravi all gravity {doc['setup']['numerics']['gravity_m_s2']:.6g} vector 0.0 
     meshes {' '.join(MESHES)}
 {spin(rig['info']['conveying_spin_axis'], p['rpm'])}
 
-{kernel(t, p['density_kg_m3'])}fix pdd all particledistribution/discrete {SEEDS[1]} 1 kernel 1.0
+{kernel(t, p['density_kg_m3'], primes[0])}fix pdd all particledistribution/discrete {primes[1]} 1 kernel 1.0
 region slab block {s0[0]:.6g} {s1[0]:.6g} {s0[1]:.6g} {s1[1]:.6g} {s0[2]:.6g} {s1[2]:.6g} units box
-fix feed all insert/rate/region seed {SEEDS[2]} distributiontemplate pdd nparticles INF &
+fix feed all insert/rate/region seed {primes[2]} distributiontemplate pdd nparticles INF &
     particlerate {rig['per_refill'] / (rig['chunk'] * rig['dt']):.9g} insert_every {rig['chunk']} &
     overlapcheck yes all_in yes maxattempt {MAX_ATTEMPTS} orientation random vel constant 0 0 0 region slab
 

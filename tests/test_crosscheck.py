@@ -146,6 +146,15 @@ def test_a_one_sphere_kernel_is_a_plain_integrated_sphere(cfg):
     doc = smoke_doc(cfg, shape=1)
     text = crosscheck.input_script(doc, crosscheck.derive(doc))
     radius = doc["setup"]["clumps_mm"]["1"][0][3] * 1e-3
-    assert f"particletemplate/sphere {crosscheck.SEEDS[0]}" in text and f"radius constant {radius:.6g}" in text
+    assert f"particletemplate/sphere {crosscheck.seeds(1)[0]}" in text and f"radius constant {radius:.6g}" in text
     assert "fix integrate all nve/sphere" in text
     assert "multisphere" not in text
+
+
+def test_the_run_seed_seeds_liggghts(cfg):
+    """Two seeds must give two different LIGGGHTS runs, or the crosscheck's scatter would be zero."""
+    a, b = crosscheck.seeds(1), crosscheck.seeds(2)
+    assert len(set(a + b)) == 6 and min(a + b) > 10000
+    assert all(all(n % d for d in range(2, int(n ** 0.5) + 1)) for n in a + b)       # primes
+    texts = [crosscheck.input_script(d, crosscheck.derive(d)) for d in (smoke_doc(cfg, seed=1), smoke_doc(cfg, seed=2))]
+    assert f"insert/rate/region seed {a[2]} " in texts[0] and f"insert/rate/region seed {b[2]} " in texts[1]
