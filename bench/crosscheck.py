@@ -192,12 +192,13 @@ def box(rig, p):
 
 def seeds(seed):
     """Three primes > 10000 (as LIGGGHTS asks) for the template, distribution and insertion generators of
-    run seed `seed` (a non-negative integer): the first primes from 10007 + 3000 seed, one per 1000."""
+    run seed `seed` (a non-negative integer): the first primes from 10007 + 3000 (seed mod 700000), one per
+    1000, so that they stay below INT_MAX, as LIGGGHTS also asks (seeds 700000 apart share their primes)."""
     def next_prime(n):
         while any(n % d == 0 for d in range(2, math.isqrt(n) + 1)):
             n += 1
         return n
-    return tuple(next_prime(10007 + 3000 * seed + 1000 * k) for k in range(3))
+    return tuple(next_prime(10007 + 3000 * (seed % 700_000) + 1000 * k) for k in range(3))
 
 
 def kernel(t, density, seed):

@@ -154,6 +154,7 @@ def test_a_one_sphere_kernel_is_a_plain_integrated_sphere(cfg):
 def test_the_run_seed_seeds_liggghts(cfg):
     """Two seeds must give two different LIGGGHTS runs, or the crosscheck's scatter would be zero."""
     a, b = crosscheck.seeds(1), crosscheck.seeds(2)
+    assert max(crosscheck.seeds(20190101) + crosscheck.seeds(699_999)) < 2 ** 31 - 1     # LIGGGHTS: below INT_MAX
     assert len(set(a + b)) == 6 and min(a + b) > 10000
     assert all(all(n % d for d in range(2, int(n ** 0.5) + 1)) for n in a + b)       # primes
     texts = [crosscheck.input_script(d, crosscheck.derive(d)) for d in (smoke_doc(cfg, seed=1), smoke_doc(cfg, seed=2))]
