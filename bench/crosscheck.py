@@ -74,9 +74,7 @@ from physics import clumps, elastic
 from postproc import massflow
 from runs import launch, procs
 
-FEED_S = 0.02             # [s] refill, removal and bookkeeping interval (yade_scripts/auger.py)
-SLAB_M = 0.04             # [m] height of the hopper's top slab that is refilled (yade_scripts/auger.py)
-OPENING_DEG = 60.0        # [deg] half width of the intake opening (geometry.auger default)
+FEED_S, SLAB_M = auger_mesh.FEED_S, auger_mesh.SLAB_M   # the YADE rig's refill interval and slab
 OUTLET_MARGIN = 1.1       # half side of the counting square / tube radius
 MAX_ATTEMPTS = 50         # insertion tries per requested kernel (LIGGGHTS' default)
 BOX_PAD_M = 0.01          # [m] simulation box beyond the rig
@@ -148,7 +146,7 @@ def derive(doc):
     mass = clumps.mass_properties(template, p["density_kg_m3"], cell=template[:, 3].min() / 25)["mass_kg"]
     chunk = max(1, int(FEED_S / dt))
     radius = p["tube_inner_diameter_mm"] * 0.5e-3
-    half_w = radius * math.sin(math.radians(OPENING_DEG))
+    half_w = radius * math.sin(math.radians(auger_mesh.OPENING_HALF_ANGLE_DEG))
     spacing = max(np.linalg.norm(a[:3] - b[:3]) for a in template for b in template)
     return {"parts": parts, "info": info, "template": template, "dt": dt, "clump_mass": mass, "chunk": chunk,
             "chunks": math.ceil(p["time_cap_s"] / (chunk * dt) - 1e-9),

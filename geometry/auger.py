@@ -21,6 +21,9 @@ SMALLER_THAN = (("shaft_diameter_mm", "flight_diameter_mm"), ("flight_diameter_m
                 ("intake_length_mm", "length_mm"))
 TUBE_SEGMENTS = 32                 # sides of the tube polygon; tube and hopper must share them
 CONVEYING_SPIN_AXIS = (-1.0, 0.0, 0.0)   # right-hand spin axis that moves grain towards +x
+OPENING_HALF_ANGLE_DEG = 60.0      # half width of the intake opening seen from the axis (build's default)
+FEED_S = 0.02                      # [s] flood feed: hopper refill and bookkeeping interval (YADE and LIGGGHTS rigs)
+SLAB_M = 0.04                      # [m] height of the hopper's top slab that each refill fills
 
 
 def _polar(radius, angles, x):
@@ -109,7 +112,7 @@ def dimensions(rig):
     return {key.removesuffix("_mm"): rig[key] / 1000 for key in KEYS}
 
 
-def build(rig, opening_half_angle_deg=60.0, hopper_height=0.15, plate_drop=None, plate_size=1.2,
+def build(rig, opening_half_angle_deg=OPENING_HALF_ANGLE_DEG, hopper_height=0.15, plate_drop=None, plate_size=1.2,
           segments_per_turn=24):
     """Auger parts from the rigs.auger table: ({"screw", "tube", "hopper", "plate"}, info).
 

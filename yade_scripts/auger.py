@@ -35,8 +35,7 @@ from geometry import export
 from postproc import angles, massflow
 from yade_scripts import bed, scene
 
-FEED_S = 0.02                # [s] hopper refill and bookkeeping interval
-SLAB_M = 0.04                # [m] height of the hopper's top slab that is refilled
+FEED_S, SLAB_M = auger_mesh.FEED_S, auger_mesh.SLAB_M
 IN_FLIGHT_M_S = 0.3          # [m/s] kernels faster than this are falling, not part of the pile
 
 
@@ -56,7 +55,7 @@ class Auger(scene.Rig):
         run.add_mesh(*self.parts["hopper"], "smooth_steel")
         run.add_mesh(*self.parts["plate"], "steel_plate")
         self.L, self.R = self.info["length_m"], p["tube_inner_diameter_mm"] * 0.5e-3
-        half_w = self.R * math.sin(math.radians(60.0))          # hopper half width (geometry.auger default opening)
+        half_w = self.R * math.sin(math.radians(auger_mesh.OPENING_HALF_ANGLE_DEG))     # hopper half width
         self.plate_z = self.info["plate_z_m"]
         omega = p["rpm"] * 2 * math.pi / 60
         spin = RotationEngine(ids=list(screw), rotationAxis=self.info["conveying_spin_axis"], angularVelocity=omega,
