@@ -61,9 +61,9 @@ def calibrate(cfg, errors, shape, bounds):
           for r in RESPONSES}
     chosen, comparison, tables = {}, [], {}
     for r, (X, y, _) in data.items():
-        cmp = surrogates.compare(X, y, k=min(an["cv_folds"], len(y)), seed=an["seed"], bounds=bounds)
+        cmp = surrogates.compare(X, y, k=min(an["cv_folds"], len(y)), seed=an["seed"], bounds=bounds, noise_sd=sd[r])
         family = cmp.loc[cmp.best, "family"].iloc[0]
-        chosen[r] = surrogates.fit(family, X, y, bounds=bounds, seed=an["seed"])
+        chosen[r] = surrogates.fit(family, X, y, bounds=bounds, seed=an["seed"], noise_sd=sd[r])
         lof = lack_of_fit(surrogates.fit("stepwise", X, y, bounds=bounds, seed=an["seed"]), X, y)
         comparison += [{"response": r, **row, "noise_sd": sd[r], "lack_of_fit_p_stepwise": lof and lof["p"]}
                        for row in cmp.to_dict("records")]

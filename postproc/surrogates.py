@@ -11,7 +11,9 @@ Families:
   "stepwise"  postproc.stepwise term selection (main effects, two-way interactions), then OLS;
   "quadratic" OLS on all main effects, squares and two-way interactions (1 + 2d + d(d-1)/2 terms);
   "gp"        Gaussian process, ConstantKernel * RBF(one length scale per factor) + WhiteKernel,
-              on inputs scaled to [0, 1] by the bounds and a standardized y.
+              on inputs scaled to [0, 1] by the bounds and a standardized y. Given the response's
+              replicate sd (noise_sd), the white noise starts there and may not fall below half of
+              it (NOISE_FLOOR): with ~10 runs a free GP otherwise interpolates the seed noise.
 """
 import math
 import warnings
@@ -26,6 +28,7 @@ from sklearn.model_selection import KFold
 from postproc.stepwise import _bounds, _code, _columns, _design, _ols, candidate_terms, fit_stepwise
 
 _Y = "__response__"  # column name of y handed to fit_stepwise
+NOISE_FLOOR = 0.5    # lowest GP white-noise sd, as a fraction of the replicate sd handed to fit()
 
 
 class Surrogate:
@@ -71,14 +74,17 @@ class LinearSurrogate(Surrogate):
 
 class GPSurrogate(Surrogate):
     """Gaussian process on [0, 1]-scaled inputs and standardized y (float array); seed seeds the
-    2 random restarts of the kernel hyperparameter optimizer."""
+    2 random restarts of the kernel hyperparameter optimizer; noise_sd (response units, or None):
+    the replicate sd that sets the white-noise start and floor (module docstring)."""
     family = "gp"
 
-    def __init__(self, bounds, X, y, seed=0):
+    def __init__(self, bounds, X, y, seed=0, noise_sd=None):
         super().__init__(bounds)
         self.y_mean, self.y_sd = float(np.mean(y)), float(np.std(y)) or 1.0
+        known = noise_sd is not None and np.isfinite(noise_sd) and noise_sd > 0
+        level, lo = ((noise_sd / self.y_sd) ** 2, (NOISE_FLOOR * noise_sd / self.y_sd) ** 2) if known else (0.1, 1e-6)
         kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(len(self.factors), 0.5), (1e-2, 1e2))
-                  + WhiteKernel(0.1, (1e-6, 1e1)))
+                  + WhiteKernel(min(level, 1.0), (min(lo, 0.5), 1e1)))
         self.gp = GaussianProcessRegressor(kernel, n_restarts_optimizer=2, random_state=seed)
         with warnings.catch_warnings():  # a length scale at its upper bound just means an inert factor
             warnings.simplefilter("ignore", ConvergenceWarning)
@@ -101,12 +107,12 @@ class GPSurrogate(Surrogate):
         return mean * self.y_sd + self.y_mean, var
 
 
-def _stepwise(bounds, X, y, seed):
+def _stepwise(bounds, X, y, seed, noise_sd=None):
     model = fit_stepwise({**_columns(X, bounds), _Y: y}, _Y, list(bounds), bounds, cv_folds=None)
     return LinearSurrogate("stepwise", bounds, model.terms, X, y)
 
 
-def _quadratic(bounds, X, y, seed):
+def _quadratic(bounds, X, y, seed, noise_sd=None):
     return LinearSurrogate("quadratic", bounds, candidate_terms(bounds) + [f"{f}:{f}" for f in bounds], X, y)
 
 
@@ -126,29 +132,30 @@ def _inputs(X, y, bounds):
     return X[factors].reset_index(drop=True), y, bounds
 
 
-def fit(family, X, y, bounds=None, seed=0):
+def fit(family, X, y, bounds=None, seed=0, noise_sd=None):
     """Fit one surrogate family (a FAMILIES key) to y (n,) at X (n, d); returns a Surrogate.
 
-    seed: seeds the GP optimizer restarts (the OLS families are deterministic)."""
+    seed: seeds the GP optimizer restarts (the OLS families are deterministic); noise_sd: the
+    response's replicate sd (response units), the GP's white-noise floor (module docstring)."""
     if family not in FAMILIES:
         raise ValueError(f"unknown surrogate family {family!r}; choose from {list(FAMILIES)}")
     X, y, bounds = _inputs(X, y, bounds)
-    return FAMILIES[family](bounds, X, y, seed)
+    return FAMILIES[family](bounds, X, y, seed, noise_sd)
 
 
-def cross_validate(family, X, y, k=5, seed=0, bounds=None):
+def cross_validate(family, X, y, k=5, seed=0, bounds=None, noise_sd=None):
     """k-fold CV RMSE (response units): sqrt of the mean squared out-of-fold prediction error.
 
     Folds: sklearn KFold(k, shuffle=True, random_state=seed); bounds default to the full data range."""
     X, y, bounds = _inputs(X, y, bounds)
     err = np.empty(len(y))
     for train, test in KFold(k, shuffle=True, random_state=seed).split(X):
-        model = fit(family, X.iloc[train], y[train], bounds, seed)
+        model = fit(family, X.iloc[train], y[train], bounds, seed, noise_sd)
         err[test] = y[test] - model.predict(X.iloc[test])
     return math.sqrt(np.mean(err ** 2))
 
 
-def compare(X, y, k=5, seed=0, families=tuple(FAMILIES), bounds=None, tol=0.05):
+def compare(X, y, k=5, seed=0, families=tuple(FAMILIES), bounds=None, tol=0.05, noise_sd=None):
     """CV RMSE of each family on the same folds; DataFrame with columns family, cv_rmse, best.
 
     best marks the first family, in the given order (simplest first by default), whose cv_rmse is
@@ -158,7 +165,7 @@ def compare(X, y, k=5, seed=0, families=tuple(FAMILIES), bounds=None, tol=0.05):
     rows = []
     for family in families:
         try:
-            rows.append((family, cross_validate(family, X, y, k, seed, bounds)))
+            rows.append((family, cross_validate(family, X, y, k, seed, bounds, noise_sd)))
         except ValueError:
             rows.append((family, math.nan))
     table = pd.DataFrame(rows, columns=["family", "cv_rmse"])

@@ -100,3 +100,16 @@ def test_arrays_cross_validate_and_errors():
         surrogates.fit("quadratic", X.iloc[:12], y[:12], BOUNDS)
     table = surrogates.compare(X.iloc[:15], y[:15], k=3, seed=0, families=("quadratic", "stepwise"), bounds=BOUNDS)
     assert np.isnan(table["cv_rmse"][0]) and list(table["best"]) == [False, True]
+
+
+def test_gp_given_the_replicate_sd_does_not_interpolate_the_noise():
+    """11 runs with seed noise sd 1: a free GP explains the noise away (white-noise sd ~0.003 in
+    4 of 6 seeds, measured); given the replicate sd it keeps at least NOISE_FLOOR of it."""
+    collapsed = 0
+    for seed in range(6):
+        X = lhs(seed, n=11)
+        y = curved(X) + np.random.default_rng(seed).normal(0.0, 1.0, 11)
+        collapsed += surrogates.fit("gp", X, y, BOUNDS, seed=seed).noise_sd < 0.1
+        floored = surrogates.fit("gp", X, y, BOUNDS, seed=seed, noise_sd=1.0)
+        assert floored.noise_sd >= surrogates.NOISE_FLOOR * 1.0 - 1e-6
+    assert collapsed >= 3
