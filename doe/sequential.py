@@ -83,14 +83,17 @@ def _far(points, others, radius):
 
 def _spread(score, candidates, taken, q, radius):
     """Indices of q candidates picked greedily by descending score, each farther than radius from
-    the picked ones and from `taken` (candidates (n, d), taken (m, d), same coordinates)."""
-    free, picked = _far(candidates, taken, radius), []
-    for _ in range(q):
-        if not free.any():
-            raise ValueError(f"no candidate left farther than {radius} from the runs: lower the radius or q")
-        picked.append(np.flatnonzero(free)[np.argmax(score[free])])
-        free &= _far(candidates, candidates[picked[-1:]], radius)
-    return picked
+    the picked ones and from `taken` (candidates (n, d), taken (m, d), same coordinates); where the
+    box has no room for q such points (few relevant factors shrink the weighted distances), the
+    radius is halved until it has (at most 6 times, then ValueError)."""
+    for r in radius * 0.5 ** np.arange(7):
+        free, picked = _far(candidates, taken, r), []
+        while len(picked) < q and free.any():
+            picked.append(np.flatnonzero(free)[np.argmax(score[free])])
+            free &= _far(candidates, candidates[picked[-1:]], r)
+        if len(picked) == q:
+            return picked
+    raise ValueError(f"no room for {q} candidates farther than {r:.4f} from the runs and each other")
 
 
 def _relevance(models):
@@ -121,7 +124,8 @@ def propose(X, Y, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
     under GP surrogates fitted to (X, Y), on n_candidates uniform points of numpy Generator(seed)
     (seed also seeds the GP restarts).
     Batch: greedy by acquisition, each pick dropping the candidates within RADIUS of it; candidates
-    within RADIUS of a run point are dropped first, so no run is repeated. Distances are in unit
+    within RADIUS of a run point are dropped first, so no run is repeated (RADIUS halved where the
+    box has no room: _spread). Distances are in unit
     coordinates weighted by factor relevance (_relevance), so a batch does not spread along a
     factor the responses ignore (an inert ca_roll) instead of the active ones."""
     return _propose(_models(X, Y, bounds, seed), X, targets, seed_sd, bounds, q, seed, n_candidates)

@@ -153,3 +153,15 @@ def interval_set(lo, hi):
 def test_converged(history, patience, expected):
     sets = [interval_set([lo] + [0.0] * 3, [hi] + [1.0] * 3) for lo, hi in history]
     assert sequential.converged(sets, rel_tol=0.1, patience=patience) is expected
+
+
+def test_a_crowded_box_halves_the_batch_radius_instead_of_failing():
+    """Few relevant factors shrink the weighted distances until no candidate is RADIUS from the
+    runs (a 6-run start with q = 4 raised here before); the batch rule then halves the radius."""
+    cand = np.random.default_rng(0).uniform(0.0, 0.2, (500, 2))
+    picked = sequential._spread(cand[:, 0], cand, np.array([[0.1, 0.1]]), 3, sequential.RADIUS)
+    assert len(set(picked)) == 3
+    dist = np.linalg.norm(cand[picked][:, None] - cand[picked][None], axis=2)
+    assert dist[np.triu_indices(3, 1)].min() > sequential.RADIUS / 8
+    with pytest.raises(ValueError, match="no room"):
+        sequential._spread(np.ones(2), np.zeros((2, 2)), np.zeros((1, 2)), 2, sequential.RADIUS)
