@@ -115,11 +115,17 @@ def cmd_design(cfg, args):
     cores = os.cpu_count() or 1
     print(f"  total {total:.2f} core-h: {total / cores:.2f} h on this machine ({cores} cores), "
           f"{total / 64:.2f} h on 64 cores")
-    lhs, seq = cost.calibration_core_hours(cfg, "paper", 2)
-    print(f"a paper-scale 2-sphere calibration (both tests): Latin hypercube of "
-          f"{cfg['profiles']['paper']['doe_points']} points {lhs:.1f} core-h; ./study calibrate (default budget "
-          f"{cost.SEQUENTIAL_BUDGET} points, fewer when it converges) at most {seq:.1f} core-h; wall time on N workers: "
-          + ", ".join(f"N={n}: {lhs / n:.1f} h vs {seq / n:.1f} h" for n in (cores, 16, 64)))
+    ratios = cost.reference_ratios(cfg, 2)
+    for label, scale in (("estimated", None), ("scaled by the reference runs", ratios)):
+        if scale is None or scale:
+            lhs, seq = cost.calibration_core_hours(cfg, "paper", 2, scale=scale)
+            print(f"a paper-scale 2-sphere calibration (both tests), {label}: Latin hypercube of "
+                  f"{cfg['profiles']['paper']['doe_points']} points {lhs:.1f} core-h; ./study calibrate (default budget "
+                  f"{cost.SEQUENTIAL_BUDGET} points, fewer when it converges) at most {seq:.1f} core-h; wall time on N "
+                  "workers: " + ", ".join(f"N={n}: {lhs / n:.1f} h vs {seq / n:.1f} h" for n in (cores, 16, 64)))
+    if ratios:
+        print("  paper-size reference runs (reference/, CPU time as measured, on a machine that may have been "
+              "shared): measured / estimated " + ", ".join(f"{t} {r:.2f}x" for t, r in ratios.items()))
     return 0
 
 

@@ -13,6 +13,7 @@ REPORT = "report"
 LOGS = "logs"
 RUNS_CSV = "runs.csv"
 DESIGN_CSV = "design.csv"
+REFERENCE_DIR = ROOT / "reference"   # tracked paper-size reference runs, <rig>_<point>_s<shape>/ (reference/README.md)
 
 
 def results_dir(profile):

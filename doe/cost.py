@@ -15,8 +15,9 @@ import json
 import math
 
 from core.config import replicates, rig_values
-from core.names import TESTS
-from core.layout import results_dir
+from core.jsonio import read_json
+from core.names import PARAMS, RESULT, TESTS
+from core.layout import REFERENCE_DIR, results_dir
 from physics import clumps, elastic
 from physics.fill import kernel_count
 
@@ -77,9 +78,26 @@ def design_core_hours(cfg, profile):
 SEQUENTIAL_BUDGET = 16            # ./study calibrate --budget default [design points]
 
 
-def calibration_core_hours(cfg, profile, shape, budget=SEQUENTIAL_BUDGET):
+def calibration_core_hours(cfg, profile, shape, budget=SEQUENTIAL_BUDGET, scale=None):
     """(Latin hypercube of the profile's doe_points, sequential calibration of `budget` points) core-hours
-    of one shape on both tests (doe.fill as configured)."""
+    of one shape on both tests (doe.fill as configured); scale {test: factor} multiplies the estimate
+    of each test (reference_ratios)."""
     rate = throughput()
-    per_point = sum(run_core_hours(cfg, profile, t, shape, rate) for t in TESTS)
+    per_point = sum(run_core_hours(cfg, profile, t, shape, rate) * (scale or {}).get(t, 1.0) for t in TESTS)
     return per_point * cfg["profiles"][profile]["doe_points"], per_point * budget
+
+
+
+def reference_ratios(cfg, shape):
+    """{test: measured / estimated core-hours} of the `shape` reference runs kept in reference/ (their
+    mean over the points run; tests without one are left out): how far the estimate is off at paper
+    scale. Measured = the run's cpu_s, which counts a shared machine's contention too."""
+    out = {}
+    for test in TESTS:
+        runs = sorted(REFERENCE_DIR.glob(f"{test}_*_s{shape}"))
+        ratios = [read_json(d / RESULT)["cpu_s"] / 3600.0
+                  / run_core_hours(cfg, read_json(d / PARAMS)["explicit"]["profile"], test, shape)
+                  for d in runs if (d / RESULT).is_file()]
+        if ratios:
+            out[test] = sum(ratios) / len(ratios)
+    return out

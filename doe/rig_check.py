@@ -11,7 +11,7 @@ from pathlib import Path
 import pandas as pd
 
 from core import layout, names
-from core.config import ROOT
+from core.layout import REFERENCE_DIR
 from core.jsonio import read_json
 from core.names import FACTORS, TESTS
 from doe.design import clear_tables, corners, run_row
@@ -19,7 +19,6 @@ from runs.runners import is_done
 from runs.tables import write_table
 
 POINTS = ("low", "table2", "high")
-REFERENCE_DIR = ROOT / "reference"
 DIAGNOSTICS = {"bucket": {"plateau_cells": "aor_plateau_cells", "flank_len_kernels": "flank_len_kernels",
                           "flank_too_short": "flank_too_short"},
                "anchor": {"apex_height_mm": "apex_height_mm", "available_mm": "available_mm",
