@@ -84,27 +84,32 @@ def sobol_section(study):
 def rig_check_section(study):
     """Rig check verdicts and the scale bridge to the paper-scale reference runs."""
     rc = study.need("rig_check")
-    rows, bridge = [], []
-    for rig, r in rc["rigs"].items():
-        for point, p in r["points"].items():
-            rows.append((rig, point, p["mean_deg"], p["sd_deg"], p["n"], p.get("paper_deg")))
-            if p.get("paper_deg") is not None:
-                bridge.append((rig, point, p["mean_deg"], p["paper_deg"], p["mean_deg"] - p["paper_deg"], p["sd_deg"]))
+    rows = [(rig, point, p["mean_deg"], p["sd_deg"], p["n"], p.get("paper_deg"))
+            for rig, r in rc["rigs"].items() for point, p in r["points"].items()]
+    bridge = [(rig, point, b["reduced_deg"], b["paper_deg"], b["diff_deg"], b["diff_sd_deg"],
+               {True: "within 2 sd", False: "BEYOND 2 sd", None: "n/a"}[b["within"]])
+              for rig, r in rc["rigs"].items() for point, b in r["bridge"].items()]
     verdicts = [(rig, *(str(r["verdicts"].get(k)) for k in ("monotone", "not_saturated", "tracks_paper", "pass")))
                 for rig, r in rc["rigs"].items()]
-    reasons = [f"the reduced {rig} reads {d:+.1f} deg against the paper-size rig at {point}, more than 2 seed sd "
-               f"({sd:.1f} deg)" for rig, point, _, _, d, sd in bridge if sd is not None and abs(d) > 2 * sd]
+    reasons = [f"the reduced {rig} reads {d:+.1f} deg against the paper-size rig at {point}, more than 2 sd of "
+               f"the difference ({sd:.1f} deg)" for rig, point, _, _, d, sd, w in bridge if w == "BEYOND 2 sd"]
+    loose = [f"{rig} at {point}: {d:+.1f} deg, 2 sd = {2 * sd:.1f} deg" for rig, point, _, _, d, sd, w in bridge
+             if w == "within 2 sd"]
     if not all(r["verdicts"]["pass"] for r in rc["rigs"].values()):
         reasons.append("a reduced rig fails the rig check (verdicts above)")
     return (table(["Rig", "Point", "Mean (deg)", "Seed sd (deg)", "Seeds", "Paper-scale reference (deg)"], rows,
                   f"./study rig-check --profile {rc['profile']} --shape {rc['shape']} (seeds {rc['seeds']})")
             + table(["Rig", "monotone", "not_saturated", "tracks_paper", "pass"], verdicts, "Rig-check verdicts")
-            + (table(["Rig", "Point", "Reduced rig (deg)", "Paper rig (deg)", "Difference (deg)", "Seed sd (deg)"],
-                     bridge, "Scale bridge: reduced rig beside the paper-size rig (reference/)") if bridge else
+            + (table(["Rig", "Point", "Reduced rig (deg)", "Paper rig (deg)", "Difference (deg)",
+                      "sd of the difference (deg)", "Verdict"], bridge,
+                     "Scale bridge: reduced rig (mean of its seeds) beside the paper-size rig (one run, reference/); "
+                     "sd of the difference = pooled seed sd x sqrt(1/seeds + 1), the paper run's own scatter taken "
+                     "equal to the reduced rig's") if bridge else
                para("No paper-scale reference runs in reference/ for this shape: no scale bridge.", note=True))
             + para("The default calibration can NOT be read as a paper-scale one: " + "; ".join(reasons) + "."
                    if reasons else "The default calibration can be read as a paper-scale one: the reduced rigs pass "
-                   "the rig check and agree with the paper-size references within 2 seed sd.", note=bool(reasons)))
+                   "the rig check and agree with the paper-size references within 2 sd of the difference ("
+                   + "; ".join(loose) + "; a smaller offset than 2 sd would not show).", note=bool(reasons)))
 
 
 SECTIONS = (("Noise floor and surrogates", noise_section), ("Calibrated set", calibrated_section),

@@ -18,6 +18,10 @@ Per rig, with sd = the pooled seed sd of its points, sqrt(sum (n_i - 1) sd_i^2 /
   paper rise is 0.
 - pass: False if any verdict is False; else None if monotone is None; else True (a verdict that
   is None does not apply).
+Scale bridge, per point with a reference: diff_deg = mean - paper_deg, and its sd
+diff_sd_deg = sd sqrt(1/n + 1): the sd of a mean of n seeds beside one paper-size run whose own
+seed scatter is taken equal to the reduced rig's (one run cannot measure it); within = |diff| <= 2
+diff_sd (None without sd).
 """
 import numpy as np
 import pandas as pd
@@ -98,7 +102,23 @@ def _rig_result(runs, points, paper):
     rise = means["high"] - means["low"] if {"low", "high"} <= set(means.index) else None
     rows = points.drop(columns="rig").set_index("point").to_dict("index")
     return {"points": {p: {k: _plain(v) for k, v in row.items()} for p, row in rows.items()},
-            "pooled_sd_deg": sd, "rise_deg": _plain(rise), "rise_ratio": ratio, "verdicts": verdicts}
+            "pooled_sd_deg": sd, "rise_deg": _plain(rise), "rise_ratio": ratio, "verdicts": verdicts,
+            "bridge": _bridge(rows, sd)}
+
+
+def _bridge(rows, sd):
+    """{point: reduced_deg, paper_deg, diff_deg, diff_sd_deg, within} of the points with a paper
+    reference (module doc); rows: {point: stats}, sd: the rig's pooled seed sd [deg] or None."""
+    out = {}
+    for point, row in rows.items():
+        paper = _plain(row["paper_deg"])
+        if paper is None:
+            continue
+        diff = float(row["mean_deg"] - paper)
+        diff_sd = None if sd is None else sd * float(np.sqrt(1.0 / row["n"] + 1.0))
+        out[point] = {"reduced_deg": float(row["mean_deg"]), "paper_deg": paper, "diff_deg": diff,
+                      "diff_sd_deg": diff_sd, "within": None if diff_sd is None else abs(diff) <= 2 * diff_sd}
+    return out
 
 
 def _plain(value):

@@ -108,3 +108,16 @@ def test_failed_runs_are_left_out_and_bad_tables_refused():
         rig_check(table.assign(seed=0))
     with pytest.raises(ValueError, match="missing columns"):
         rig_check(table.drop(columns="seed"))
+
+
+@pytest.mark.parametrize("paper, within", [(24.0 + 2 * 1.6, True), (24.0 - 2 * 1.8, False)])
+def test_scale_bridge_weighs_the_difference_by_its_own_sd(paper, within):
+    """A mean of n seeds beside one paper-size run: sd of the difference = sd sqrt(1/n + 1)."""
+    table = runs("anchor", (20.0, 24.0, 36.0), spread=(-1.0, 1.0))     # per-point sd sqrt(2), n = 2
+    bridge = rig_check(table, {"anchor": {"table2": paper}})[0]["rigs"]["anchor"]["bridge"]
+    assert list(bridge) == ["table2"]
+    b = bridge["table2"]
+    assert b["diff_sd_deg"] == pytest.approx(np.sqrt(2.0) * np.sqrt(1.5))           # 1.732 deg
+    assert b["diff_deg"] == pytest.approx(24.0 - paper) and b["within"] is within
+    assert rig_check(runs("anchor", (20.0, 24.0, 36.0), spread=(0.0,)), {"anchor": {"table2": 24.0}}
+                     )[0]["rigs"]["anchor"]["bridge"]["table2"]["within"] is None     # one seed: no sd
