@@ -346,12 +346,12 @@ def cmd_fill_bias(cfg, args):
 
 def cmd_rig_check(cfg, args):
     from doe import rig_check
-    from postproc.rig_check import rig_check as verdicts
+    from postproc.rig_check import references, rig_check as verdicts
     done = side_study(cfg, args, rig_check, "rig-check")
     if done is None:
         return 130
     root, runs, failed = done
-    result, table = verdicts(runs, rig_check.references(args.shape))
+    result, table = verdicts(runs, references(args.shape))
     write_json(root / "rig_check.json", {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
                                          "points": rig_check.points(cfg), **result})
     table.to_csv(root / "rig_check.csv", index=False)

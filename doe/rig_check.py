@@ -4,21 +4,19 @@ Each rig (bucket, anchor) runs at the low corner of [doe].bounds, at Table 2 (th
 friction of the config) and at the high corner, with several seeds each (batch/<rig>_s<shape>.table
 under results/<profile>/rig_check/). postproc.rig_check turns the angles into the verdicts
 (monotone, not_saturated, tracks_paper, pass) against the paper-scale reference runs kept in
-reference/ (REFERENCE_DIR/<rig>_<point>_s<shape>/result.json), where they exist.
+reference/ (postproc.rig_check.reference_runs), where they exist.
 """
 from pathlib import Path
 
 import pandas as pd
 
 from core import layout, names
-from core.layout import REFERENCE_DIR
 from core.jsonio import read_json
 from core.names import FACTORS, TESTS
 from doe.design import clear_tables, corners, run_row
 from runs.runners import is_done
 from runs.tables import write_table
 
-POINTS = ("low", "table2", "high")
 DIAGNOSTICS = {"bucket": {"plateau_cells": "aor_plateau_cells", "flank_len_kernels": "flank_len_kernels",
                           "flank_too_short": "flank_too_short"},
                "anchor": {"apex_height_mm": "apex_height_mm", "available_mm": "available_mm",
@@ -53,14 +51,3 @@ def angles(cfg, jobs):
         rows.append({"rig": j.test, "point": point, "seed": int(seed[4:]), "aor_deg": res["aor_deg"],
                      **{col: res[key] for col, key in DIAGNOSTICS[j.test].items()}})
     return pd.DataFrame(rows)
-
-
-def references(shape):
-    """{rig: {point: aor_deg}} of the paper-scale reference runs of `shape` in reference/."""
-    out = {}
-    for rig in TESTS:
-        for point in POINTS:
-            path = REFERENCE_DIR / f"{rig}_{point}_s{shape}" / names.RESULT
-            if path.is_file():
-                out.setdefault(rig, {})[point] = read_json(path)["aor_deg"]
-    return out

@@ -27,6 +27,7 @@ from core import jsonio, lab, layout, names, result_schema
 from core.config import data_path
 from core.names import FACTORS, TESTS
 from postproc import calibration, desirability, mse, stepwise
+from postproc.rig_check import reference_runs
 
 RESPONSE = {"bucket": "mse_mm2", "anchor": "mse_deg2"}
 PERCENTILES = (10, 20, 50, 80, 90)
@@ -139,7 +140,7 @@ def analyze(cfg, root):
     pd.concat([df.assign(factor=f) for f, df in prof.items()]).to_csv(out / "profiles.csv", index=False)
     identified = any(m.terms for m in chosen)
     best_point = opt["best"] if identified else best_observed(design[design["shape"] == best])
-    calib, tables = calibration.calibrate(cfg, errors, best, bounds)
+    calib, tables = calibration.calibrate(cfg, errors, best, bounds, reference_runs(best))
     for name, table in tables.items():
         table.to_csv(out / f"{name}.csv", index=False)
     calibration.noise_table(errors).to_csv(out / "noise.csv", index=False)

@@ -52,8 +52,26 @@ def lack_of_fit(model, X, y):
         return None
 
 
-def calibrate(cfg, errors, shape, bounds):
-    """Everything of the module docstring for `shape`; returns (calibration dict, {file: DataFrame})."""
+def predicted_bridge(models, seed_sd, references):
+    """Scale bridge from the design: each paper-size reference run (postproc.rig_check.reference_runs)
+    beside this profile's surrogate prediction at its parameters. models: {response: Surrogate} of
+    the angles; seed_sd: {response: replicate sd}. Per run: rig, point, predicted_deg, paper_deg,
+    diff_deg and diff_sd_deg = sqrt(surrogate sd^2 + seed sd^2) (the paper run's own scatter taken
+    equal to this profile's seed sd: one run cannot measure it), within = |diff| <= 2 diff_sd [deg]."""
+    rows = []
+    for ref in references:
+        r = f"{ref['rig']}_aor_deg"
+        mean, sd = models[r].predict(pd.DataFrame([ref["factors"]]), return_std=True)
+        diff, diff_sd = float(mean[0] - ref["aor_deg"]), float(np.hypot(sd[0], seed_sd[r]))
+        rows.append({"rig": ref["rig"], "point": ref["point"], "predicted_deg": float(mean[0]),
+                     "paper_deg": ref["aor_deg"], "diff_deg": diff, "diff_sd_deg": diff_sd,
+                     "within": bool(abs(diff) <= 2 * diff_sd)})
+    return rows
+
+
+def calibrate(cfg, errors, shape, bounds, references=()):
+    """Everything of the module docstring for `shape`, and the predicted scale bridge to the
+    paper-size `references` (predicted_bridge); returns (calibration dict, {file: DataFrame})."""
     an, lab = cfg["analysis"], cfg["lab"]
     data = response_data(errors, shape)
     noise_rows = noise_table(errors)
@@ -96,7 +114,8 @@ def calibrate(cfg, errors, shape, bounds):
         "calibrated_set_size": len(cs["accepted"]), "calibrated_set_acceptance": cs["acceptance"],
         "sobol": {r: {row.factor: {"S1": row.S1, "S1_conf": row.S1_conf, "ST": row.ST, "ST_conf": row.ST_conf}
                       for row in g.itertuples()} for r, g in sobol.groupby("response")},
-        "pareto_points": len(tables["pareto"])}
+        "pareto_points": len(tables["pareto"]),
+        "bridge": predicted_bridge({r: chosen[r] for r in targets}, seed_sd, references)}
     return calibration, tables
 
 

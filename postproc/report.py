@@ -36,10 +36,11 @@ def _verification_summary(v):
 
 
 def _calibration_summary(cal):
-    """summary.json keys of analysis/calibration.json: noise, surrogates, calibrated_set, sobol (nulls without)."""
+    """summary.json keys of analysis/calibration.json: noise, surrogates, calibrated_set, sobol and
+    scale_bridge (the design's surrogates at the paper-size reference runs; nulls without)."""
     if cal is None:
-        return dict.fromkeys(("noise", "surrogates", "calibrated_set", "sobol"))
-    return {"noise": cal["noise"], "surrogates": cal["surrogates"],
+        return dict.fromkeys(("noise", "surrogates", "calibrated_set", "sobol", "scale_bridge"))
+    return {"noise": cal["noise"], "surrogates": cal["surrogates"], "scale_bridge": cal.get("bridge"),
             "calibrated_set": {f: {k: c[k] for k in ("lo", "hi", "verdict")} for f, c in cal["calibrated_set"].items()},
             "sobol": {r: {f: {k: x[k] for k in ("S1", "ST")} for f, x in by.items()} for r, by in cal["sobol"].items()}}
 

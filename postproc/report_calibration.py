@@ -37,6 +37,9 @@ def headline(study, scale_sentence):
             items.append(f"Validation, auger at {rpm} rpm: {fmt(a['mass_flow_kg_s'], '.3g')} kg/s, lab "
                          f"{pm(a['lab_kg_s'], a['lab_sd_kg_s'])} kg/s ({fmt(a['rel_err_pct'], '.3g')} %), paper DEM "
                          f"{fmt(a['paper_dem_kg_s'])} kg/s.")
+    if cal and cal.get("bridge"):
+        items.append("Scale bridge (this design's surrogates at the paper-size reference runs): "
+                     + bridge_sentence(bridge_rows(cal["bridge"], "predicted_deg")))
     if not items:
         raise Missing("analysis/calibration.json and validation/validation.json not found")
     return bullets(items) + para(scale_sentence, note=True)
@@ -81,36 +84,70 @@ def sobol_section(study):
                  "Sobol indices on the chosen surrogates (SALib, Saltelli sampling)")
 
 
+VERDICT = {True: "within 2 sd", False: "BEYOND 2 sd", None: "n/a"}
+BRIDGE_COLUMNS = ["Rig", "Point", "Paper rig (deg)", "Difference (deg)", "sd of the difference (deg)", "Verdict"]
+
+
+def bridge_rows(entries, ours):
+    """Scale-bridge rows (rig, point, ours, paper, diff, diff sd, verdict) of bridge dicts; ours: the key of our angle."""
+    return [(b["rig"], b["point"], b[ours], b["paper_deg"], b["diff_deg"], b["diff_sd_deg"], VERDICT[b["within"]])
+            for b in entries]
+
+
+def bridge_sentence(rows, failed_check=False):
+    """Whether the default calibration can be read as a paper-scale one, from scale-bridge rows."""
+    beyond = [f"the reduced {rig} reads {d:+.1f} deg against the paper-size rig at {point}, more than 2 sd of "
+              f"the difference ({sd:.1f} deg)" for rig, point, _, _, d, sd, w in rows if w == VERDICT[False]]
+    within = [f"{rig} at {point}: {d:+.1f} deg, 2 sd = {2 * sd:.1f} deg" for rig, point, _, _, d, sd, w in rows
+              if w == VERDICT[True]]
+    if failed_check:
+        beyond.append("a reduced rig fails the rig check (verdicts above)")
+    if beyond:
+        return "The default calibration can NOT be read as a paper-scale one: " + "; ".join(beyond) + "."
+    return ("The default calibration can be read as a paper-scale one: the reduced rigs agree with the paper-size "
+            "references within 2 sd of the difference (" + "; ".join(within) + "; an offset smaller than 2 sd "
+            "would not show).")
+
+
+def bridge_para(rows, failed_check=False):
+    """bridge_sentence as a paragraph, marked as a note when it says NOT."""
+    text = bridge_sentence(rows, failed_check)
+    return para(text, note="NOT" in text)
+
+
 def rig_check_section(study):
     """Rig check verdicts and the scale bridge to the paper-scale reference runs."""
     rc = study.need("rig_check")
     rows = [(rig, point, p["mean_deg"], p["sd_deg"], p["n"], p.get("paper_deg"))
             for rig, r in rc["rigs"].items() for point, p in r["points"].items()]
-    bridge = [(rig, point, b["reduced_deg"], b["paper_deg"], b["diff_deg"], b["diff_sd_deg"],
-               {True: "within 2 sd", False: "BEYOND 2 sd", None: "n/a"}[b["within"]])
-              for rig, r in rc["rigs"].items() for point, b in r["bridge"].items()]
+    bridge = bridge_rows([{"rig": rig, "point": point, **b} for rig, r in rc["rigs"].items()
+                          for point, b in r["bridge"].items()], "reduced_deg")
     verdicts = [(rig, *(str(r["verdicts"].get(k)) for k in ("monotone", "not_saturated", "tracks_paper", "pass")))
                 for rig, r in rc["rigs"].items()]
-    reasons = [f"the reduced {rig} reads {d:+.1f} deg against the paper-size rig at {point}, more than 2 sd of "
-               f"the difference ({sd:.1f} deg)" for rig, point, _, _, d, sd, w in bridge if w == "BEYOND 2 sd"]
-    loose = [f"{rig} at {point}: {d:+.1f} deg, 2 sd = {2 * sd:.1f} deg" for rig, point, _, _, d, sd, w in bridge
-             if w == "within 2 sd"]
-    if not all(r["verdicts"]["pass"] for r in rc["rigs"].values()):
-        reasons.append("a reduced rig fails the rig check (verdicts above)")
+    failed = not all(r["verdicts"]["pass"] for r in rc["rigs"].values())
     return (table(["Rig", "Point", "Mean (deg)", "Seed sd (deg)", "Seeds", "Paper-scale reference (deg)"], rows,
                   f"./study rig-check --profile {rc['profile']} --shape {rc['shape']} (seeds {rc['seeds']})")
             + table(["Rig", "monotone", "not_saturated", "tracks_paper", "pass"], verdicts, "Rig-check verdicts")
-            + (table(["Rig", "Point", "Reduced rig (deg)", "Paper rig (deg)", "Difference (deg)",
-                      "sd of the difference (deg)", "Verdict"], bridge,
+            + (table(BRIDGE_COLUMNS[:2] + ["Reduced rig (deg)"] + BRIDGE_COLUMNS[2:], bridge,
                      "Scale bridge: reduced rig (mean of its seeds) beside the paper-size rig (one run, reference/); "
                      "sd of the difference = pooled seed sd x sqrt(1/seeds + 1), the paper run's own scatter taken "
                      "equal to the reduced rig's") if bridge else
                para("No paper-scale reference runs in reference/ for this shape: no scale bridge.", note=True))
-            + para("The default calibration can NOT be read as a paper-scale one: " + "; ".join(reasons) + "."
-                   if reasons else "The default calibration can be read as a paper-scale one: the reduced rigs pass "
-                   "the rig check and agree with the paper-size references within 2 sd of the difference ("
-                   + "; ".join(loose) + "; a smaller offset than 2 sd would not show).", note=bool(reasons)))
+            + bridge_para(bridge, failed))
+
+
+def design_bridge_section(study):
+    """The scale bridge from this study's own design: its angle surrogates at the reference runs' parameters."""
+    cal = study.need("calibration")
+    if not cal.get("bridge"):
+        return para(f"No paper-size reference runs in reference/ for the {cal['shape']}-sphere kernel.", note=True)
+    rows = bridge_rows(cal["bridge"], "predicted_deg")
+    return (table(BRIDGE_COLUMNS[:2] + ["This profile, surrogate (deg)"] + BRIDGE_COLUMNS[2:], rows,
+                  "This profile's angle surrogates (the chosen family) at the parameters of each paper-size "
+                  "reference run; sd of the difference = sqrt(surrogate sd^2 + seed sd^2)")
+            + bridge_para(rows))
 
 
 SECTIONS = (("Noise floor and surrogates", noise_section), ("Calibrated set", calibrated_section),
-            ("Sensitivity: Sobol indices", sobol_section), ("Rig check and scale bridge", rig_check_section))
+            ("Sensitivity: Sobol indices", sobol_section), ("Scale bridge from the design", design_bridge_section),
+            ("Rig check and scale bridge", rig_check_section))

@@ -26,6 +26,11 @@ diff_sd (None without sd).
 import numpy as np
 import pandas as pd
 
+from core import names
+from core.jsonio import read_json
+from core.layout import REFERENCE_DIR
+from core.names import FACTORS
+
 POINTS = ("low", "table2", "high")
 FLAGS = ("saturated", "flank_too_short")
 DIAGNOSTICS = ("plateau_cells", "apex_height_mm", "available_mm", "flank_len_kernels") + FLAGS
@@ -142,3 +147,25 @@ def rig_check(runs, references=None):
     per_rig = pd.DataFrame([{"rig": rig, "pooled_sd_deg": r["pooled_sd_deg"], "rise_ratio": r["rise_ratio"],
                              **r["verdicts"]} for rig, r in rigs.items()])
     return {"rigs": rigs}, points.merge(per_rig, on="rig")
+
+
+def reference_runs(shape):
+    """The paper-size reference runs of `shape` kept in reference/ (<rig>_<point>_s<shape>/): one
+    dict each, {"rig", "point", "aor_deg", "factors": {factor: value}} (the run's params.json)."""
+    out = []
+    for rig in ("bucket", "anchor"):
+        for point in POINTS:
+            folder = REFERENCE_DIR / f"{rig}_{point}_s{shape}"
+            if (folder / names.RESULT).is_file():
+                params = read_json(folder / names.PARAMS)["params"]
+                out.append({"rig": rig, "point": point, "aor_deg": read_json(folder / names.RESULT)["aor_deg"],
+                            "factors": {f: float(params[f]) for f in FACTORS}})
+    return out
+
+
+def references(shape):
+    """{rig: {point: aor_deg}} of the paper-size reference runs of `shape` (reference_runs)."""
+    out = {}
+    for run in reference_runs(shape):
+        out.setdefault(run["rig"], {})[run["point"]] = run["aor_deg"]
+    return out

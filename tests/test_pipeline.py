@@ -7,6 +7,7 @@ import subprocess
 import pandas as pd
 
 from conftest import ROOT
+from postproc.rig_check import reference_runs
 
 
 def test_run_all_smoke_produces_a_complete_report(tmp_path):
@@ -18,8 +19,11 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     summary = json.loads((root / "report" / "summary.json").read_text())
     html = (root / "report" / "index.html").read_text()
     for key in ("optimum", "best_shape", "metamodels", "verification", "validation", "profile",
-                "noise", "surrogates", "calibrated_set", "sobol"):
+                "noise", "surrogates", "calibrated_set", "sobol", "scale_bridge"):
         assert key in summary
+    refs = {(r["rig"], r["point"]): r["aor_deg"] for r in reference_runs(summary["best_shape"])}
+    assert {(b["rig"], b["point"]): b["paper_deg"] for b in summary["scale_bridge"]} == refs   # reference/
+    assert "Scale bridge from the design" in html
     calibration = json.loads((root / "analysis" / "calibration.json").read_text())
     for response in ("bucket_aor_deg", "anchor_aor_deg", "bucket_mse_mm2", "anchor_mse_deg2"):
         assert summary["noise"][response]["n"] == 3 and summary["noise"][response]["sd"] > 0   # the replicates

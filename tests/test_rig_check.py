@@ -121,3 +121,20 @@ def test_scale_bridge_weighs_the_difference_by_its_own_sd(paper, within):
     assert b["diff_deg"] == pytest.approx(24.0 - paper) and b["within"] is within
     assert rig_check(runs("anchor", (20.0, 24.0, 36.0), spread=(0.0,)), {"anchor": {"table2": 24.0}}
                      )[0]["rigs"]["anchor"]["bridge"]["table2"]["within"] is None     # one seed: no sd
+
+
+@pytest.mark.parametrize("offset, within", [(0.0, True), (8.0, False)])
+def test_design_bridge_predicts_the_reduced_rig_at_the_reference_parameters(offset, within):
+    """The design's angle surrogate at a reference run's parameters, beside the paper-size angle."""
+    from postproc import calibration, surrogates
+    bounds = {"cc_stat": (0.1, 0.55), "cc_roll": (0.0, 0.1), "ca_stat": (0.1, 0.55), "ca_roll": (0.0, 0.1)}
+    rng = np.random.default_rng(0)
+    X = pd.DataFrame(rng.uniform(*np.array(list(bounds.values())).T, (30, 4)), columns=list(bounds))
+    def truth(x):
+        return 10 + 40 * x["cc_stat"] + 100 * x["cc_roll"]
+    model = surrogates.fit("stepwise", X, truth(X) + rng.normal(0, 1.0, 30), bounds)
+    table2 = {"cc_stat": 0.169, "cc_roll": 0.0045, "ca_stat": 0.145, "ca_roll": 0.1}
+    ref = {"rig": "anchor", "point": "table2", "factors": table2, "aor_deg": truth(table2) + offset}
+    (row,) = calibration.predicted_bridge({"anchor_aor_deg": model}, {"anchor_aor_deg": 1.0}, [ref])
+    assert row["predicted_deg"] == pytest.approx(truth(table2), abs=1.0)
+    assert 1.0 < row["diff_sd_deg"] < 1.5 and row["within"] is within
