@@ -141,6 +141,10 @@ def analyze(cfg, root):
     identified = any(m.terms for m in chosen)
     best_point = opt["best"] if identified else best_observed(design[design["shape"] == best])
     calib, tables = calibration.calibrate(cfg, errors, best, bounds, reference_runs(best))
+    for shape in sorted(set(errors["shape"]) - {best}):     # the reference runs' shape when it did not win
+        if not calib["bridge"] and reference_runs(shape):
+            calib["bridge"] = calibration.shape_bridge(cfg, errors, shape, bounds, reference_runs(shape))
+            calib["bridge_shape"] = int(shape)
     for name, table in tables.items():
         table.to_csv(out / f"{name}.csv", index=False)
     calibration.noise_table(errors).to_csv(out / "noise.csv", index=False)

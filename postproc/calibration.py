@@ -69,26 +69,50 @@ def predicted_bridge(models, seed_sd, references):
     return rows
 
 
-def calibrate(cfg, errors, shape, bounds, references=()):
-    """Everything of the module docstring for `shape`, and the predicted scale bridge to the
-    paper-size `references` (predicted_bridge); returns (calibration dict, {file: DataFrame})."""
-    an, lab = cfg["analysis"], cfg["lab"]
-    data = response_data(errors, shape)
-    noise_rows = noise_table(errors)
-    sd = {r: float(noise_rows[(noise_rows["shape"] == shape) & (noise_rows.response == r)]["sd"].iloc[0])
-          for r in RESPONSES}
-    chosen, comparison, tables = {}, [], {}
-    for r, (X, y, _) in data.items():
+def replicate_sd(errors, shape):
+    """{response: replicate sd} of one shape (noise_table; nan without replicates)."""
+    rows = noise_table(errors)
+    return {r: float(rows[(rows["shape"] == shape) & (rows.response == r)]["sd"].iloc[0]) for r in RESPONSES}
+
+
+def surrogate_choice(cfg, data, sd, bounds, responses=tuple(RESPONSES)):
+    """({response: the family best by k-fold CV, fitted}, CV table rows) of `responses` of response_data."""
+    an, chosen, comparison = cfg["analysis"], {}, []
+    for r in responses:
+        X, y, _ = data[r]
         cmp = surrogates.compare(X, y, k=min(an["cv_folds"], len(y)), seed=an["seed"], bounds=bounds, noise_sd=sd[r])
         family = cmp.loc[cmp.best, "family"].iloc[0]
         chosen[r] = surrogates.fit(family, X, y, bounds=bounds, seed=an["seed"], noise_sd=sd[r])
         lof = lack_of_fit(surrogates.fit("stepwise", X, y, bounds=bounds, seed=an["seed"]), X, y)
         comparison += [{"response": r, **row, "noise_sd": sd[r], "lack_of_fit_p_stepwise": lof and lof["p"]}
                        for row in cmp.to_dict("records")]
-    tables["surrogates"] = pd.DataFrame(comparison)
+    return chosen, comparison
+
+
+def finite_sd(sd):
+    """{response: sd, 0 where nan} (no replicates: no seed noise to add)."""
+    return {r: (v if np.isfinite(v) else 0.0) for r, v in sd.items()}
+
+
+def shape_bridge(cfg, errors, shape, bounds, references):
+    """predicted_bridge of `shape` from its own angle surrogates (for a shape that is not the best one)."""
+    sd = replicate_sd(errors, shape)
+    angles = ("bucket_aor_deg", "anchor_aor_deg")
+    models, _ = surrogate_choice(cfg, response_data(errors, shape), sd, bounds, angles)
+    return predicted_bridge(models, finite_sd(sd), references)
+
+
+def calibrate(cfg, errors, shape, bounds, references=()):
+    """Everything of the module docstring for `shape`, and the predicted scale bridge to the
+    paper-size `references` of `shape` (predicted_bridge); returns (calibration dict, {file: DataFrame})."""
+    an, lab = cfg["analysis"], cfg["lab"]
+    data = response_data(errors, shape)
+    sd = replicate_sd(errors, shape)
+    chosen, comparison = surrogate_choice(cfg, data, sd, bounds)
+    tables = {"surrogates": pd.DataFrame(comparison)}
     targets = {"bucket_aor_deg": (lab["bucket_aor_deg"], lab["bucket_aor_sd_deg"]),
                "anchor_aor_deg": (lab["anchor_aor_deg"], lab["anchor_aor_sd_deg"])}
-    seed_sd = {r: (sd[r] if np.isfinite(sd[r]) else 0.0) for r in targets}
+    seed_sd = {r: v for r, v in finite_sd(sd).items() if r in targets}
     cs = calibrated_set.calibrated_set({r: chosen[r] for r in targets}, targets, seed_sd, bounds,
                                        n=an["n_random"] * 4, seed=an["seed"])
     tables["calibrated_set"] = cs["accepted"].head(SAMPLE_ROWS)
@@ -115,7 +139,7 @@ def calibrate(cfg, errors, shape, bounds, references=()):
         "sobol": {r: {row.factor: {"S1": row.S1, "S1_conf": row.S1_conf, "ST": row.ST, "ST_conf": row.ST_conf}
                       for row in g.itertuples()} for r, g in sobol.groupby("response")},
         "pareto_points": len(tables["pareto"]),
-        "bridge": predicted_bridge({r: chosen[r] for r in targets}, seed_sd, references)}
+        "bridge": predicted_bridge({r: chosen[r] for r in targets}, seed_sd, references), "bridge_shape": int(shape)}
     return calibration, tables
 
 

@@ -40,7 +40,7 @@ def _calibration_summary(cal):
     scale_bridge (the design's surrogates at the paper-size reference runs; nulls without)."""
     if cal is None:
         return dict.fromkeys(("noise", "surrogates", "calibrated_set", "sobol", "scale_bridge"))
-    return {"noise": cal["noise"], "surrogates": cal["surrogates"], "scale_bridge": cal.get("bridge"),
+    return {"noise": cal["noise"], "surrogates": cal["surrogates"], "scale_bridge": {"shape": cal.get("bridge_shape"), "runs": cal.get("bridge")},
             "calibrated_set": {f: {k: c[k] for k in ("lo", "hi", "verdict")} for f, c in cal["calibrated_set"].items()},
             "sobol": {r: {f: {k: x[k] for k in ("S1", "ST")} for f, x in by.items()} for r, by in cal["sobol"].items()}}
 

@@ -103,8 +103,8 @@ def bridge_sentence(rows, failed_check=False):
     if failed_check:
         beyond.append("a reduced rig fails the rig check (verdicts above)")
     if beyond:
-        return "The default calibration can NOT be read as a paper-scale one: " + "; ".join(beyond) + "."
-    return ("The default calibration can be read as a paper-scale one: the reduced rigs agree with the paper-size "
+        return "This calibration can NOT be read as a paper-scale one: " + "; ".join(beyond) + "."
+    return ("This calibration can be read as a paper-scale one: the reduced rigs agree with the paper-size "
             "references within 2 sd of the difference (" + "; ".join(within) + "; an offset smaller than 2 sd "
             "would not show).")
 
@@ -140,11 +140,12 @@ def design_bridge_section(study):
     """The scale bridge from this study's own design: its angle surrogates at the reference runs' parameters."""
     cal = study.need("calibration")
     if not cal.get("bridge"):
-        return para(f"No paper-size reference runs in reference/ for the {cal['shape']}-sphere kernel.", note=True)
+        return para("No paper-size reference runs in reference/ for the kernels of this study.", note=True)
     rows = bridge_rows(cal["bridge"], "predicted_deg")
     return (table(BRIDGE_COLUMNS[:2] + ["This profile, surrogate (deg)"] + BRIDGE_COLUMNS[2:], rows,
-                  "This profile's angle surrogates (the chosen family) at the parameters of each paper-size "
-                  "reference run; sd of the difference = sqrt(surrogate sd^2 + seed sd^2)")
+                  f"This profile's angle surrogates ({cal['bridge_shape']}-sphere kernel, the family best by CV) at "
+                  "the parameters of each paper-size reference run; sd of the difference = sqrt(surrogate sd^2 + "
+                  "seed sd^2)")
             + bridge_para(rows))
 
 

@@ -21,8 +21,9 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     for key in ("optimum", "best_shape", "metamodels", "verification", "validation", "profile",
                 "noise", "surrogates", "calibrated_set", "sobol", "scale_bridge"):
         assert key in summary
-    refs = {(r["rig"], r["point"]): r["aor_deg"] for r in reference_runs(summary["best_shape"])}
-    assert {(b["rig"], b["point"]): b["paper_deg"] for b in summary["scale_bridge"]} == refs   # reference/
+    bridge = summary["scale_bridge"]      # the best shape's, or the shape of the reference runs when it lost
+    refs = {(r["rig"], r["point"]): r["aor_deg"] for r in reference_runs(bridge["shape"])}
+    assert refs and {(b["rig"], b["point"]): b["paper_deg"] for b in bridge["runs"]} == refs   # reference/
     assert "Scale bridge from the design" in html
     calibration = json.loads((root / "analysis" / "calibration.json").read_text())
     for response in ("bucket_aor_deg", "anchor_aor_deg", "bucket_mse_mm2", "anchor_mse_deg2"):
