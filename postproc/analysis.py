@@ -141,10 +141,12 @@ def analyze(cfg, root):
     identified = any(m.terms for m in chosen)
     best_point = opt["best"] if identified else best_observed(design[design["shape"] == best])
     calib, tables = calibration.calibrate(cfg, errors, best, bounds, reference_runs(best))
-    for shape in sorted(set(errors["shape"]) - {best}):     # the reference runs' shape when it did not win
-        if not calib["bridge"] and reference_runs(shape):
-            calib["bridge"] = calibration.shape_bridge(cfg, errors, shape, bounds, reference_runs(shape))
-            calib["bridge_shape"] = int(shape)
+    if not calib["bridge"]:          # no reference runs of the best shape: bridge a shape that has them
+        refs = {int(s): reference_runs(s) for s in sorted(set(errors["shape"]) - {best})}
+        shape = next((s for s, runs in refs.items() if runs), None)
+        if shape is not None:
+            calib["bridge"] = calibration.shape_bridge(cfg, errors, shape, bounds, refs[shape])
+            calib["bridge_shape"] = shape
     for name, table in tables.items():
         table.to_csv(out / f"{name}.csv", index=False)
     calibration.noise_table(errors).to_csv(out / "noise.csv", index=False)
