@@ -38,7 +38,7 @@ def headline(study, scale_sentence):
                          f"{pm(a['lab_kg_s'], a['lab_sd_kg_s'])} kg/s ({fmt(a['rel_err_pct'], '.3g')} %), paper DEM "
                          f"{fmt(a['paper_dem_kg_s'])} kg/s.")
     if cal and cal.get("bridge"):
-        items.append("Scale bridge (this design's surrogates at the paper-size reference runs): "
+        items.append(f"Scale bridge (this design's {cal['bridge_shape']}-sphere surrogates at the paper-size reference runs): "
                      + bridge_sentence(bridge_rows(cal["bridge"], "predicted_deg")))
     if not items:
         raise Missing("analysis/calibration.json and validation/validation.json not found")
