@@ -122,12 +122,13 @@ def rig_check_section(study):
             for rig, r in rc["rigs"].items() for point, p in r["points"].items()]
     bridge = bridge_rows([{"rig": rig, "point": point, **b} for rig, r in rc["rigs"].items()
                           for point, b in r["bridge"].items()], "reduced_deg")
-    verdicts = [(rig, *(str(r["verdicts"].get(k)) for k in ("monotone", "not_saturated", "tracks_paper", "pass")))
-                for rig, r in rc["rigs"].items()]
+    verdicts = [(rig, *(str(r["verdicts"].get(k)) for k in ("monotone", "not_saturated", "tracks_paper", "pass")),
+                 r.get("tracks_paper_reason")) for rig, r in rc["rigs"].items()]
     failed = not all(r["verdicts"]["pass"] for r in rc["rigs"].values())
     return (table(["Rig", "Point", "Mean (deg)", "Seed sd (deg)", "Seeds", "Paper-scale reference (deg)"], rows,
                   f"./study rig-check --profile {rc['profile']} --shape {rc['shape']} (seeds {rc['seeds']})")
-            + table(["Rig", "monotone", "not_saturated", "tracks_paper", "pass"], verdicts, "Rig-check verdicts")
+            + table(["Rig", "monotone", "not_saturated", "tracks_paper", "pass", "tracks_paper: why"], verdicts,
+                    "Rig-check verdicts (None: does not apply)")
             + (table(BRIDGE_COLUMNS[:2] + ["Reduced rig (deg)"] + BRIDGE_COLUMNS[2:], bridge,
                      "Scale bridge: reduced rig (mean of its seeds) beside the paper-size rig (one run, reference/); "
                      "sd of the difference = pooled seed sd x sqrt(1/seeds + 1), the paper run's own scatter taken "

@@ -15,7 +15,9 @@ Per rig, with sd = the pooled seed sd of its points, sqrt(sum (n_i - 1) sd_i^2 /
 - not_saturated: no run has saturated or flank_too_short True. None if the rig has neither column.
 - tracks_paper: rise_ratio = (mean(high) - mean(table2)) / (paper high - paper table2); True if
   0.5 <= rise_ratio <= 2. None without references and runs for both table2 and high, or if the
-  paper rise is 0.
+  paper rise is not resolved: |paper rise| <= 2 paper_rise_sd, paper_rise_sd = sd sqrt(2) (one
+  paper-size run per point, its seed scatter taken equal to the reduced rig's), since a ratio to a
+  rise within its own noise says nothing; tracks_paper_reason says which.
 - pass: False if any verdict is False; else None if monotone is None; else True (a verdict that
   is None does not apply).
 Scale bridge, per point with a reference: diff_deg = mean - paper_deg, and its sd
@@ -86,28 +88,34 @@ def _not_saturated(runs):
     return not bool((runs[flags].astype(float) > 0).to_numpy().any())
 
 
-def _rise_ratio(means, paper):
-    """(mean(high) - mean(table2)) / paper rise (module doc); None if it cannot be formed."""
+def _tracks_paper(means, paper, sd):
+    """(rise_ratio, paper rise, its sd, tracks_paper, reason) of one rig (module doc) [deg]."""
     need = ("table2", "high")
     if not paper or not all(p in means.index and p in paper for p in need):
-        return None
-    rise_paper = paper["high"] - paper["table2"]
-    return float((means["high"] - means["table2"]) / rise_paper) if rise_paper != 0 else None
+        return None, None, None, None, "no paper-size runs at table2 and high"
+    rise = float(paper["high"] - paper["table2"])
+    rise_sd = None if sd is None else sd * float(np.sqrt(2.0))
+    ratio = float((means["high"] - means["table2"]) / rise) if rise != 0 else None
+    if rise_sd is None or ratio is None or abs(rise) <= 2 * rise_sd:
+        return ratio, rise, rise_sd, None, (f"paper rise {rise:+.1f} deg not resolved (2 sd = "
+                                            f"{'?' if rise_sd is None else f'{2 * rise_sd:.1f}'} deg): more paper-size seeds needed")
+    return ratio, rise, rise_sd, RATIO_BAND[0] <= ratio <= RATIO_BAND[1], f"rise ratio {ratio:.2f}"
 
 
 def _rig_result(runs, points, paper):
-    """{"points", "pooled_sd_deg", "rise_deg", "rise_ratio", "verdicts"} of one rig (module doc)."""
+    """{"points", "pooled_sd_deg", "rise_deg", "rise_ratio", "paper_rise_deg", "paper_rise_sd_deg",
+    "tracks_paper_reason", "verdicts", "bridge"} of one rig (module doc)."""
     means = points.set_index("point")["mean_deg"]
     sd = _pooled_sd(points)
-    ratio = _rise_ratio(means, paper)
-    verdicts = {"monotone": _monotone(means, sd), "not_saturated": _not_saturated(runs),
-                "tracks_paper": None if ratio is None else RATIO_BAND[0] <= ratio <= RATIO_BAND[1]}
+    ratio, paper_rise, paper_rise_sd, tracks, reason = _tracks_paper(means, paper, sd)
+    verdicts = {"monotone": _monotone(means, sd), "not_saturated": _not_saturated(runs), "tracks_paper": tracks}
     failed = any(v is False for v in verdicts.values())
     verdicts["pass"] = False if failed else None if verdicts["monotone"] is None else True
     rise = means["high"] - means["low"] if {"low", "high"} <= set(means.index) else None
     rows = points.drop(columns="rig").set_index("point").to_dict("index")
     return {"points": {p: {k: _plain(v) for k, v in row.items()} for p, row in rows.items()},
-            "pooled_sd_deg": sd, "rise_deg": _plain(rise), "rise_ratio": ratio, "verdicts": verdicts,
+            "pooled_sd_deg": sd, "rise_deg": _plain(rise), "rise_ratio": ratio, "paper_rise_deg": paper_rise,
+            "paper_rise_sd_deg": paper_rise_sd, "tracks_paper_reason": reason, "verdicts": verdicts,
             "bridge": _bridge(rows, sd)}
 
 
@@ -136,6 +144,7 @@ def rig_check(runs, references=None):
     """Rig check of a runs DataFrame against optional paper references (module doc).
 
     Returns ({"rigs": {rig: {"points": {point: stats}, "pooled_sd_deg", "rise_deg", "rise_ratio",
+    "paper_rise_deg", "paper_rise_sd_deg", "tracks_paper_reason", "bridge": {point: ...},
     "verdicts": {monotone, not_saturated, tracks_paper, pass}}}} (JSON-able), table): table has one
     row per rig and point, the point stats followed by its rig's sd, ratio and verdicts.
     """

@@ -138,3 +138,14 @@ def test_design_bridge_predicts_the_reduced_rig_at_the_reference_parameters(offs
     (row,) = calibration.predicted_bridge({"anchor_aor_deg": model}, {"anchor_aor_deg": 1.0}, [ref])
     assert row["predicted_deg"] == pytest.approx(truth(table2), abs=1.0)
     assert 1.0 < row["diff_sd_deg"] < 1.5 and row["within"] is within
+
+
+def test_tracks_paper_does_not_judge_a_paper_rise_within_its_noise():
+    """Seed sd 1 deg: a paper rise of 2 deg (2 sd of a one-run-per-point rise = 2.83 deg) is not
+    resolved, so a reduced rise 10x larger is neither tracking nor failing; a 4 deg one is judged."""
+    table = runs("anchor", (20.0, 30.0, 50.0))
+    rig = rig_check(table, {"anchor": {"table2": 30.0, "high": 32.0}})[0]["rigs"]["anchor"]
+    assert rig["rise_ratio"] == pytest.approx(10.0) and rig["verdicts"]["tracks_paper"] is None
+    assert rig["paper_rise_sd_deg"] == pytest.approx(np.sqrt(2.0)) and "not resolved" in rig["tracks_paper_reason"]
+    assert rig["verdicts"]["pass"] is True
+    assert verdicts(table, {"anchor": {"table2": 30.0, "high": 34.0}})["tracks_paper"] is False   # ratio 5
