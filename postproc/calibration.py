@@ -53,19 +53,22 @@ def lack_of_fit(model, X, y):
 
 
 def predicted_bridge(models, seed_sd, references):
-    """Scale bridge from the design: each paper-size reference run (postproc.rig_check.reference_runs)
-    beside this profile's surrogate prediction at its parameters. models: {response: Surrogate} of
-    the angles; seed_sd: {response: replicate sd}. Per run: rig, point, predicted_deg, paper_deg,
-    diff_deg and diff_sd_deg = sqrt(surrogate sd^2 + seed sd^2) (the paper run's own scatter taken
-    equal to this profile's seed sd: one run cannot measure it), within = |diff| <= 2 diff_sd [deg]."""
-    rows = []
+    """Scale bridge from the design: the paper-size reference runs (postproc.rig_check.reference_runs)
+    of each rig and point beside this profile's surrogate prediction at their parameters. models:
+    {response: Surrogate} of the angles; seed_sd: {response: replicate sd}. Per rig and point: rig,
+    point, predicted_deg, paper_deg (mean of its m seeds), paper_n = m, diff_deg and diff_sd_deg =
+    sqrt(surrogate sd^2 + seed sd^2 / m) (the paper runs' scatter taken equal to this profile's seed
+    sd: one or two runs cannot measure it), within = |diff| <= 2 diff_sd [deg]."""
+    groups = {}
     for ref in references:
-        r = f"{ref['rig']}_aor_deg"
-        mean, sd = models[r].predict(pd.DataFrame([ref["factors"]]), return_std=True)
-        diff, diff_sd = float(mean[0] - ref["aor_deg"]), float(np.hypot(sd[0], seed_sd[r]))
-        rows.append({"rig": ref["rig"], "point": ref["point"], "predicted_deg": float(mean[0]),
-                     "paper_deg": ref["aor_deg"], "diff_deg": diff, "diff_sd_deg": diff_sd,
-                     "within": bool(abs(diff) <= 2 * diff_sd)})
+        groups.setdefault((ref["rig"], ref["point"]), []).append(ref)
+    rows = []
+    for (rig, point), refs in groups.items():
+        r, paper, m = f"{rig}_aor_deg", float(np.mean([ref["aor_deg"] for ref in refs])), len(refs)
+        mean, sd = models[r].predict(pd.DataFrame([refs[0]["factors"]]), return_std=True)
+        diff, diff_sd = float(mean[0] - paper), float(np.hypot(sd[0], seed_sd[r] / np.sqrt(m)))
+        rows.append({"rig": rig, "point": point, "predicted_deg": float(mean[0]), "paper_deg": paper,
+                     "paper_n": m, "diff_deg": diff, "diff_sd_deg": diff_sd, "within": bool(abs(diff) <= 2 * diff_sd)})
     return rows
 
 

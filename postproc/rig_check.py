@@ -3,11 +3,12 @@
 Input, one row per run: rig (e.g. 'bucket', 'anchor'), point ('low', 'table2', 'high': the friction
 level), seed, aor_deg [deg]; optional diagnostics: plateau_cells (bucket), apex_height_mm and
 available_mm (anchor), flank_len_kernels, saturated, flank_too_short (bool; missing = not flagged).
-Runs without an angle (aor_deg NaN) are left out. references: optional {rig: {point: aor_deg}}
-of the paper-scale rig [deg].
+Runs without an angle (aor_deg NaN) are left out. references: optional {rig: {point: aor_deg, or
+a list of them, one per paper-size seed}} of the paper-scale rig [deg].
 
 Per rig and point: n (runs), mean_deg, sd_deg (seed sd, ddof 1; None for one run),
-the mean of each diagnostic given (of a flag: the fraction of runs flagged), paper_deg.
+the mean of each diagnostic given (of a flag: the fraction of runs flagged), paper_deg (the mean
+of the paper-size seeds) and paper_n (their number).
 Per rig, with sd = the pooled seed sd of its points, sqrt(sum (n_i - 1) sd_i^2 / sum (n_i - 1)) [deg]:
 - monotone: mean(high) - mean(low) > 2 sd, and no step between consecutive points present in the
   order low -> table2 -> high falls by more than 2 sd. None if low or high has no runs or no point
@@ -15,15 +16,15 @@ Per rig, with sd = the pooled seed sd of its points, sqrt(sum (n_i - 1) sd_i^2 /
 - not_saturated: no run has saturated or flank_too_short True. None if the rig has neither column.
 - tracks_paper: rise_ratio = (mean(high) - mean(table2)) / (paper high - paper table2); True if
   0.5 <= rise_ratio <= 2. None without references and runs for both table2 and high, or if the
-  paper rise is not resolved: |paper rise| <= 2 paper_rise_sd, paper_rise_sd = sd sqrt(2) (one
-  paper-size run per point, its seed scatter taken equal to the reduced rig's), since a ratio to a
-  rise within its own noise says nothing; tracks_paper_reason says which.
+  paper rise is not resolved: |paper rise| <= 2 paper_rise_sd, paper_rise_sd = sd sqrt(1/m_table2
+  + 1/m_high) (m: paper-size seeds per point, their seed scatter taken equal to the reduced rig's),
+  since a ratio to a rise within its own noise says nothing; tracks_paper_reason says which.
 - pass: False if any verdict is False; else None if monotone is None; else True (a verdict that
   is None does not apply).
 Scale bridge, per point with a reference: diff_deg = mean - paper_deg, and its sd
-diff_sd_deg = sd sqrt(1/n + 1): the sd of a mean of n seeds beside one paper-size run whose own
-seed scatter is taken equal to the reduced rig's (one run cannot measure it); within = |diff| <= 2
-diff_sd (None without sd).
+diff_sd_deg = sd sqrt(1/n + 1/m): a mean of n seeds beside a mean of m paper-size seeds whose
+scatter is taken equal to the reduced rig's (one or two paper-size runs cannot measure it);
+within = |diff| <= 2 diff_sd (None without sd).
 """
 import numpy as np
 import pandas as pd
@@ -61,7 +62,9 @@ def _point_table(runs, refs):
     table = groups["aor_deg"].agg(n="size", mean_deg="mean", sd_deg="std").join(groups[diags].mean())
     table = table.reset_index()
     table["point"] = table["point"].astype(str)
-    table["paper_deg"] = [refs.get(rig, {}).get(pt, np.nan) for rig, pt in zip(table["rig"], table["point"])]
+    paper = [np.atleast_1d(refs.get(rig, {}).get(pt, [])).astype(float) for rig, pt in zip(table["rig"], table["point"])]
+    table["paper_deg"] = [a.mean() if a.size else np.nan for a in paper]
+    table["paper_n"] = [a.size for a in paper]
     return table
 
 
@@ -88,31 +91,33 @@ def _not_saturated(runs):
     return not bool((runs[flags].astype(float) > 0).to_numpy().any())
 
 
-def _tracks_paper(means, paper, sd):
-    """(rise_ratio, paper rise, its sd, tracks_paper, reason) of one rig (module doc) [deg]."""
+def _tracks_paper(rows, sd):
+    """(rise_ratio, paper rise, its sd, tracks_paper, reason) of one rig (module doc) [deg];
+    rows: {point: stats with mean_deg, paper_deg, paper_n}."""
     need = ("table2", "high")
-    if not paper or not all(p in means.index and p in paper for p in need):
+    if not all(p in rows and rows[p]["paper_n"] > 0 for p in need):
         return None, None, None, None, "no paper-size runs at table2 and high"
-    rise = float(paper["high"] - paper["table2"])
-    rise_sd = None if sd is None else sd * float(np.sqrt(2.0))
-    ratio = float((means["high"] - means["table2"]) / rise) if rise != 0 else None
+    t2, hi = rows["table2"], rows["high"]
+    rise = float(hi["paper_deg"] - t2["paper_deg"])
+    rise_sd = None if sd is None else sd * float(np.sqrt(1.0 / t2["paper_n"] + 1.0 / hi["paper_n"]))
+    ratio = float((hi["mean_deg"] - t2["mean_deg"]) / rise) if rise != 0 else None
     if rise_sd is None or ratio is None or abs(rise) <= 2 * rise_sd:
         return ratio, rise, rise_sd, None, (f"paper rise {rise:+.1f} deg not resolved (2 sd = "
                                             f"{'?' if rise_sd is None else f'{2 * rise_sd:.1f}'} deg): more paper-size seeds needed")
     return ratio, rise, rise_sd, RATIO_BAND[0] <= ratio <= RATIO_BAND[1], f"rise ratio {ratio:.2f}"
 
 
-def _rig_result(runs, points, paper):
+def _rig_result(runs, points):
     """{"points", "pooled_sd_deg", "rise_deg", "rise_ratio", "paper_rise_deg", "paper_rise_sd_deg",
     "tracks_paper_reason", "verdicts", "bridge"} of one rig (module doc)."""
     means = points.set_index("point")["mean_deg"]
     sd = _pooled_sd(points)
-    ratio, paper_rise, paper_rise_sd, tracks, reason = _tracks_paper(means, paper, sd)
+    rows = points.drop(columns="rig").set_index("point").to_dict("index")
+    ratio, paper_rise, paper_rise_sd, tracks, reason = _tracks_paper(rows, sd)
     verdicts = {"monotone": _monotone(means, sd), "not_saturated": _not_saturated(runs), "tracks_paper": tracks}
     failed = any(v is False for v in verdicts.values())
     verdicts["pass"] = False if failed else None if verdicts["monotone"] is None else True
     rise = means["high"] - means["low"] if {"low", "high"} <= set(means.index) else None
-    rows = points.drop(columns="rig").set_index("point").to_dict("index")
     return {"points": {p: {k: _plain(v) for k, v in row.items()} for p, row in rows.items()},
             "pooled_sd_deg": sd, "rise_deg": _plain(rise), "rise_ratio": ratio, "paper_rise_deg": paper_rise,
             "paper_rise_sd_deg": paper_rise_sd, "tracks_paper_reason": reason, "verdicts": verdicts,
@@ -128,7 +133,7 @@ def _bridge(rows, sd):
         if paper is None:
             continue
         diff = float(row["mean_deg"] - paper)
-        diff_sd = None if sd is None else sd * float(np.sqrt(1.0 / row["n"] + 1.0))
+        diff_sd = None if sd is None else sd * float(np.sqrt(1.0 / row["n"] + 1.0 / row["paper_n"]))
         out[point] = {"reduced_deg": float(row["mean_deg"]), "paper_deg": paper, "diff_deg": diff,
                       "diff_sd_deg": diff_sd, "within": None if diff_sd is None else abs(diff) <= 2 * diff_sd}
     return out
@@ -151,7 +156,7 @@ def rig_check(runs, references=None):
     _validate(runs)
     runs, refs = runs.dropna(subset=["aor_deg"]), references or {}
     points = _point_table(runs, refs)
-    rigs = {rig: _rig_result(runs[runs["rig"] == rig], pts, refs.get(rig))
+    rigs = {rig: _rig_result(runs[runs["rig"] == rig], pts)
             for rig, pts in points.groupby("rig", sort=False)}
     per_rig = pd.DataFrame([{"rig": rig, "pooled_sd_deg": r["pooled_sd_deg"], "rise_ratio": r["rise_ratio"],
                              **r["verdicts"]} for rig, r in rigs.items()])
@@ -159,22 +164,25 @@ def rig_check(runs, references=None):
 
 
 def reference_runs(shape):
-    """The paper-size reference runs of `shape` kept in reference/ (<rig>_<point>_s<shape>/): one
-    dict each, {"rig", "point", "aor_deg", "factors": {factor: value}} (the run's params.json)."""
+    """The paper-size reference runs of `shape` kept in reference/ (<rig>_<point>_s<shape>/, more
+    seeds as <rig>_<point>_s<shape>_seed<k>/): one dict each, {"rig", "point", "seed", "aor_deg",
+    "factors": {factor: value}} (from the run's params.json and result.json)."""
     out = []
     for rig in ("bucket", "anchor"):
         for point in POINTS:
-            folder = REFERENCE_DIR / f"{rig}_{point}_s{shape}"
-            if (folder / names.RESULT).is_file():
-                params = read_json(folder / names.PARAMS)["params"]
-                out.append({"rig": rig, "point": point, "aor_deg": read_json(folder / names.RESULT)["aor_deg"],
-                            "factors": {f: float(params[f]) for f in FACTORS}})
+            stem = f"{rig}_{point}_s{shape}"
+            for folder in [REFERENCE_DIR / stem, *sorted(REFERENCE_DIR.glob(stem + "_seed*"))]:
+                if (folder / names.RESULT).is_file():
+                    params = read_json(folder / names.PARAMS)["params"]
+                    out.append({"rig": rig, "point": point, "seed": int(params["seed"]),
+                                "aor_deg": read_json(folder / names.RESULT)["aor_deg"],
+                                "factors": {f: float(params[f]) for f in FACTORS}})
     return out
 
 
 def references(shape):
-    """{rig: {point: aor_deg}} of the paper-size reference runs of `shape` (reference_runs)."""
+    """{rig: {point: [aor_deg of each seed]}} of the paper-size reference runs of `shape` (reference_runs)."""
     out = {}
     for run in reference_runs(shape):
-        out.setdefault(run["rig"], {})[run["point"]] = run["aor_deg"]
+        out.setdefault(run["rig"], {}).setdefault(run["point"], []).append(run["aor_deg"])
     return out

@@ -33,7 +33,7 @@ def test_rising_rig_passes():
     assert rig["verdicts"] == {"monotone": True, "not_saturated": True, "tracks_paper": None, "pass": True}
     assert rig["pooled_sd_deg"] == pytest.approx(1.0) and rig["rise_deg"] == pytest.approx(10.0)
     assert rig["points"]["table2"] == {"n": 3, "mean_deg": 25.0, "sd_deg": 1.0, "plateau_cells": 0.0,
-                                       "flank_too_short": 0.0, "paper_deg": None}
+                                       "flank_too_short": 0.0, "paper_deg": None, "paper_n": 0}
     json.dumps(result, allow_nan=False)
     assert flat["point"].tolist() == list(POINTS) and flat["pass"].tolist() == [True] * 3
 
@@ -149,3 +149,30 @@ def test_tracks_paper_does_not_judge_a_paper_rise_within_its_noise():
     assert rig["paper_rise_sd_deg"] == pytest.approx(np.sqrt(2.0)) and "not resolved" in rig["tracks_paper_reason"]
     assert rig["verdicts"]["pass"] is True
     assert verdicts(table, {"anchor": {"table2": 30.0, "high": 34.0}})["tracks_paper"] is False   # ratio 5
+
+
+def test_more_paper_seeds_resolve_the_rise_and_tighten_the_bridge():
+    """Paper angles as lists (one per paper-size seed): their mean is compared, and the sds shrink
+    as sqrt(1/n + 1/m) (seed sd 1 deg, n = 3 reduced seeds)."""
+    table = runs("anchor", (20.0, 30.0, 34.0))
+    one = rig_check(table, {"anchor": {"table2": 30.0, "high": 32.5}})[0]["rigs"]["anchor"]
+    four = rig_check(table, {"anchor": {"table2": [29.0, 31.0, 30.5, 29.5], "high": [32.0, 33.0, 32.5, 32.5]}}
+                     )[0]["rigs"]["anchor"]
+    assert one["verdicts"]["tracks_paper"] is None                                  # 2.5 <= 2 sqrt(2)
+    assert four["points"]["table2"]["paper_deg"] == pytest.approx(30.0) and four["points"]["high"]["paper_n"] == 4
+    assert four["paper_rise_sd_deg"] == pytest.approx(np.sqrt(0.5))
+    assert four["verdicts"]["tracks_paper"] is True and four["rise_ratio"] == pytest.approx(4.0 / 2.5)
+    assert four["bridge"]["high"]["diff_sd_deg"] == pytest.approx(np.sqrt(1 / 3 + 1 / 4))
+
+
+def test_reference_runs_read_every_seed_of_a_point(tmp_path, monkeypatch):
+    from postproc import rig_check as rc
+    monkeypatch.setattr(rc, "REFERENCE_DIR", tmp_path)
+    params = {"cc_stat": 0.55, "cc_roll": 0.1, "ca_stat": 0.55, "ca_roll": 0.1}
+    for name, seed, angle in (("anchor_high_s2", 1, 34.5), ("anchor_high_s2_seed2", 2, 36.5),
+                              ("anchor_high_s5", 1, 99.0), ("anchor_table2_s2_seed3", 3, 30.0)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "params.json").write_text(json.dumps({"params": {**params, "seed": seed}}))
+        (tmp_path / name / "result.json").write_text(json.dumps({"aor_deg": angle}))
+    assert rc.references(2) == {"anchor": {"table2": [30.0], "high": [34.5, 36.5]}}
+    assert [r["seed"] for r in rc.reference_runs(2)] == [3, 1, 2] and rc.reference_runs(2)[0]["factors"] == params
