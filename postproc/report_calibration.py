@@ -95,7 +95,7 @@ def bridge_rows(entries, ours):
 
 
 def bridge_sentence(rows, failed_check=False):
-    """Whether the default calibration can be read as a paper-scale one, from scale-bridge rows."""
+    """Whether this calibration can be read as a paper-scale one, from scale-bridge rows."""
     beyond = [f"the reduced {rig} reads {d:+.1f} deg against the paper-size rig at {point}, more than 2 sd of "
               f"the difference ({sd:.1f} deg)" for rig, point, _, _, d, sd, w in rows if w == VERDICT[False]]
     within = [f"{rig} at {point}: {d:+.1f} deg, 2 sd = {2 * sd:.1f} deg" for rig, point, _, _, d, sd, w in rows
@@ -130,9 +130,9 @@ def rig_check_section(study):
             + table(["Rig", "monotone", "not_saturated", "tracks_paper", "pass", "tracks_paper: why"], verdicts,
                     "Rig-check verdicts (None: does not apply)")
             + (table(BRIDGE_COLUMNS[:2] + ["Reduced rig (deg)"] + BRIDGE_COLUMNS[2:], bridge,
-                     "Scale bridge: reduced rig (mean of its seeds) beside the paper-size rig (one run, reference/); "
-                     "sd of the difference = pooled seed sd x sqrt(1/seeds + 1), the paper run's own scatter taken "
-                     "equal to the reduced rig's") if bridge else
+                     "Scale bridge: reduced rig (mean of its seeds) beside the paper-size rig (mean of its seeds in "
+                     "reference/); sd of the difference = pooled seed sd x sqrt(1/seeds + 1/paper seeds), the paper "
+                     "runs' scatter taken equal to the reduced rig's") if bridge else
                para("No paper-scale reference runs in reference/ for this shape: no scale bridge.", note=True))
             + bridge_para(bridge, failed))
 
@@ -145,8 +145,8 @@ def design_bridge_section(study):
     rows = bridge_rows(cal["bridge"], "predicted_deg")
     return (table(BRIDGE_COLUMNS[:2] + ["This profile, surrogate (deg)"] + BRIDGE_COLUMNS[2:], rows,
                   f"This profile's angle surrogates ({cal['bridge_shape']}-sphere kernel, the family best by CV) at "
-                  "the parameters of each paper-size reference run; sd of the difference = sqrt(surrogate sd^2 + "
-                  "seed sd^2)")
+                  "the parameters of the paper-size reference runs (mean of their seeds); sd of the difference = "
+                  "sqrt(surrogate sd^2 + seed sd^2 / paper seeds)")
             + bridge_para(rows))
 
 
