@@ -32,7 +32,7 @@ import pandas as pd
 from core import names
 from core.jsonio import read_json
 from core.layout import REFERENCE_DIR
-from core.names import FACTORS
+from core.names import FACTORS, TESTS
 
 POINTS = ("low", "table2", "high")
 FLAGS = ("saturated", "flank_too_short")
@@ -168,7 +168,7 @@ def reference_runs(shape):
     seeds as <rig>_<point>_s<shape>_seed<k>/): one dict each, {"rig", "point", "seed", "aor_deg",
     "factors": {factor: value}} (from the run's params.json and result.json)."""
     out = []
-    for rig in ("bucket", "anchor"):
+    for rig in TESTS:
         for point in POINTS:
             stem = f"{rig}_{point}_s{shape}"
             for folder in [REFERENCE_DIR / stem, *sorted(REFERENCE_DIR.glob(stem + "_seed*"))]:
