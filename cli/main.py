@@ -410,12 +410,16 @@ def cmd_auger_assumptions(cfg, args):
     import pandas as pd
     from doe import auger_assumptions as aa
     from core import result_schema
+    from runs import folder
     root = layout.results_dir(args.profile) / "auger_assumptions"
-    docs = aa.docs(cfg, args.profile, args.shape)
+    rpms = [f"{r:g}" for r in args.rpm] if args.rpm else None
+    docs = aa.docs(cfg, args.profile, args.shape, args.only, rpms)
     codes = run_named(cfg, root, docs, args.jobs, "auger-assumptions")
     if codes is None:
         return 130
-    results = {n: result_schema.load("auger", root / n / names.RESULT) for n, c in codes.items() if c == 0}
+    every = aa.docs(cfg, args.profile, args.shape)       # the table also shows variants finished by earlier calls
+    results = {n: result_schema.load("auger", root / n / names.RESULT) for n, doc in every.items()
+               if codes.get(n) == 0 or (n not in codes and folder.current(root / n, doc["physics_hash"]))}
     rows = pd.DataFrame(aa.table(cfg, args.profile, results))
     rows.to_csv(root / "assumptions.csv", index=False)
     print(rows.drop(columns="what").to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -509,6 +513,9 @@ def build_parser():
     s = command("auger-assumptions", "the auger rig's assumptions one at a time at Table 2, both speeds",
                 cmd_auger_assumptions)
     s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
+    s.add_argument("--only", action="append", metavar="VARIANT",
+                   help="run this variant only (repeatable; default all; the table shows every finished one)")
+    s.add_argument("--rpm", type=float, action="append", help="speed [rpm] (repeatable; default: the validation's)")
     s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
 
     s = command("crosscheck", "the same auger in YADE and in LIGGGHTS 3.8, side by side", cmd_crosscheck)

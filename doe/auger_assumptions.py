@@ -8,6 +8,7 @@ validation. The fit window is a post-processing choice: the baseline runs to its
 FIT_WINDOWS_S.
 """
 from core.config import rig_values
+from core.schema import ConfigError
 from core.params import child_input
 from postproc import massflow
 from postproc.validation import speeds
@@ -35,11 +36,20 @@ def variants(cfg):
     }
 
 
-def docs(cfg, profile, shape=2):
-    """{run name: child_input doc} of every variant at every validation speed (mass flow only)."""
+def docs(cfg, profile, shape=2, only=None, rpms=None):
+    """{run name: child_input doc} of every variant (or those named in `only`) at every validation
+    speed (or those in `rpms`, as text like "250"), mass flow only. An unknown name or speed is a
+    ConfigError naming the allowed ones."""
+    known, lab_speeds = variants(cfg), speeds(cfg)
+    for key, asked, allowed in (("--only", only, list(known)), ("--rpm", rpms, lab_speeds)):
+        bad = sorted(set(asked or ()) - set(allowed))
+        if bad:
+            raise ConfigError(key, bad[0], f"one of {allowed}")
     out = {}
-    for name, (_, explicit) in variants(cfg).items():
-        for rpm in speeds(cfg):
+    for name, (_, explicit) in known.items():
+        if only and name not in only:
+            continue
+        for rpm in (r for r in lab_speeds if not rpms or r in rpms):
             run = f"{name}_{rpm}"
             out[run] = child_input(cfg, "auger", {"profile": profile, "shape": int(shape), "rpm": float(rpm),
                                                   "keep_pile": "no", **explicit}, run)

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from core import config
+from core.schema import ConfigError
 from doe import auger_assumptions as aa
 
 
@@ -35,3 +36,17 @@ def test_table_refits_the_baseline_with_each_window(cfg):
     assert set(by) == {"baseline", "feed_5"} | {f"fit_window_{w:g}s" for w in aa.FIT_WINDOWS_S}
     assert by["feed_5"]["rel_err_pct"] == pytest.approx(100 * (0.6 - 1.52) / 1.52)
     assert all(by[f"fit_window_{w:g}s"]["mass_flow_kg_s"] == pytest.approx(1.2) for w in aa.FIT_WINDOWS_S)
+
+
+def test_a_subset_runs_only_the_named_variants_and_speeds(cfg):
+    docs = aa.docs(cfg, "quick", only=["hopper_100", "baseline"], rpms=["450"])
+    assert set(docs) == {"hopper_100_450", "baseline_450"}
+    assert docs["hopper_100_450"] == aa.docs(cfg, "quick")["hopper_100_450"]    # the same run as in the full study
+
+
+@pytest.mark.parametrize("only, rpms, named", [(["hopper_50"], None, "--only = 'hopper_50'"),
+                                               (None, ["300"], "--rpm = '300'")])
+def test_an_unknown_variant_or_speed_is_named_with_the_allowed_ones(cfg, only, rpms, named):
+    with pytest.raises(ConfigError, match=named) as e:
+        aa.docs(cfg, "quick", only=only, rpms=rpms)
+    assert "allowed one of" in str(e.value)

@@ -70,6 +70,8 @@ def test_unknown_shape_is_rejected(tmp_path):
     (["crosscheck", "auger", "--set", "steady_tol=2"], "steady_tol"),
     (["crosscheck", "auger", "--shape", "7"], "[1, 2, 5, 13]"),
     (["auger-assumptions", "--shape", "9"], "[1, 2, 5, 13]"),
+    (["auger-assumptions", "--only", "hopper_50"], "--only = 'hopper_50': allowed one of ['baseline'"),
+    (["auger-assumptions", "--rpm", "300"], "--rpm = '300': allowed one of ['250', '450']"),
 ])
 def test_bad_auger_study_input_is_named_and_runs_nothing(tmp_path, args, named):
     p = study(*args, "--profile", "smoke", env={"STUDY_RESULTS": str(tmp_path)})
