@@ -43,7 +43,9 @@ def calibrated_set(models, targets, seed_sd, bounds, n=20000, k=2.0, seed=0):
 
     Returns a dict: accepted (DataFrame of the kept points: the factors, then pred_<r>, sd_<r> and
     z_<r> = (pred - lab) / combined sd per response), factors (DataFrame: factor, lo, hi, frac,
-    verdict, text; see _factor_table), n_sampled, acceptance (kept fraction). With no point kept,
+    verdict, text; see _factor_table), n_sampled, acceptance (kept fraction), nearest (dict: the
+    sampled point with the smallest largest |z|, its factors, pred_<r> and z_<r>: how far from the lab
+    the best the surrogates offer is, which matters most when the set is empty). With no point kept,
     every factor's verdict is "empty: no parameter set matches both targets" (or "... all targets"
     for other than two responses) and lo, hi, frac are nan."""
     missing = sorted((set(models) - set(targets)) | (set(models) - set(seed_sd)))
@@ -60,5 +62,7 @@ def calibrated_set(models, targets, seed_sd, bounds, n=20000, k=2.0, seed=0):
         keep &= np.abs(sample[f"z_{r}"].to_numpy()) <= k
     accepted = sample[keep].reset_index(drop=True)
     empty = "empty: no parameter set matches " + ("both targets" if len(models) == 2 else "all targets")
+    worst = sample[[f"z_{r}" for r in models]].abs().max(axis=1)
+    best = sample.loc[worst.idxmin(), list(bounds) + [f"{p}_{r}" for r in models for p in ("pred", "z")]]
     return {"accepted": accepted, "factors": _factor_table(accepted, bounds, empty),
-            "n_sampled": n, "acceptance": float(keep.mean())}
+            "n_sampled": n, "acceptance": float(keep.mean()), "nearest": {k: float(v) for k, v in best.items()}}

@@ -139,6 +139,7 @@ def calibrate(cfg, errors, shape, bounds, references=()):
         "calibrated_set": {row.factor: {"lo": row.lo, "hi": row.hi, "verdict": row.verdict, "text": row.text}
                            for row in cs["factors"].itertuples()},
         "calibrated_set_size": len(cs["accepted"]), "calibrated_set_acceptance": cs["acceptance"],
+        "calibrated_set_nearest": cs["nearest"],
         "sobol": {r: {row.factor: {"S1": row.S1, "S1_conf": row.S1_conf, "ST": row.ST, "ST_conf": row.ST_conf}
                       for row in g.itertuples()} for r, g in sobol.groupby("response")},
         "pareto_points": len(tables["pareto"]),

@@ -17,6 +17,19 @@ def calibrated_text(calibration, optimum):
                      f"{cs[f]['verdict']}" for f in FACTORS)
 
 
+def nearest_sentence(calibration):
+    """When the calibrated set is empty: the sampled set closest to both lab targets and how far off it is."""
+    near = calibration.get("calibrated_set_nearest")
+    if calibration["calibrated_set_size"] or not near:
+        return ""
+    at = ", ".join(f"{f} {fmt(near[f], '.3g')}" for f in FACTORS)
+    off = "; ".join(f"{RESPONSE_LABEL[r]} {fmt(near['pred_' + r], '.3g')} (z {fmt(near['z_' + r], '+.2g')})"
+                    for r in RESPONSE_LABEL if "z_" + r in near)
+    return (f"No parameter set matches both lab angles within 2 combined sd. The closest sampled set ({at}) "
+            f"predicts {off}; z = (predicted - lab) / combined sd. More design points near it, or "
+            "./study calibrate (rounds aimed at the lab targets), can fill the set.")
+
+
 def headline(study, scale_sentence):
     """The answer first: calibrated parameters with intervals, verification and validation against
     the lab, the noise floor and what the reduced scale means."""
@@ -24,7 +37,8 @@ def headline(study, scale_sentence):
     items = []
     if cal and opt:
         items.append(f"Calibrated parameters ({opt['best_shape']}-sphere kernel; desirability optimum, "
-                     f"[2.5 %, 97.5 %] of the calibrated set, verdict): {calibrated_text(cal, opt['optimum'])}.")
+                     f"[2.5 %, 97.5 %] of the calibrated set, verdict): {calibrated_text(cal, opt['optimum'])}. "
+                     + nearest_sentence(cal))
         noise = ", ".join(f"{RESPONSE_LABEL[r]} sd {fmt(n['sd'], '.3g')} (n = {n['n']})" for r, n in cal["noise"].items())
         items.append(f"Noise floor (replicates at the design centre): {noise}.")
     if v:
@@ -68,7 +82,8 @@ def calibrated_section(study):
     return (para(f"{cal['calibrated_set_size']} of the sampled parameter sets "
                  f"({fmt(100 * cal['calibrated_set_acceptance'], '.3g')} %) predict both the bucket and the anchor "
                  "angle within 2 combined sd of the lab (lab sd, replicate sd and the surrogate's sd). The "
-                 f"desirability optimum lies {'inside' if inside else 'OUTSIDE'} every factor interval of the set.")
+                 + (nearest_sentence(cal) or f"desirability optimum lies {'inside' if inside else 'OUTSIDE'} every "
+                                              "factor interval of the set."), note=not cal["calibrated_set_size"])
             + table(["Factor", "Optimum", "Set 2.5 %", "Set 97.5 %", "Verdict"],
                     [(f, opt["optimum"][f], cs[f]["lo"], cs[f]["hi"], cs[f]["verdict"]) for f in FACTORS],
                     "Calibrated set per factor")

@@ -82,5 +82,8 @@ def test_empty_set():
     assert out["accepted"].empty and out["acceptance"] == 0.0
     assert (out["factors"]["verdict"] == "empty: no parameter set matches both targets").all()
     assert out["factors"][["lo", "hi", "frac"]].isna().all().all()
+    near = out["nearest"]                     # the closest the surrogates come: the bucket's upper bound
+    assert near["pred_bucket"] == pytest.approx(47.0, abs=0.5) and near["z_bucket"] < -2
+    assert near["a"] == pytest.approx(BOUNDS["a"][1], abs=0.02) and near["b"] == pytest.approx(BOUNDS["b"][1], abs=0.005)
     with pytest.raises(ValueError, match="anchor"):
         calibrated_set(models, {"bucket": (30.0, 1.0)}, {"bucket": SEED_SD, "anchor": SEED_SD}, BOUNDS)

@@ -231,3 +231,26 @@ def test_scale_bridge_says_whether_the_calibration_reads_at_paper_scale(tmp_path
         assert "can be read as a paper-scale one" in page
     else:
         assert "can NOT be read as a paper-scale one: the reduced anchor reads -7.4 deg" in page
+
+
+def test_an_empty_calibrated_set_names_the_closest_sampled_set(tmp_path, cfg):
+    from postproc.report_calibration import calibrated_section, headline
+    root = tmp_path / "smoke"
+    make_results(root, cfg)
+    empty = {"lo": float("nan"), "hi": float("nan"), "verdict": "empty: no parameter set matches both targets",
+             "text": "no sampled parameter set matches the lab targets"}
+    nearest = {**dict(zip(FACTORS, (0.1, 0.0, 0.12, 0.08))), "pred_bucket_aor_deg": 27.4, "z_bucket_aor_deg": 2.3,
+               "pred_anchor_aor_deg": 31.0, "z_anchor_aor_deg": 0.2}
+    cal = {"shape": 2, "calibrated_set": {f: empty for f in FACTORS}, "calibrated_set_size": 0,
+           "calibrated_set_acceptance": 0.0, "calibrated_set_nearest": nearest,
+           "noise": {"bucket_aor_deg": {"sd": 1.8, "n": 3}}}
+    jsonio.write_json(root / "analysis/calibration.json", cal)
+    study = Study(cfg, root)
+    section = html.unescape(calibrated_section(study))
+    assert "No parameter set matches both lab angles" in section and "OUTSIDE" not in section
+    assert "cc_stat 0.1, cc_roll 0, ca_stat 0.12, ca_roll 0.08" in section
+    assert "bucket angle (deg) 27.4 (z +2.3); anchor angle (deg) 31 (z +0.2)" in section
+    assert "./study calibrate" in html.unescape(headline(study, ""))
+    cal.update(calibrated_set_size=5, calibrated_set_acceptance=0.01)      # a set: no such sentence
+    jsonio.write_json(root / "analysis/calibration.json", cal)
+    assert "closest sampled set" not in html.unescape(calibrated_section(Study(cfg, root)))
