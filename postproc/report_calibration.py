@@ -81,9 +81,9 @@ def calibrated_section(study):
     reasons = opt.get("free_factor_reasons", {})
     return (para(f"{cal['calibrated_set_size']} of the sampled parameter sets "
                  f"({fmt(100 * cal['calibrated_set_acceptance'], '.3g')} %) predict both the bucket and the anchor "
-                 "angle within 2 combined sd of the lab (lab sd, replicate sd and the surrogate's sd). The "
-                 + (nearest_sentence(cal) or f"desirability optimum lies {'inside' if inside else 'OUTSIDE'} every "
-                                              "factor interval of the set."), note=not cal["calibrated_set_size"])
+                 "angle within 2 combined sd of the lab (lab sd, replicate sd and the surrogate's sd). "
+                 + (nearest_sentence(cal) or f"The desirability optimum lies {'inside' if inside else 'OUTSIDE'} "
+                                              "every factor interval of the set."), note=not cal["calibrated_set_size"])
             + table(["Factor", "Optimum", "Set 2.5 %", "Set 97.5 %", "Verdict"],
                     [(f, opt["optimum"][f], cs[f]["lo"], cs[f]["hi"], cs[f]["verdict"]) for f in FACTORS],
                     "Calibrated set per factor")
