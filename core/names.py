@@ -14,6 +14,7 @@ PAIRS = {"cc": "corn-corn", "ca": "corn-acrylic", "cs": "corn-smooth_steel", "cp
 SUFFIX = {"stat": "static", "roll": "rolling", "rest": "restitution"}
 SURFACES = ("acrylic", "smooth_steel", "steel_plate")       # wall materials
 SURFACE_PAIR = {"acrylic": "ca", "smooth_steel": "cs", "steel_plate": "cp", "bed": "cc"}
+ROLLING_MODELS = ("cdt", "edem_standard")                 # [numerics] rolling_model (yade_scripts/contact.py)
 
 # files of a run folder
 PARAMS = "params.json"        # written by the parent before YADE starts: everything the child reads

@@ -38,6 +38,7 @@ COMMON = {
 }
 PHYSICS_MATERIAL = ("density_kg_m3", "shear_modulus_pa", "poisson")
 PHYSICS_NUMERICS = ("rolling_stiffness_factor", "clump_discretization", "gravity_m_s2")
+DEFAULT_ROLLING = "cdt"  # [numerics] rolling_model left out of the set-up (and hash) at this value: runs made before the key existed stay current
 
 
 def spec(rig):
@@ -105,8 +106,8 @@ def resolve(cfg, rig, explicit):
         params[k] = v
     if str(params["shape"]) not in cfg["clumps"]:
         raise ConfigError("shape", params["shape"], f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
-    if rig == "roll" and len(cfg["clumps"][str(params["shape"])]["spheres_mm"]) != 1:
-        raise ConfigError("shape", params["shape"], "a 1-sphere template (the rolling prediction 5/7 mu_r g holds for a sphere)")
+    if rig == "roll" and len(cfg["clumps"][str(params["shape"])]["spheres_mm"]) > 2:
+        raise ConfigError("shape", params["shape"], "a 1- or 2-sphere template (the rolling prediction needs a kernel resting on 1 or 2 spheres)")
     if rig in SCALED_RIGS:
         check_rig(cfg, "", params)
     return params
@@ -116,8 +117,11 @@ def setup(cfg, rig, params):
     """The physics set-up a run of `rig` with resolved `params` needs besides them: materials,
     numerics and the clump templates it uses (sphere centres and radii [mm])."""
     shapes = {str(params["shape"])} | ({str(BED_SHAPE)} if rig == "drop" else set())
+    numerics = {k: cfg["numerics"][k] for k in PHYSICS_NUMERICS}
+    if cfg["numerics"]["rolling_model"] != DEFAULT_ROLLING:
+        numerics["rolling_model"] = cfg["numerics"]["rolling_model"]
     out = {"materials": {n: {k: m[k] for k in PHYSICS_MATERIAL} for n, m in cfg["materials"].items()},
-           "numerics": {k: cfg["numerics"][k] for k in PHYSICS_NUMERICS},
+           "numerics": numerics,
            "clumps_mm": {s: cfg["clumps"][s]["spheres_mm"] for s in sorted(shapes)}}
     if params.get("screw_stl"):
         out["screw_stl_path"] = str(data_path(cfg, params["screw_stl"]))

@@ -6,7 +6,7 @@ value, so the user sees exactly which field to fix.
 """
 import math
 
-from core.names import SCALED_RIGS, SURFACES
+from core.names import ROLLING_MODELS, SCALED_RIGS, SURFACES
 
 
 class ConfigError(ValueError):
@@ -182,7 +182,8 @@ SPEC = Table({
                                  "steel_plate_static": POS, "steel_plate_rolling": POS}),
     "clumps": Table(each=CLUMP, key_pattern=_positive_int_key),
     "numerics": Table({"source": SRC, "dt_rayleigh_fraction": Num(0.01, 0.5), "rolling_stiffness_factor": POS,
-                       "clump_discretization": Num(5, 200, integer=True), "gravity_m_s2": POS}),
+                       "clump_discretization": Num(5, 200, integer=True), "gravity_m_s2": POS,
+                       "rolling_model": Str(ROLLING_MODELS)}),
     "rigs": Table(RIGS),
     "lab": Table({"source": SRC, "bucket_aor_deg": Num(0.0, 90.0), "bucket_aor_sd_deg": NONNEG,
                   "anchor_aor_deg": Num(0.0, 90.0), "anchor_aor_sd_deg": NONNEG,

@@ -22,6 +22,8 @@ BAD = {
     "fill above rig": (("fill_height_mm = 100.0, time_cap_s = 3.0", "fill_height_mm = 300.0, time_cap_s = 3.0"),
                        "profiles.quick.bucket.fill_height_mm", "rig height"),
 }
+BAD["unknown rolling model"] = (('rolling_model = "cdt"', 'rolling_model = "edem"'), "numerics.rolling_model",
+                                "one of ['cdt', 'edem_standard']")
 QUICK_BUCKET = "bucket = { length_mm = 125.0,"
 BAD["bucket not whole cells"] = ((QUICK_BUCKET, "bucket = { length_mm = 123.0,"), "profiles.quick.bucket.length_mm",
                                  "whole number of cell_mm")

@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 
-from conftest import ROOT, run_rig
+from conftest import ROOT, run_rig, study
 from core import config
 from physics import clumps
 from runs import folder, launch
@@ -72,6 +72,39 @@ def test_rolling_follows_constant_torque_for_two_pairs(tmp_path):
         assert r["distance_ratio"] == pytest.approx(1.0, abs=0.02)
         assert r["max_slip_m_s"] < 0.01 * r["launch_speed_m_s"]      # rolling, not sliding
     assert b["distance_mm"] > 2.5 * a["distance_mm"]
+
+
+ROLL_2 = ("ca_roll=0.1", "launch_speed_m_s=0.05", "settle_s=0.3")   # slow: it rolls in a ~15 mm circle
+
+
+@pytest.mark.parametrize("shape", [1, 2])
+def test_rolling_lever_follows_each_models_analytic_deceleration(tmp_path, config_copy, shape):
+    """alpha = mu_r sum Fn_k R_k / I_line about the contact line, with R_k the touching sphere's radius
+    (cdt) or the distance from the contact point to the kernel's centre of mass (edem_standard).
+    A sphere has one lever either way (5/7 mu_r g); the 2-sphere kernel lying on both spheres has
+    other levers, so EDEM's convention brakes it harder."""
+    edem = config_copy(('rolling_model = "cdt"', 'rolling_model = "edem_standard"'))
+    runs = {}
+    for model, cfg_args in (("cdt", ()), ("edem_standard", ("--config", edem))):
+        out = tmp_path / model
+        p = study(*cfg_args, "run-one", "roll", "--profile", "smoke", "--shape", shape, "--out", out,
+                  *[a for s in ROLL_2 for a in ("--set", s)])
+        assert p.returncode == 0, p.stdout + p.stderr
+        r = runs[model] = json.loads((out / "result.json").read_text())
+        assert r["rolling_model"] == model and r["stopped"]
+        assert r["ang_decel_rad_s2"] == pytest.approx(r["ang_decel_predicted_rad_s2"], rel=0.02)  # measured: 0.2-0.4 %
+        assert r["decel_ratio"] == pytest.approx(1.0, abs=0.02) and r["distance_ratio"] == pytest.approx(1.0, abs=0.02)
+        assert r["max_slip_m_s"] < 0.02 * r["launch_speed_m_s"]      # rolling, not sliding
+    radii = sorted(s[3] for s in CFG["clumps"][str(shape)]["spheres_mm"])
+    assert sorted(runs["cdt"]["levers_mm"]) == pytest.approx(radii)
+    ratio = runs["edem_standard"]["ang_decel_rad_s2"] / runs["cdt"]["ang_decel_rad_s2"]
+    if shape == 1:
+        g = CFG["numerics"]["gravity_m_s2"]
+        assert runs["edem_standard"]["decel_m_s2"] == pytest.approx(5 / 7 * 0.1 * g, rel=0.02)
+        assert ratio == pytest.approx(1.0, abs=0.01)
+    else:                                 # measured: levers 3.89 / 5.97 mm against 4.0 / 2.54, ratio 1.15
+        assert sorted(runs["edem_standard"]["levers_mm"]) != pytest.approx(radii, abs=0.1)
+        assert ratio > 1.1
 
 
 def test_zero_rolling_friction_means_free_rolling(tmp_path):

@@ -51,3 +51,14 @@ def test_clump_template_of_the_runs_shape_is_in_others_out():
     assert bucket_hash(cfg) == bucket_hash(CFG)
     cfg["clumps"]["2"]["spheres_mm"][0][3] += 0.1
     assert bucket_hash(cfg) != bucket_hash(CFG)
+
+
+def test_rolling_model_is_in_the_hash_and_its_default_keeps_earlier_runs_current():
+    """cdt (the default) is left out of the set-up, so runs made before the key existed keep their
+    hash; edem_standard changes the simulation and so the hash."""
+    doc = child_input(CFG, "bucket", {"profile": "quick", "shape": 2}, "t")
+    assert "rolling_model" not in doc["setup"]["numerics"]
+    cfg = copy.deepcopy(CFG)
+    cfg["numerics"]["rolling_model"] = "edem_standard"
+    assert child_input(cfg, "bucket", {"profile": "quick", "shape": 2}, "t")["setup"]["numerics"]["rolling_model"] == "edem_standard"
+    assert bucket_hash(cfg) != bucket_hash(CFG)

@@ -32,12 +32,16 @@ YADE dispatches by material class:
   per contact after each step by `WallRolling` (a PyRunner: costly, used only then).
 * mu_r = 0: YADE treats a cap of 0 as "no cap", so a zero rolling friction is
   imposed as a zero rolling stiffness (krot = 0) instead.
+
+[numerics] rolling_model = "edem_standard" replaces that R by EDEM's lever, the
+distance from the contact point to the kernel's centre of mass (`com_lever`),
+set once per contact by `ComLever` (see there for what it leaves as it is).
 """
 import math
 
 from yade import (FrictMat, Ig2_Facet_Sphere_ScGeom6D, Ig2_Sphere_Sphere_ScGeom6D, InteractionLoop,
                   Ip2_FrictMat_FrictMat_MindlinPhys, Ip2_PartialSatMat_PartialSatMat_MindlinPhys,
-                  Law2_ScGeom_MindlinPhys_Mindlin, MatchMaker, O, PartialSatMat, Vector3)
+                  Law2_ScGeom_MindlinPhys_Mindlin, MatchMaker, O, PartialSatMat, Sphere, Vector3)
 
 from core.names import SURFACE_PAIR, SURFACES
 from physics.elastic import young
@@ -45,6 +49,7 @@ from physics.elastic import young
 ZERO = Vector3(0, 0, 0)
 FACET_REF_RADIUS = 1e8                   # Ig2_Facet_Sphere_ScGeom6D(hertzian=True): facet refR = 1e8 x sphere R
 FACET_ETA_SCALE = 2.0 / (1.0 + FACET_REF_RADIUS)
+LEVER_PERIOD = 10                        # [steps] between ComLever passes (edem_standard)
 
 
 def materials(props, params):
@@ -93,16 +98,59 @@ def interaction_loop(params, mat_ids, krot, wall_mu_r):
                            label="contacts")
 
 
+def sphere_lever(i):
+    """cdt's lever [m] of a corn-wall contact `i`: the touching sphere's radius."""
+    return min(i.geom.refR1, i.geom.refR2)
+
+
+def com_lever(i):
+    """EDEM's lever [m] of contact `i`: the distance from the contact point to the centre of mass
+    of the kernel in contact (a sphere's centre or its clump's), the mean of the two for corn-corn."""
+    p, arms = i.geom.contactPoint, []
+    for bid in (i.id1, i.id2):
+        b = O.bodies[bid]
+        if isinstance(b.shape, Sphere):
+            arms.append((p - (O.bodies[b.clumpId].state.pos if b.isClumpMember else b.state.pos)).norm())
+    return sum(arms) / len(arms)
+
+
+class ComLever:
+    """rolling_model = "edem_standard": the rolling cap of every contact made real since the last
+    call set to maxBendPl = mu_r com_lever (EDEM's lever) instead of the Ip2 functor's member-sphere
+    radius. apply() runs as a PyRunner every LEVER_PERIOD steps, so a contact keeps the cdt cap for
+    at most that many steps, and its lever is the one at that moment (EDEM re-reads it every step).
+    What stays cdt: the moment is YADE's elastic-plastic one on the relative rotation; EDEM's
+    standard model turns each kernel against its own rotation (the same on a wall, not between two
+    kernels that turn alike). Walls in `hooked` are left to WallRolling.
+
+    mu_cc, mu_wall: corn-corn and native corn-wall rolling friction (-)."""
+
+    def __init__(self, mu_cc, mu_wall, hooked):
+        self.mu_cc, self.mu_wall, self.hooked, self.last = mu_cc, mu_wall, hooked, -1
+
+    def apply(self):
+        """Set the cap of the contacts made real after the previous call."""
+        last, self.last = self.last, O.iter
+        for i in O.interactions:
+            if not i.isReal or i.iterMadeReal <= last or i.id1 in self.hooked or i.id2 in self.hooked:
+                continue
+            corn_corn = isinstance(O.bodies[i.id1].shape, Sphere) and isinstance(O.bodies[i.id2].shape, Sphere)
+            mu = self.mu_cc if corn_corn else self.mu_wall
+            if mu > 0.0:
+                i.phys.maxBendPl = mu * com_lever(i)
+
+
 class WallRolling:
     """Rolling cap of the walls whose mu_r differs from the native one:
-    maxBendPl = mu_r R, kr = 0 if mu_r = 0.
+    maxBendPl = mu_r R (R = lever(contact): sphere_lever, or com_lever with edem_standard),
+    kr = 0 if mu_r = 0.
 
     walls: {body id: mu_r}; apply() runs once per step (a PyRunner after
     NewtonIntegrator) so each new contact is fixed after its first step.
     """
 
-    def __init__(self, krot):
-        self.krot, self.walls = krot, {}
+    def __init__(self, krot, lever=sphere_lever):
+        self.krot, self.walls, self.lever = krot, {}, lever
 
     def add(self, ids, mu_r):
         """Register wall bodies `ids` with rolling friction `mu_r`."""
@@ -119,7 +167,7 @@ class WallRolling:
             for i in O.interactions.withBody(wid):
                 if i.isReal:
                     if mu > 0.0:
-                        i.phys.maxBendPl = mu * min(i.geom.refR1, i.geom.refR2)
+                        i.phys.maxBendPl = mu * self.lever(i)
                         i.phys.kr = self.krot
                     else:
                         i.phys.kr = 0.0

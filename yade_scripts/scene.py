@@ -114,12 +114,17 @@ class Run:
         krot = self.derived["krot_n_m_per_rad"]
         mu = {s: self.p[f"{names.SURFACE_PAIR[s]}_roll"] for s in self.surfaces}
         native = next(iter(mu.values()), 0.0)
-        self.walls = contact.WallRolling(krot)
+        model = self.setup["numerics"].get("rolling_model", "cdt")
+        edem = model == "edem_standard"
+        self.walls = contact.WallRolling(krot, contact.com_lever if edem else contact.sphere_lever)
         for s, ids in self.surfaces.items():
             if mu[s] != native:
                 self.walls.add(ids, mu[s])
         hook = [PyRunner(command="STUDY_WALLS.apply()", iterPeriod=1, label="wall_rolling")] if self.walls.walls else []
         __main__.STUDY_WALLS = self.walls
+        if edem:
+            __main__.STUDY_LEVER = contact.ComLever(self.p["cc_roll"], native, set(self.walls.walls))
+            hook.insert(0, PyRunner(command="STUDY_LEVER.apply()", iterPeriod=contact.LEVER_PERIOD, label="com_lever"))
         g = self.setup["numerics"]["gravity_m_s2"]
         O.engines = ([ForceResetter(),
                       InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()], label="collider"),
@@ -127,7 +132,8 @@ class Run:
                      + list(before_newton)
                      + [NewtonIntegrator(gravity=(0, 0, -g), damping=0.0, label="newton")]
                      + hook + list(after_newton))
-        self.derived.update(wall_mu_r_native=native, wall_mu_r_hooked={s: m for s, m in mu.items() if m != native})
+        self.derived.update(wall_mu_r_native=native, wall_mu_r_hooked={s: m for s, m in mu.items() if m != native},
+                            rolling_model=model)
 
     # ------------------------------------------------------------ running
     @staticmethod
