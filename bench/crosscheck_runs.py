@@ -15,14 +15,25 @@ from bench import crosscheck
 from core import layout, names, result_schema
 from core.jsonio import read_json, write_json
 from core.params import child_input
+from core.schema import ConfigError
 from runs.launch import run_many
 
 DIFFER_SD = 2.0
+SHARED_ROLLING = "cdt"   # the one rolling model both codes have (LIGGGHTS 3.8: rolling_friction cdt)
 COMPARED = ("mass_flow_kg_s", "mass_flow_r2", "n_clumps_max", "volumetric_efficiency", "cpu_s")
 
 
+def check_rolling(cfg):
+    """ConfigError unless [numerics] rolling_model is the one LIGGGHTS can run too."""
+    if cfg["numerics"]["rolling_model"] != SHARED_ROLLING:
+        raise ConfigError("numerics.rolling_model", cfg["numerics"]["rolling_model"],
+                          f'"{SHARED_ROLLING}" for a code-to-code check (LIGGGHTS 3.8 has no centre-of-mass lever)')
+
+
 def docs(cfg, profile, shape, rpms, seeds, sets):
-    """{<rpm>_seed<seed>: child_input doc} of the auger (mass flow only) at each speed and seed."""
+    """{<rpm>_seed<seed>: child_input doc} of the auger (mass flow only) at each speed and seed;
+    ConfigError when the rolling model is not one LIGGGHTS has (check_rolling)."""
+    check_rolling(cfg)
     out = {}
     for rpm in rpms:
         for seed in seeds:
@@ -68,6 +79,10 @@ def liggghts_runs(docs, base, timeout, root, jobs):
 def validation_twins(cfg, root, specs, jobs, log=print):
     """The auger runs of the validation specs (doe.validate.run_specs) again in LIGGGHTS, mass flow
     only, into validation/liggghts_<rpm>/ (postproc.validation reads them); a message without liggghts."""
+    if cfg["numerics"]["rolling_model"] != SHARED_ROLLING:
+        log(f"[validate] rolling_model = {cfg['numerics']['rolling_model']}: LIGGGHTS has {SHARED_ROLLING} only, "
+            "so no code-to-code check")
+        return
     docs = {f"liggghts_{name[len('auger_'):]}": child_input(cfg, rig, {**explicit, "keep_pile": "no"}, name)
             for name, (rig, explicit) in specs.items() if rig == "auger"}
     log(f"[validate] the {len(docs)} auger runs again in LIGGGHTS (code-to-code check)")

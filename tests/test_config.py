@@ -79,3 +79,12 @@ def test_bad_auger_study_input_is_named_and_runs_nothing(tmp_path, args, named):
     p = study(*args, "--profile", "smoke", env={"STUDY_RESULTS": str(tmp_path)})
     assert p.returncode == 2 and named in p.stderr, p.stderr
     assert not any(tmp_path.iterdir())
+
+
+def test_crosscheck_refuses_a_rolling_model_liggghts_lacks(tmp_path, config_copy):
+    path = config_copy(('rolling_model = "cdt"', 'rolling_model = "edem_standard"'))
+    results = tmp_path / "results"
+    p = study("--config", path, "crosscheck", "auger", "--profile", "smoke", env={"STUDY_RESULTS": str(results)})
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "numerics.rolling_model" in p.stderr and '"cdt" for a code-to-code check' in p.stderr, p.stderr
+    assert not results.exists()
