@@ -102,7 +102,10 @@ def materials(study):
             + table(["Pair", "Static friction (-)", "Rolling friction (-)", "Restitution, DEM (-)",
                      "Restitution, measured (-)", "Source"],
                     [(pair, p["static"], p["rolling"], p["restitution"], p["restitution_measured"], p["source"])
-                     for pair, p in cfg["pairs"].items()], "Interaction parameters (config [pairs])"))
+                     for pair, p in cfg["pairs"].items()], "Interaction parameters (config [pairs])")
+            + para(f"Rolling friction model: {cfg['numerics']['rolling_model']} ([numerics] rolling_model; "
+                   "cdt: lever = the touching sphere's radius; edem_standard: the distance from the contact "
+                   "point to the kernel's centre of mass, EDEM's lever)."))
 
 def design(study):
     """Design size and CPU hours per simulation by test and shape."""
