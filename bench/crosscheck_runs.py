@@ -19,7 +19,7 @@ from core.schema import ConfigError
 from runs.launch import run_many
 
 DIFFER_SD = 2.0
-SHARED_ROLLING = "cdt"   # the one rolling model both codes have (LIGGGHTS 3.8: rolling_friction cdt)
+SHARED_ROLLING = names.DEFAULT_ROLLING   # the one rolling model both codes have (LIGGGHTS 3.8: rolling_friction cdt)
 COMPARED = ("mass_flow_kg_s", "mass_flow_r2", "n_clumps_max", "volumetric_efficiency", "cpu_s")
 
 

@@ -17,7 +17,7 @@ import json
 
 from core.config import check_rig, data_path, rig_values, scale_notes
 from core.lab import bucket_reference
-from core.names import BED_SHAPE, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
+from core.names import BED_SHAPE, DEFAULT_ROLLING, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
 from core.schema import FRACTION, POS, RIGS, ConfigError, Num, Str
 
 RIG_NAMES = tuple(RIGS)
@@ -38,7 +38,6 @@ COMMON = {
 }
 PHYSICS_MATERIAL = ("density_kg_m3", "shear_modulus_pa", "poisson")
 PHYSICS_NUMERICS = ("rolling_stiffness_factor", "clump_discretization", "gravity_m_s2")
-DEFAULT_ROLLING = "cdt"  # [numerics] rolling_model left out of the set-up (and hash) at this value: runs made before the key existed stay current
 
 
 def spec(rig):

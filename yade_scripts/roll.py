@@ -71,7 +71,7 @@ class Roll(scene.Rig):
             span = (touch[1][0] - p1).norm()
             w2 = (foot - p1).dot(e) / span
             loads = [s.mass * g * (1 - w2), s.mass * g * w2]
-        edem = self.scene.setup["numerics"].get("rolling_model", "cdt") == "edem_standard"
+        edem = self.scene.rolling_model() == "edem_standard"
         levers = [(p - com).norm() if edem else r for p, r in touch]
         rot = s.ori.toRotationMatrix()
         i_line = sum(s.inertia[j] * rot.col(j).dot(e) ** 2 for j in range(3)) + s.mass * d * d
@@ -122,7 +122,7 @@ class Roll(scene.Rig):
                 "decel_m_s2": a_fit, "decel_predicted_m_s2": a_pred,
                 "decel_ratio": a_fit / a_pred if a_pred > 0 else None,
                 "ang_decel_rad_s2": alpha_fit, "ang_decel_predicted_rad_s2": self.alpha_pred,
-                "rolling_model": self.scene.setup["numerics"].get("rolling_model", "cdt"),
+                "rolling_model": self.scene.rolling_model(),
                 "levers_mm": [lev * 1e3 for lev in self.levers], "contact_loads_n": self.loads,
                 "com_to_line_mm": d * 1e3,
                 "max_slip_m_s": float(np.abs(self.slip).max()), "stop_time_s": float(t[-1])}

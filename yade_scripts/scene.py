@@ -57,6 +57,10 @@ class Run:
         return np.asarray(self.setup["clumps_mm"][str(shape)], dtype=float) * 1e-3
 
     # ------------------------------------------------------------ set-up
+    def rolling_model(self):
+        """[numerics] rolling_model of the run (absent from params.json at its default)."""
+        return self.setup["numerics"].get("rolling_model", names.DEFAULT_ROLLING)
+
     def setup_contacts(self, extra_radii=()):
         """Materials, fixed time step and rolling stiffness from the kernel template.
 
@@ -114,7 +118,7 @@ class Run:
         krot = self.derived["krot_n_m_per_rad"]
         mu = {s: self.p[f"{names.SURFACE_PAIR[s]}_roll"] for s in self.surfaces}
         native = next(iter(mu.values()), 0.0)
-        model = self.setup["numerics"].get("rolling_model", "cdt")
+        model = self.rolling_model()
         edem = model == "edem_standard"
         self.walls = contact.WallRolling(krot, contact.com_lever if edem else contact.sphere_lever)
         for s, ids in self.surfaces.items():
