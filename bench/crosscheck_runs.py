@@ -63,7 +63,7 @@ def run(cfg, root, docs, jobs, log=print):
     failed = sorted(n for n, c in codes.items() if c != 0)
     yade = {n: result_schema.load("auger", root / f"yade_{n}" / names.RESULT) for n in docs
             if codes[f"yade_{n}"] == 0}
-    log(f"[crosscheck] LIGGGHTS: {len(docs)} runs on {jobs} workers")
+    log(f"[crosscheck] LIGGGHTS: {len(docs)} runs on {jobs} worker{'s' * (jobs != 1)}")
     lig = liggghts_runs({f"liggghts_{n}": d for n, d in docs.items()}, root, timeout, root, jobs)
     if any(r is None for r in lig.values()):
         log("[crosscheck] LIGGGHTS not installed (Debian package liggghts): YADE side only")

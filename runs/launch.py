@@ -82,7 +82,7 @@ def run_many(docs, base, timeout, root, jobs=1, label="run", log=print):
     base, t0 = Path(base), time.monotonic()
     todo = [n for n, doc in docs.items() if not folder.current(base / n, doc["physics_hash"])]
     codes = {n: 0 for n in docs if n not in todo}
-    log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} workers")
+    log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} worker{'s' * (jobs != 1)}")
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         running = {pool.submit(run_one, docs[n], base / n, timeout, root): n for n in todo}
         for k, future in enumerate(as_completed(running), 1):
