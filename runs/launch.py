@@ -83,11 +83,16 @@ def run_many(docs, base, timeout, root, jobs=1, label="run", log=print):
     todo = [n for n, doc in docs.items() if not folder.current(base / n, doc["physics_hash"])]
     codes = {n: 0 for n in docs if n not in todo}
     log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} worker{'s' * (jobs != 1)}")
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
+    pool = ThreadPoolExecutor(max_workers=jobs)
+    try:
         running = {pool.submit(run_one, docs[n], base / n, timeout, root): n for n in todo}
         for k, future in enumerate(as_completed(running), 1):
             name, elapsed = running[future], time.monotonic() - t0
             codes[name] = future.result()
             log(f"[{label}] {len(codes)}/{len(docs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}"
                 f"; elapsed {elapsed / 60:.1f} min, ETA {elapsed / k * (len(todo) - k) / 60:.1f} min")
+    except BaseException:      # interrupted (a signal's KeyboardInterrupt or SystemExit): queued runs never start
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
     return codes

@@ -37,6 +37,7 @@ _prctl.argtypes = [ctypes.c_int] + [ctypes.c_ulong] * 4
 _lock = threading.RLock()     # guards _ours and the registry file of this process
 _ours = {}                    # pid -> (Popen, results folder or None): started here, not yet waited for
 _previous = {}                # signal -> handler replaced by install_signal_handlers
+_stopping = threading.Event() # set by a stop signal: no new child starts (a pool thread would start the next run)
 os.register_at_fork(after_in_child=_ours.clear)     # a forked copy of the runner owns no children
 
 
@@ -183,12 +184,16 @@ def start(cmd, cwd, log_path, env=None, root=None, run_dir=None, token=None):
     process group; stdout and stderr appended to `log_path`, stdin /dev/null. The kernel kills it
     (SIGKILL) when the *thread* that called start ends: call it from the main thread or from a
     thread that lives as long as the child. With `root`, it is listed in that results folder's
-    registry (register) until wait(). Returns the Popen."""
-    with open(log_path, "ab") as log:
-        proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=log,
-                                stderr=subprocess.STDOUT, start_new_session=True,
-                                preexec_fn=partial(_die_with_parent, os.getpid()))
+    registry (register) until wait(). Returns the Popen. After a stop signal (_on_signal) it
+    raises Stopped instead: the child is started and listed under the lock the signal handler
+    takes, so a child is either ended by the handler or never started."""
     with _lock:
+        if _stopping.is_set():
+            raise Stopped(f"not started after a stop signal: {' '.join(map(str, cmd))}")
+        with open(log_path, "ab") as log:
+            proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdin=subprocess.DEVNULL, stdout=log,
+                                    stderr=subprocess.STDOUT, start_new_session=True,
+                                    preexec_fn=partial(_die_with_parent, os.getpid()))
         _ours[proc.pid] = (proc, root)
     if root is not None:
         register(root, proc, run_dir, token)
@@ -227,9 +232,15 @@ def end_children(grace_s=GRACE_S):
         _forget(p)
 
 
+class Stopped(RuntimeError):
+    """A child was not started because the runner got a stop signal."""
+
+
 def _on_signal(signum, frame):
-    """End our children, then the handler this one replaced (SIGINT: KeyboardInterrupt),
-    else SystemExit(128 + signal number)."""
+    """Refuse new children, end ours, then the handler this one replaced (SIGINT:
+    KeyboardInterrupt), else SystemExit(128 + signal number)."""
+    with _lock:
+        _stopping.set()
     end_children()
     previous = _previous.get(signum)
     if callable(previous):
@@ -241,6 +252,7 @@ def install_signal_handlers():
     """On SIGINT, SIGTERM and SIGHUP, end our children first (main thread only; an ignored signal
     stays ignored). Returns {signal: handler replaced}, for restore_signal_handlers."""
     replaced = {}
+    _stopping.clear()
     for sig in SIGNALS:
         current = signal.getsignal(sig)
         if current not in (signal.SIG_IGN, _on_signal):

@@ -113,3 +113,37 @@ def test_kill_group_of_a_gone_group_is_harmless(tmp_path):
     procs.kill_group(proc.pid)
     assert time.monotonic() - t0 < 1.0
     procs.wait(proc)
+
+
+POOL_RUNNER = """
+import sys
+sys.path.insert(0, sys.argv[1])
+from runs import launch, procs
+root = sys.argv[2]
+
+def fake_run_one(doc, out, timeout=None, root_=None):          # stands in for a YADE run: one child group
+    proc = procs.start(%r, root, root + "/child.log", root=root)
+    print("started", doc["n"], proc.pid, flush=True)
+    return procs.wait(proc)
+
+launch.run_one = fake_run_one
+docs = {f"r{k}": {"n": k, "physics_hash": "h"} for k in range(4)}
+with procs.Children(root):
+    launch.run_many(docs, root + "/runs", None, root, jobs=1, log=lambda m: None)
+""" % CHILD
+
+
+def test_a_stop_signal_during_run_many_starts_no_further_run(tmp_path):
+    """SIGTERM while the first of four queued runs is in flight: that run's group is ended, the
+    runner exits 143 and none of the three queued runs starts (the pool used to go on with them)."""
+    runner = subprocess.Popen(["/usr/bin/python3", "-c", POOL_RUNNER, str(ROOT), str(tmp_path)],
+                              stdout=subprocess.PIPE, text=True)
+    first = runner.stdout.readline().split()
+    assert first[:2] == ["started", "0"]
+    child = int(first[2])
+    until(lambda: len(group(child)) == 2)
+    runner.send_signal(signal.SIGTERM)
+    out, _ = runner.communicate(timeout=20)
+    assert runner.returncode == 128 + signal.SIGTERM
+    assert "started" not in out, out
+    assert group(child) == [] and registry(tmp_path) == []
