@@ -100,7 +100,7 @@ _RIGS = {
              "distance_predicted_mm": OPTIONAL(NUM), "distance_ratio": OPTIONAL(NUM), "stopped": BOOL,
              "decel_m_s2": NUM, "decel_predicted_m_s2": NUM, "decel_ratio": OPTIONAL(NUM), "max_slip_m_s": NUM,
              "stop_time_s": NUM, "ang_decel_rad_s2": NUM, "ang_decel_predicted_rad_s2": NUM, "rolling_model": STR,
-             "levers_mm": NUMLIST, "contact_loads_n": NUMLIST, "com_to_line_mm": NUM},                                               # None: mu_r = 0, never stops
+             "levers_mm": NUMLIST, "contact_loads_n": NUMLIST, "com_to_line_mm": NUM},   # None: mu_r = 0, never stops
     "slide": {"target": STR, "incline_deg": NUM, "mu_s": NUM, "friction_angle_deg": NUM, "displacement_mm": NUM,
               "slid": BOOL, "accel_m_s2": NUM, "accel_predicted_m_s2": NUM, "spin_rad_s": NUM},
     "bucket": {"aor_deg": NUM, "aor_fit_r2": NUM, "aor_fit_method": STR, "aor_plateau_cells": INT,
