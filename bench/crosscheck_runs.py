@@ -23,9 +23,14 @@ SHARED_ROLLING = names.DEFAULT_ROLLING   # the one rolling model both codes have
 COMPARED = ("mass_flow_kg_s", "mass_flow_r2", "n_clumps_max", "volumetric_efficiency", "cpu_s")
 
 
+def shares_rolling(cfg):
+    """True when [numerics] rolling_model is the one LIGGGHTS can run too."""
+    return cfg["numerics"]["rolling_model"] == SHARED_ROLLING
+
+
 def check_rolling(cfg):
-    """ConfigError unless [numerics] rolling_model is the one LIGGGHTS can run too."""
-    if cfg["numerics"]["rolling_model"] != SHARED_ROLLING:
+    """ConfigError unless shares_rolling(cfg)."""
+    if not shares_rolling(cfg):
         raise ConfigError("numerics.rolling_model", cfg["numerics"]["rolling_model"],
                           f'"{SHARED_ROLLING}" for a code-to-code check (LIGGGHTS 3.8 has no centre-of-mass lever)')
 
@@ -79,7 +84,7 @@ def liggghts_runs(docs, base, timeout, root, jobs):
 def validation_twins(cfg, root, specs, jobs, log=print):
     """The auger runs of the validation specs (doe.validate.run_specs) again in LIGGGHTS, mass flow
     only, into validation/liggghts_<rpm>/ (postproc.validation reads them); a message without liggghts."""
-    if cfg["numerics"]["rolling_model"] != SHARED_ROLLING:
+    if not shares_rolling(cfg):
         log(f"[validate] rolling_model = {cfg['numerics']['rolling_model']}: LIGGGHTS has {SHARED_ROLLING} only, "
             "so no code-to-code check")
         return

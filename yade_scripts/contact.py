@@ -121,12 +121,12 @@ class ComLever:
     at most that many steps, and its lever is the one at that moment (EDEM re-reads it every step).
     What stays cdt: the moment is YADE's elastic-plastic one on the relative rotation; EDEM's
     standard model turns each kernel against its own rotation (the same on a wall, not between two
-    kernels that turn alike). Walls in `hooked` are left to WallRolling.
+    kernels that turn alike). The walls registered in `hooked` (a WallRolling) are left to it.
 
     mu_cc, mu_wall: corn-corn and native corn-wall rolling friction (-)."""
 
     def __init__(self, mu_cc, mu_wall, hooked):
-        self.mu_cc, self.mu_wall, self.hooked, self.last = mu_cc, mu_wall, hooked, -1
+        self.mu_cc, self.mu_wall, self.hooked, self.last = mu_cc, mu_wall, hooked.walls, -1
 
     def apply(self):
         """Set the cap of the contacts made real after the previous call."""

@@ -127,7 +127,7 @@ class Run:
         hook = [PyRunner(command="STUDY_WALLS.apply()", iterPeriod=1, label="wall_rolling")] if self.walls.walls else []
         __main__.STUDY_WALLS = self.walls
         if edem:
-            __main__.STUDY_LEVER = contact.ComLever(self.p["cc_roll"], native, set(self.walls.walls))
+            __main__.STUDY_LEVER = contact.ComLever(self.p["cc_roll"], native, self.walls)
             hook.insert(0, PyRunner(command="STUDY_LEVER.apply()", iterPeriod=contact.LEVER_PERIOD, label="com_lever"))
         g = self.setup["numerics"]["gravity_m_s2"]
         O.engines = ([ForceResetter(),
