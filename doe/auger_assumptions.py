@@ -3,17 +3,15 @@ validation that validates), at Table 2 on the profile's auger, each at every val
 
 Each variant changes one thing from the config (`baseline`); the runs go under
 results/<profile>/auger_assumptions/<variant>_<rpm>/ through the same launcher as the
-validation. The fit window is a post-processing choice: the baseline runs to its time cap
-(steady_tol = 0, the rule never stops it early) and its series is re-fitted with each window of
-FIT_WINDOWS_S.
+validation; `baseline` is the config itself (the validation's own auger run). The fit window is a
+post-processing choice, measured on every run's 4 Hz series at once (postproc.massflow.refits)
+beside the run's own fit.
 """
 from core.config import rig_values
 from core.schema import ConfigError
 from core.params import child_input
 from postproc import massflow
 from postproc.validation import speeds
-
-FIT_WINDOWS_S = (0.25, 0.5, 1.0)
 
 
 def variants(cfg):
@@ -26,7 +24,7 @@ def variants(cfg):
     gap = (rig["tube_inner_diameter_mm"] - rig["flight_diameter_mm"]) / 2
     return {
         "baseline": (f"the config: hopper {rig['hopper_height_mm']:g} mm, corn-steel = corn-acrylic (T2 note a), "
-                     f"feed {rig['feed_rate_kg_s']:g} kg/s, clearance {gap:g} mm as drawn", {"steady_tol": 0.0}),
+                     f"feed {rig['feed_rate_kg_s']:g} kg/s, clearance {gap:g} mm as drawn", {}),
         "hopper_100": ("hopper head 100 mm above the axis (half the baseline's)", {"hopper_height_mm": 100.0}),
         "steel_x1.58": ("corn-steel friction 1.58 x corn-acrylic (the paper's text, §Validation)",
                         steel),
@@ -57,25 +55,16 @@ def docs(cfg, profile, shape=2, only=None, rpms=None):
 
 
 def table(cfg, profile, results):
-    """Rows (variant, what, rpm, mass flow [kg/s], R2, steady, lab [kg/s], rel. error [%], CPU [h]) from
-    {run name: result.json}, plus the baseline re-fitted with each of FIT_WINDOWS_S."""
+    """Rows (variant, what, rpm, mass flow [kg/s], R2, fit, massflow.refits [kg/s], lab [kg/s], rel. error
+    [%], CPU [h]) from {run name: result.json}."""
     lab, rows, tol = cfg["lab"]["mass_flow_kg_s"], [], rig_values(cfg, "auger", profile)["steady_tol"]
     for name, (what, _) in variants(cfg).items():
         for rpm in speeds(cfg):
             r = results.get(f"{name}_{rpm}")
-            if r is None:
-                continue
-            rows.append(_row(name, what, rpm, r["mass_flow_kg_s"], r["mass_flow_r2"], r["fit_method"], lab[rpm],
-                             r["cpu_s"] / 3600))
-            if name == "baseline":
-                t, m = (list(col) for col in zip(*r["mass_series"]))
-                for w in FIT_WINDOWS_S:
-                    fit = massflow.steady_rate(t, m, w, tol)
-                    rows.append(_row(f"fit_window_{w:g}s", f"baseline series, steady rule over {w:g} s windows",
-                                     rpm, fit["rate_kg_s"], fit["r2"], fit["method"], lab[rpm], None))
+            if r is not None:
+                flow = r["mass_flow_kg_s"]
+                rows.append({"variant": name, "what": what, "rpm": rpm, "mass_flow_kg_s": flow,
+                             "r2": r["mass_flow_r2"], "fit": r["fit_method"], **massflow.refits(r["mass_series"], tol),
+                             "lab_kg_s": lab[rpm], "rel_err_pct": 100 * (flow - lab[rpm]) / lab[rpm],
+                             "cpu_h": r["cpu_s"] / 3600})
     return rows
-
-
-def _row(name, what, rpm, flow, r2, method, lab, cpu_h):
-    return {"variant": name, "what": what, "rpm": rpm, "mass_flow_kg_s": flow, "r2": r2, "fit": method,
-            "lab_kg_s": lab, "rel_err_pct": 100 * (flow - lab) / lab, "cpu_h": cpu_h}

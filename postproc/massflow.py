@@ -11,6 +11,9 @@ import numpy as np
 
 STEADY_RULE = ("steady when the rate over the last {w:g} s is within {tol:.0%} of the rate over the "
                "{w:g} s before it; fitted from the start of those two windows")
+RULE_WINDOW_S = 0.25    # [s] `refits`: the steady rule over shorter windows than the config's 0.5 s
+LAST_S = 0.5            # [s] `refits`: the span of the last-window-only fit
+REFIT_KEYS = (f"flow_rule_{RULE_WINDOW_S:g}s_kg_s", f"flow_last_{LAST_S:g}s_kg_s")
 
 
 def resample(t, m, hz):
@@ -52,11 +55,28 @@ def steady_rate(t, m, window_s, tol):
         method, use = "short", t >= t[max(np.flatnonzero(m > 0)[0] - 1, 0)]
     if use.sum() < 2:
         return {"rate_kg_s": 0.0, "r2": 0.0, "window_s": [float(t[0]), float(t[-1])], "method": "short"}
-    slope, icpt = np.polyfit(t[use], m[use], 1)
-    resid = m[use] - (slope * t[use] + icpt)
-    ss = np.sum((m[use] - m[use].mean()) ** 2)
+    return {**line_rate(t[use], m[use]), "method": method}
+
+
+def line_rate(t, m):
+    """Slope [kg/s], R2 and span [s] of a least-squares line through the samples (t [s], m [kg])."""
+    slope, icpt = np.polyfit(t, m, 1)
+    resid = m - (slope * t + icpt)
+    ss = np.sum((m - m.mean()) ** 2)
     return {"rate_kg_s": float(slope), "r2": float(1 - np.sum(resid ** 2) / ss) if ss > 0 else 0.0,
-            "window_s": [float(t[use][0]), float(t[use][-1])], "method": method}
+            "window_s": [float(t[0]), float(t[-1])]}
+
+
+def refits(series, tol):
+    """The fit window as an assumption: the 4 Hz series [[t s, m kg], ...] fitted two other ways [kg/s],
+    {REFIT_KEYS[0]: the steady rule over RULE_WINDOW_S windows at tolerance `tol` (a fit that may start
+    earlier; None when the rule never holds), REFIT_KEYS[1]: a line over the last LAST_S alone (one
+    that starts later)}."""
+    t, m = (np.asarray(col, float) for col in zip(*series))
+    rule = steady_rate(t, m, RULE_WINDOW_S, tol)
+    last = t >= t[-1] - LAST_S - 1e-9
+    return {REFIT_KEYS[0]: rule["rate_kg_s"] if rule["method"] == "steady" else None,
+            REFIT_KEYS[1]: line_rate(t[last], m[last])["rate_kg_s"]}
 
 
 def capacity(flight_d, shaft_d, pitch, rpm, bulk_density):

@@ -214,14 +214,18 @@ def validation_section(study):
                     [("Mass flow ratio 450/250 rpm", r["ours"], r["lab"], r["paper_dem"])], "Mass flow ratio"))
 
 def assumptions_section(study):
-    """./study auger-assumptions: each rig assumption changed alone, mass flow at each speed."""
+    """./study auger-assumptions: each rig assumption changed alone, mass flow at each speed, and the
+    fit window measured on every run's series (massflow.refits)."""
+    from postproc.massflow import REFIT_KEYS, RULE_WINDOW_S, LAST_S
     rows = study.need("assumptions")
-    return table(["Variant", "What changes", "Speed (rpm)", "Mass flow (kg/s)", "Fit R²", "Fit", "Lab (kg/s)",
+    return table(["Variant", "What changes", "Speed (rpm)", "Mass flow (kg/s)", "Fit R²", "Fit",
+                  f"Rule over {RULE_WINDOW_S:g} s (kg/s)", f"Last {LAST_S:g} s (kg/s)", "Lab (kg/s)",
                   "Rel. error (%)", "CPU (h)"],
-                 [tuple(r) for r in rows[["variant", "what", "rpm", "mass_flow_kg_s", "r2", "fit", "lab_kg_s",
-                                          "rel_err_pct", "cpu_h"]].itertuples(index=False)],
+                 [tuple(r) for r in rows[["variant", "what", "rpm", "mass_flow_kg_s", "r2", "fit", *REFIT_KEYS,
+                                          "lab_kg_s", "rel_err_pct", "cpu_h"]].itertuples(index=False)],
                  f"./study auger-assumptions --profile {study.profile}: the auger's assumptions one at a time "
-                 "(Table 2 parameters)")
+                 "(Table 2 parameters); the fit window: the same series fitted by the steady rule over shorter "
+                 "windows and by a line over its last window alone (blank: the rule never held)")
 
 def crosscheck_section(study):
     """./study crosscheck auger: YADE beside LIGGGHTS 3.8 on the same auger and parameters."""

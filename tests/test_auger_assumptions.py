@@ -5,6 +5,7 @@ import pytest
 from core import config
 from core.schema import ConfigError
 from doe import auger_assumptions as aa
+from postproc import massflow
 
 
 @pytest.fixture(scope="module")
@@ -18,24 +19,37 @@ def test_each_variant_changes_one_assumption_from_the_baseline(cfg):
     base = docs["baseline_250"]["params"]
     assert base["length_mm"] == 327.0 and base["keep_pile"] == "no"       # the full-size auger, mass flow only
     changed = {v: {k for k, x in docs[f"{v}_250"]["params"].items() if x != base[k]} for v in aa.variants(cfg)}
-    assert changed["hopper_100"] == {"hopper_height_mm", "steady_tol"}    # baseline alone runs to its cap
-    assert changed["clearance_2mm"] == {"flight_diameter_mm", "steady_tol"}
-    assert changed["feed_5"] == {"feed_rate_kg_s", "steady_tol"}
+    assert changed["baseline"] == set()                                   # the config itself
+    assert changed["hopper_100"] == {"hopper_height_mm"}
+    assert changed["clearance_2mm"] == {"flight_diameter_mm"}
+    assert changed["feed_5"] == {"feed_rate_kg_s"}
     steel = docs["steel_x1.58_250"]["params"]
     assert steel["cs_stat"] == pytest.approx(1.58 * cfg["pairs"]["corn-acrylic"]["static"])
     assert docs["baseline_450"]["params"]["rpm"] == 450.0
 
 
-def test_table_refits_the_baseline_with_each_window(cfg):
-    t = np.arange(0, 3.01, 0.25)
-    m = np.where(t < 0.5, 0.0, 1.2 * (t - 0.5))
-    result = {"mass_flow_kg_s": 1.2, "mass_flow_r2": 1.0, "fit_method": "steady", "cpu_s": 3600.0,
+def test_table_fits_every_runs_series_in_two_more_windows(cfg):
+    """The fit window: a series whose rate settles from 1.0 to 1.2 kg/s (a slow transient); the
+    shorter-window rule starts its fit in the transient's tail, the last-window line reads 1.2."""
+    t = np.arange(0, 2.01, 0.25)
+    rate = np.where(t < 1.0, 1.0, 1.2)
+    m = np.concatenate([[0.0], np.cumsum(rate[1:] * 0.25)])
+    result = {"mass_flow_kg_s": 1.15, "mass_flow_r2": 1.0, "fit_method": "steady", "cpu_s": 3600.0,
               "mass_series": np.column_stack([t, m]).tolist()}
     rows = aa.table(cfg, "quick", {"baseline_250": result, "feed_5_250": {**result, "mass_flow_kg_s": 0.6}})
     by = {r["variant"]: r for r in rows}
-    assert set(by) == {"baseline", "feed_5"} | {f"fit_window_{w:g}s" for w in aa.FIT_WINDOWS_S}
+    assert set(by) == {"baseline", "feed_5"}
     assert by["feed_5"]["rel_err_pct"] == pytest.approx(100 * (0.6 - 1.52) / 1.52)
-    assert all(by[f"fit_window_{w:g}s"]["mass_flow_kg_s"] == pytest.approx(1.2) for w in aa.FIT_WINDOWS_S)
+    rule, last = (by["baseline"][k] for k in massflow.REFIT_KEYS)
+    assert last == pytest.approx(1.2)
+    assert 1.0 < rule < 1.2          # the 0.25 s windows agree at 1.0 s: its fit spans the step
+
+
+def test_the_shorter_window_rule_is_blank_when_it_never_holds():
+    t = np.arange(0, 1.51, 0.25)
+    rising = 0.5 * t ** 3                                         # accelerating: no two windows agree
+    rule, last = (massflow.refits(np.column_stack([t, rising]).tolist(), 0.05)[k] for k in massflow.REFIT_KEYS)
+    assert rule is None and last > 0
 
 
 def test_a_subset_runs_only_the_named_variants_and_speeds(cfg):

@@ -203,7 +203,8 @@ def test_report_shows_the_crosscheck_and_the_auger_assumptions(tmp_path, cfg):
                       {"profile": "paper", "shape": 2, "seeds": [1, 2], "sets": [], "rpm": out})
     (root / "auger_assumptions").mkdir()
     pd.DataFrame([{"variant": "hopper_100", "what": "hopper head 100 mm", "rpm": 250, "mass_flow_kg_s": 1.0,
-                   "r2": 0.99, "fit": "steady", "lab_kg_s": 1.52, "rel_err_pct": -34.2, "cpu_h": 0.4}]
+                   "r2": 0.99, "fit": "steady", "flow_rule_0.25s_kg_s": None, "flow_last_0.5s_kg_s": 1.1,
+                   "lab_kg_s": 1.52, "rel_err_pct": -34.2, "cpu_h": 0.4}]
                  ).to_csv(root / "auger_assumptions/assumptions.csv", index=False)
     page = build_report(cfg, root).read_text()
     cross = table_starting(page, "Code-to-code check")
@@ -211,7 +212,8 @@ def test_report_shows_the_crosscheck_and_the_auger_assumptions(tmp_path, cfg):
                             f"{fmt(1.45)} ± {fmt(np.std([1.4, 1.5], ddof=1))}", fmt(100 * 0.3 / 1.15)]
     assert cross[1][4].startswith("differ") and cross[1][-2:] == [fmt(1.0), fmt(0.1)]
     rows = table_starting(page, "./study auger-assumptions")
-    assert rows[1][:3] == ["hopper_100", "hopper head 100 mm", "250"] and rows[1][7] == fmt(-34.2)
+    assert rows[1][:3] == ["hopper_100", "hopper head 100 mm", "250"] and rows[1][9] == fmt(-34.2)
+    assert rows[1][7] == fmt(1.1)
 
 
 @pytest.mark.parametrize("paper_table2, readable", [(24.0, True), (31.4, False)])
