@@ -69,9 +69,8 @@ def line_rate(t, m):
 
 def refits(series, tol):
     """The fit window as an assumption: the 4 Hz series [[t s, m kg], ...] fitted two other ways [kg/s],
-    {REFIT_KEYS[0]: the steady rule over RULE_WINDOW_S windows at tolerance `tol` (a fit that may start
-    earlier; None when the rule never holds), REFIT_KEYS[1]: a line over the last LAST_S alone (one
-    that starts later)}."""
+    {REFIT_KEYS[0]: the steady rule over RULE_WINDOW_S windows at tolerance `tol` (noisier windows: None
+    when the rule never holds), REFIT_KEYS[1]: a line over the last LAST_S alone (no transient left)}."""
     t, m = (np.asarray(col, float) for col in zip(*series))
     rule = steady_rate(t, m, RULE_WINDOW_S, tol)
     last = t >= t[-1] - LAST_S - 1e-9

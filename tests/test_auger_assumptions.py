@@ -29,8 +29,8 @@ def test_each_variant_changes_one_assumption_from_the_baseline(cfg):
 
 
 def test_table_fits_every_runs_series_in_two_more_windows(cfg):
-    """The fit window: a series whose rate settles from 1.0 to 1.2 kg/s (a slow transient); the
-    shorter-window rule starts its fit in the transient's tail, the last-window line reads 1.2."""
+    """The fit window: a series whose rate steps from 1.0 to 1.2 kg/s at 1 s; the shorter-window rule
+    holds first on windows that straddle the step, the last-window line reads 1.2."""
     t = np.arange(0, 2.01, 0.25)
     rate = np.where(t < 1.0, 1.0, 1.2)
     m = np.concatenate([[0.0], np.cumsum(rate[1:] * 0.25)])
