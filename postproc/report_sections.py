@@ -201,6 +201,12 @@ def validation_section(study):
     piles = [(float(m), rpm, a["lab_pile_aor_deg"].get(m), a["paper_pile_aor_deg"].get(m), a["pile_aor_deg"][m],
               a["pile_rel_err_pct"].get(m)) for rpm, a in aug.items() for m in sorted(a["pile_aor_deg"], key=float)]
     r = v["ratio_450_250"]
+    ours = sorted({float(m) for a in aug.values() for m in a["pile_aor_deg"]})
+    compared = sorted({float(m) for a in aug.values() for m in a["pile_aor_deg"] if m in a["lab_pile_aor_deg"]})
+    unmatched = [m for m in ours if m not in compared]
+    pile_note = (f"Piles of {', '.join(f'{m:g}' for m in unmatched)} kg have no lab or paper value (Table 4 is at "
+                 f"{', '.join(f'{float(m):g}' for m in first['lab_pile_aor_deg'])} kg): their angles and profiles "
+                 "are shown, not compared." if unmatched else "")
     return (para(f"Mass flow of {size}; steady state: {first['steady_rule']}, on the 4 Hz series.")
             + table(["Auger speed (rpm)", "Ours (kg/s)", "Same run in LIGGGHTS (kg/s)", "Lab mean ± sd (kg/s)",
                      "Paper DEM (kg/s)",
@@ -210,6 +216,7 @@ def validation_section(study):
             + table(["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)"], piles,
                     "Angle of repose (deg) of the pile on the steel plate, laid out as paper Table 4 "
                     "(Test = lab, Paper DEM = the paper's DEM, rel. error = ours vs Test)")
+            + (para(pile_note) if pile_note else "")
             + table(["", "Ours", "Lab", "Paper DEM"],
                     [("Mass flow ratio 450/250 rpm", r["ours"], r["lab"], r["paper_dem"])], "Mass flow ratio"))
 

@@ -189,6 +189,20 @@ def test_numbers_in_the_html_are_those_of_the_analysis_files(tmp_path, cfg):
     assert optimum["method"] in page
 
 
+def test_a_pile_of_a_mass_table_4_lacks_is_shown_and_not_compared(tmp_path, cfg):
+    """The quick profile's 1 kg heap: in the Table-4 layout with no lab value, and a sentence says why."""
+    root = tmp_path / "paper"
+    v = make_results(root, cfg, validation=True)
+    for a in v["auger"].values():
+        a["pile_aor_deg"], a["pile_rel_err_pct"] = {"1": 22.5}, dict.fromkeys(a["lab_pile_aor_deg"])
+    jsonio.write_json(root / "validation/validation.json", v)
+    page = build_report(cfg, root).read_text()
+    piles = table_starting(page, "Angle of repose (deg) of the pile")
+    assert [row[:3] for row in piles[1:]] == [["1", "250", "n/a"], ["1", "450", "n/a"]]
+    assert [row[4] for row in piles[1:]] == [fmt(22.5)] * 2
+    assert "Piles of 1 kg have no lab or paper value" in html.unescape(page)
+
+
 def test_report_shows_the_crosscheck_and_the_auger_assumptions(tmp_path, cfg):
     from bench import crosscheck_runs as cr
     root = tmp_path / "paper"
