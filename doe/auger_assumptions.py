@@ -3,7 +3,7 @@ validation that validates), at Table 2 on the profile's auger, each at every val
 
 Each variant changes one thing from the config (`baseline`); the runs go under
 results/<profile>/auger_assumptions/<variant>_<rpm>/ through the same launcher as the
-validation; `baseline` is the config itself (the validation's own auger run). The fit window is a
+validation; `baseline` is the config itself (the validation's auger, mass flow only). The fit window is a
 post-processing choice, measured on every run's 4 Hz series at once (postproc.massflow.refits)
 beside the run's own fit.
 """

@@ -201,9 +201,7 @@ def validation_section(study):
     piles = [(float(m), rpm, a["lab_pile_aor_deg"].get(m), a["paper_pile_aor_deg"].get(m), a["pile_aor_deg"][m],
               a["pile_rel_err_pct"].get(m)) for rpm, a in aug.items() for m in sorted(a["pile_aor_deg"], key=float)]
     r = v["ratio_450_250"]
-    ours = sorted({float(m) for a in aug.values() for m in a["pile_aor_deg"]})
-    compared = sorted({float(m) for a in aug.values() for m in a["pile_aor_deg"] if m in a["lab_pile_aor_deg"]})
-    unmatched = [m for m in ours if m not in compared]
+    unmatched = sorted({float(m) for a in aug.values() for m in a["pile_aor_deg"] if m not in a["lab_pile_aor_deg"]})
     pile_note = (f"Piles of {', '.join(f'{m:g}' for m in unmatched)} kg have no lab or paper value (Table 4 is at "
                  f"{', '.join(f'{float(m):g}' for m in first['lab_pile_aor_deg'])} kg): their angles and profiles "
                  "are shown, not compared." if unmatched else "")
