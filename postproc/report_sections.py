@@ -4,7 +4,7 @@ import numpy as np
 from core import config
 from core.jsonio import read_json
 from core.names import SCALED_RIGS, TESTS
-from postproc import analysis, figures
+from postproc import analysis, figures, massflow
 from postproc.html import bullets, esc, fmt, para, pm, table
 from postproc.report_data import Missing, attempt
 
@@ -221,12 +221,11 @@ def validation_section(study):
 def assumptions_section(study):
     """./study auger-assumptions: each rig assumption changed alone, mass flow at each speed, and the
     fit window measured on every run's series (massflow.refits)."""
-    from postproc.massflow import REFIT_KEYS, RULE_WINDOW_S, LAST_S
     rows = study.need("assumptions")
     return table(["Variant", "What changes", "Speed (rpm)", "Mass flow (kg/s)", "Fit R²", "Fit",
-                  f"Rule over {RULE_WINDOW_S:g} s (kg/s)", f"Last {LAST_S:g} s (kg/s)", "Lab (kg/s)",
+                  f"Rule over {massflow.RULE_WINDOW_S:g} s (kg/s)", f"Last {massflow.LAST_S:g} s (kg/s)", "Lab (kg/s)",
                   "Rel. error (%)", "CPU (h)"],
-                 [tuple(r) for r in rows[["variant", "what", "rpm", "mass_flow_kg_s", "r2", "fit", *REFIT_KEYS,
+                 [tuple(r) for r in rows[["variant", "what", "rpm", "mass_flow_kg_s", "r2", "fit", *massflow.REFIT_KEYS,
                                           "lab_kg_s", "rel_err_pct", "cpu_h"]].itertuples(index=False)],
                  f"./study auger-assumptions --profile {study.profile}: the auger's assumptions one at a time "
                  "(Table 2 parameters); the fit window: the same series fitted by the steady rule over shorter "
