@@ -229,7 +229,7 @@ def assumptions_section(study):
                                           "lab_kg_s", "rel_err_pct", "cpu_h"]].itertuples(index=False)],
                  f"./study auger-assumptions --profile {study.profile}: the auger's assumptions one at a time "
                  "(Table 2 parameters); the fit window: the same series fitted by the steady rule over shorter "
-                 "windows and by a line over its last window alone (blank: the rule never held)")
+                 "windows and by a line over its last window alone (n/a: the rule never held)")
 
 def crosscheck_section(study):
     """./study crosscheck auger: YADE beside LIGGGHTS 3.8 on the same auger and parameters."""
