@@ -10,15 +10,20 @@ from postproc import massflow
 from core import config
 
 
-def test_turning_screw_conveys_corn(tmp_path):
-    r = run_rig(tmp_path / "a", "auger", "rpm=250", shape=1)
+def test_turning_screw_conveys_corn_and_piles_it(tmp_path):
+    """keep_pile = "settled": the 0.02 kg pile is taken as poured, the last (0.05 kg) is closed at its
+    mass (later kernels are not added), left to come to rest and measured at rest."""
+    r = run_rig(tmp_path / "a", "auger", "rpm=250", "keep_pile=settled", shape=1)
     _, m = np.array(r["mass_series"]).T
-    assert r["mass_discharged_kg"] > 0.02
+    assert r["mass_discharged_kg"] > 0.1
     assert np.all(np.diff(m) >= 0) and m[-1] > m[len(m) // 2] > 0     # grows with time
     assert r["mass_flow_kg_s"] > 0 and r["capacity_estimate_kg_s"] > r["mass_flow_kg_s"]
     assert r["n_clumps_max"] > 0 and r["scale"]["tube_inner_diameter_mm"] == [100.0, 60.0]
-    assert set(r["pile_aor_deg"]) <= {"0.02", "0.05"}
-    assert any(a is not None and 0.0 <= a < 60.0 for a in r["pile_aor_deg"].values())   # a pile formed
+    poured, settled = r["piles"]["0.02"], r["piles"]["0.05"]
+    assert "settled_s" not in poured and 0.0 <= poured["aor_deg"] < 60.0 and poured["n_kernels"] > 0
+    assert settled["at_rest_share"] >= 0.99 and settled["settled_s"] > 0
+    assert 0.03 < settled["mass_kg"] <= 0.05 * 1.1 < r["mass_discharged_kg"] / 2     # closed at its mass
+    assert settled["t_s"] > r["t_end_s"] and r["pile_masses_not_reached_kg"] == []
 
 
 def test_screw_from_a_users_stl_in_mm_conveys_corn(tmp_path):

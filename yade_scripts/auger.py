@@ -15,12 +15,15 @@ Measured: mass past the outlet against time, read at sample_hz like the lab
 scale; steady mass flow = slope of a line over the steady part
 (postproc.massflow.steady_rate: the rule of steady_window_s and steady_tol) with
 its R2; the run ends once the flow is steady and every pile is taken, or at
-time_cap_s; the pile on the plate when the
-discharged mass reaches each of pile_masses_kg (snapshot + angle,
-postproc.angles.pile_angle; kernels in flight, i.e. faster than 0.3 m/s or
-touching nothing, are left out). After the last pile mass, or throughout with
-keep_pile = "no", kernels are removed once counted (the mass flow alone does
-not need the pile). Printed beside: the
+time_cap_s. Piles (keep_pile): "yes" takes the pile on the plate when the
+discharged mass reaches each of pile_masses_kg, as it is poured (the lab's
+images; snapshot + angle, postproc.angles.pile_angle; kernels in flight, i.e.
+faster than 0.3 m/s or touching nothing, are left out); "settled" does the same
+up to the last mass, then closes the pile (kernels counted later are removed
+past the outlet) and, once the flow is steady, stops the screw, removes all
+but the pile and measures it at rest (at most SETTLE_CAP_S); "no" removes
+kernels once counted (the mass flow alone does not need the pile), as "yes"
+does after the last mass. Printed beside: the
 analytic volumetric capacity (swept annulus x pitch x speed x T1 bulk density).
 
 Run: ./study run-one auger --shape 2 --profile quick --set rpm=450 --out DIR
@@ -37,6 +40,9 @@ from yade_scripts import bed, scene
 
 FEED_S, SLAB_M = auger_mesh.FEED_S, auger_mesh.SLAB_M
 IN_FLIGHT_M_S = 0.3          # [m/s] kernels faster than this are falling, not part of the pile
+AT_REST_M_S = 0.05           # [m/s] a settled pile: kernels slower than this are at rest
+AT_REST_SHARE = 0.99         # a settled pile is at rest when this share of its kernels is
+SETTLE_CAP_S = 1.0           # [s] the longest a closed pile is left to settle
 
 
 class Auger(scene.Rig):
@@ -60,6 +66,7 @@ class Auger(scene.Rig):
         omega = p["rpm"] * 2 * math.pi / 60
         spin = RotationEngine(ids=list(screw), rotationAxis=self.info["conveying_spin_axis"], angularVelocity=omega,
                               rotateAroundZero=True, zeroPoint=(0, 0, 0), label="screw")
+        self.spin = spin
         run.start(before_newton=[spin])
         self.slab_lo = np.array([0.0, -half_w, hopper_top - SLAB_M])
         self.slab_hi = np.array([p["intake_length_mm"] * 1e-3, half_w, hopper_top])
@@ -74,13 +81,15 @@ class Auger(scene.Rig):
         return bed.pour(self.scene, self.in_slab, self.slab_lo, self.slab_hi, self.per_refill, existing=(c, r))
 
     def run(self):
-        """Convey until steady with every pile taken, or time_cap_s: refill, advance, count kernels
-        past the outlet, take the piles."""
+        """Convey until steady with every pile taken (or closed), or time_cap_s: refill, advance,
+        count kernels past the outlet, grow and take the piles; then settle a closed pile."""
         p, L, R, plate_z = self.p, self.L, self.R, self.plate_z
         kernels, counted = [], set()
         self.discharged, self.t_series, self.m_series = 0.0, [], []
         self.targets = sorted(p["pile_masses_kg"])
-        self.keep = p["keep_pile"] == "yes"
+        self.mode = p["keep_pile"]
+        self.pile = set()                                           # counted kernels kept for the pile
+        self.open = self.mode != "no" and bool(self.targets)        # kernels counted now join the pile
         self.piles, self.n_max = {}, 0
         while O.time < p["time_cap_s"]:
             kernels += self.refill(kernels)
@@ -93,39 +102,68 @@ class Auger(scene.Rig):
                 if i not in counted and x > L:
                     counted.add(i)
                     self.discharged += O.bodies[i].state.mass
+                    if self.open:
+                        self.pile.add(i)
                 if z < plate_z - 0.05:
                     lost.append(i)                                  # fell off the plate
-                elif i in counted and not (self.keep and len(self.piles) < len(self.targets)) and z < -R:
-                    landed.append(i)                                # counted; the pile is no longer needed
+                elif i in counted and i not in self.pile and z < -R:
+                    landed.append(i)                                # counted; not part of a pile
             gone = set(lost + landed)
             bed.remove(gone)
             kernels = [i for i in kernels if i not in gone]
+            self.pile -= gone
             self.t_series.append(O.time)
             self.m_series.append(self.discharged)
-            while self.keep and len(self.piles) < len(self.targets) and self.discharged >= self.targets[len(self.piles)]:
-                self.take_pile([i for i in kernels if i in counted])
-            if (not self.keep or len(self.piles) == len(self.targets)) and self.steady():
+            while self.open and self.discharged >= self.targets[len(self.piles)]:
+                if self.mode == "settled" and len(self.piles) == len(self.targets) - 1:
+                    self.open = False                               # the last pile: closed, measured at rest
+                    break
+                self.take_pile(self.pile)
+                if len(self.piles) == len(self.targets):
+                    self.open, self.pile = False, set()             # every pile taken: no longer needed
+            if not self.open and self.steady():
                 break
+        if self.mode == "settled" and not self.open and len(self.piles) < len(self.targets):
+            self.settle([i for i in kernels if i not in self.pile])
+
+    def settle(self, others):
+        """Stop the screw, remove every kernel but the pile's (`others`), run until AT_REST_SHARE of
+        the pile is slower than AT_REST_M_S or for SETTLE_CAP_S, then take the pile."""
+        self.spin.angularVelocity = 0.0
+        bed.remove(others)
+        t0 = O.time
+        while True:
+            self.scene.advance(max(1, int(FEED_S / O.dt)))
+            self.scene.check_time("settling")
+            lost = {i for i in self.pile if O.bodies[i].state.pos[2] < self.plate_z - 0.05}
+            bed.remove(lost)
+            self.pile -= lost
+            still = sum(O.bodies[i].state.vel.norm() < AT_REST_M_S for i in self.pile)
+            if not self.pile or still >= AT_REST_SHARE * len(self.pile) or O.time - t0 >= SETTLE_CAP_S:
+                break
+        self.take_pile(self.pile, settled_s=O.time - t0, at_rest_share=still / max(1, len(self.pile)))
 
     def steady(self):
         """Has the 4 Hz mass series met the steady-state rule (postproc.massflow)?"""
         t, m = massflow.resample(self.t_series, self.m_series, self.p["sample_hz"])
         return massflow.steady_since(t, m, self.p["steady_window_s"], self.p["steady_tol"]) is not None
 
-    def take_pile(self, counted):
-        """Snapshot and angle of the pile on the plate (kernels at rest and touching, not in flight)."""
+    def take_pile(self, counted, **settled):
+        """Snapshot and angle of the pile on the plate (kernels at rest and touching, not in flight);
+        `settled` (settled_s [s], at_rest_share) is recorded for a pile measured after settling."""
         pile = [i for i in counted if O.bodies[i].state.pos[2] < -self.R
                 and O.bodies[i].state.vel.norm() < IN_FLIGHT_M_S and bed.touching(i)]
         name = f"{self.targets[len(self.piles)]:.6g}"
         if not pile:                                        # everything discharged is still in the air
-            self.piles[name] = {"t_s": O.time, "aor_deg": None, "n_kernels": 0, "file": None}
+            self.piles[name] = {"t_s": O.time, "aor_deg": None, "n_kernels": 0, "file": None, **settled}
             return
         bed.snapshot(self.scene.out / f"pile_{name}.vtk", pile)
         c, r = bed.spheres(pile)
         fit = angles.pile_angle(c, r, floor=self.plate_z)
         self.piles[name] = {"t_s": O.time, "aor_deg": fit["angle_deg"], "height_m": fit["height_m"],
                             "base_radius_m": fit["base_radius_m"], "n_kernels": len(pile),
-                            "file": f"pile_{name}.vtk"}
+                            "mass_kg": sum(O.bodies[i].state.mass for i in pile),
+                            "file": f"pile_{name}.vtk", **settled}
 
     def measure(self):
         """Mass flow at sample_hz (steady part), pile angles, the analytic capacity beside them."""
@@ -135,7 +173,7 @@ class Auger(scene.Rig):
                                    self.scene.lab["bulk_density_kg_m3"]),
             "pile_aor_deg": {k: v["aor_deg"] for k, v in piles.items()}, "piles": piles,
             "pile_snapshots": {k: v["file"] for k, v in piles.items() if v["file"]},
-            "pile_masses_not_reached_kg": self.targets[len(piles):] if self.keep else self.targets,
+            "pile_masses_not_reached_kg": self.targets[len(piles):] if self.mode != "no" else self.targets,
             "n_clumps_max": self.n_max, "swept_volume_per_turn_m3": self.info["swept_volume_per_turn_m3"], "facets": self.info["facets"]}
 
     def save(self, result):
