@@ -199,7 +199,8 @@ def validation_section(study):
     size = ("the full-size auger (§Grain auger test)" if all(a["full_size"] for a in aug.values())
             else "a REDUCED auger (scale-downs under Numbers the paper leaves open): its flow is not a validation")
     piles = [(float(m), rpm, a["lab_pile_aor_deg"].get(m), a["paper_pile_aor_deg"].get(m), a["pile_aor_deg"][m],
-              a["pile_rel_err_pct"].get(m)) for rpm, a in aug.items() for m in sorted(a["pile_aor_deg"], key=float)]
+              a["pile_rel_err_pct"].get(m), *(a["piles"][m][k] for k in ("measured", "mass_kg", "n_kernels", "height_mm")))
+             for rpm, a in aug.items() for m in sorted(a["pile_aor_deg"], key=float)]
     r = v["ratio_450_250"]
     unmatched = sorted({float(m) for a in aug.values() for m in a["pile_aor_deg"] if m not in a["lab_pile_aor_deg"]})
     pile_note = (f"Piles of {', '.join(f'{m:g}' for m in unmatched)} kg have no lab or paper value (Table 4 is at "
@@ -211,9 +212,11 @@ def validation_section(study):
                      "Our rel. error (%)", "Our fit R²", "Lab fit R²", "Fit window (s)", "Steady",
                      "Analytic capacity estimate (kg/s)", "Volumetric efficiency (-)", "CPU (h)"],
                     flow, "Steady-state mass flow through the auger")
-            + table(["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)"], piles,
+            + table(["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)",
+                     "Measured", "Kernels at rest (kg)", "Kernels at rest", "Pile height (mm)"], piles,
                     "Angle of repose (deg) of the pile on the steel plate, laid out as paper Table 4 "
-                    "(Test = lab, Paper DEM = the paper's DEM, rel. error = ours vs Test)")
+                    "(Test = lab, Paper DEM = the paper's DEM, rel. error = ours vs Test; measured as poured, "
+                    "as the lab's images, or at rest: the pile closed at its mass and left to settle)")
             + (para(pile_note) if pile_note else "")
             + table(["", "Ours", "Lab", "Paper DEM"],
                     [("Mass flow ratio 450/250 rpm", r["ours"], r["lab"], r["paper_dem"])], "Mass flow ratio"))

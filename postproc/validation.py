@@ -45,6 +45,14 @@ def liggghts(root, rpm):
                               "volumetric_efficiency", "cpu_s")}
 
 
+def pile_facts(piles):
+    """{pile kg: {measured ("at rest": a settled pile, "as poured"), height_mm, n_kernels, mass_kg}} of an
+    auger run's piles (result.json "piles"; height and mass None when no kernel was at rest)."""
+    return {m: {"measured": "at rest" if "settled_s" in p else "as poured",
+                "height_mm": None if p.get("height_m") is None else 1e3 * p["height_m"],
+                "n_kernels": p["n_kernels"], "mass_kg": p.get("mass_kg")} for m, p in piles.items()}
+
+
 def summarise(cfg, root, shape, optimum):
     """validation.json content from the finished validation runs."""
     root = Path(root)
@@ -83,7 +91,7 @@ def summarise(cfg, root, shape, optimum):
             "paper_dem_kg_s": paper["mass_flow_kg_s"][rpm],
             "rel_err_pct": rel_err_pct(r["mass_flow_kg_s"], lab["mass_flow_kg_s"][rpm]),
             "capacity_estimate_kg_s": r["capacity_estimate_kg_s"], "volumetric_efficiency": r["volumetric_efficiency"],
-            "pile_aor_deg": ours, "pile_masses_kg": sorted(float(m) for m in ours),
+            "pile_aor_deg": ours, "pile_masses_kg": sorted(float(m) for m in ours), "piles": pile_facts(r["piles"]),
             "lab_pile_aor_deg": lab_pile, "paper_pile_aor_deg": dict(zip(lab_masses, paper["pile_aor_deg"][rpm])),
             "pile_rel_err_pct": {m: rel_err_pct(ours.get(m), lab_pile[m]) for m in lab_masses},
             "run_dir": f"validation/auger_{rpm}", "liggghts": liggghts(root, rpm)}

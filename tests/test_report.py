@@ -96,6 +96,8 @@ def make_results(root, cfg, validation=False):
                          "lab_pile_aor_deg": dict(zip(masses, lab["pile_aor_deg"][rpm])),
                          "paper_pile_aor_deg": dict(zip(masses, paper["pile_aor_deg"][rpm])),
                          "pile_rel_err_pct": {m: 1.5 + k for k, m in enumerate(masses)},
+                         "piles": {m: {"measured": "as poured", "height_mm": 40.0, "n_kernels": 900, "mass_kg": 0.3}
+                                   for m in masses},
                          "run_dir": run(f"auger_{rpm}", [f"pile_{m}.vtk" for m in masses],
                                         mass_series=[[t, flow * t] for t in np.arange(0.0, 2.01, 0.25)],
                                         mass_flow_kg_s=flow, fit_window_s=[0.5, 1.5],
@@ -155,7 +157,7 @@ def test_report_with_validation_matches_validation_json(tmp_path, cfg):
     assert summary["total_cpu_h"] == pytest.approx(pd.read_csv(root / "runs.csv")["cpu_h"].sum() + 4 * 0.1)
     assert len(summary["figures"]) == 8 and all((root / "report" / f).is_file() for f in summary["figures"])
     t4 = table_starting(page, "Angle of repose")
-    assert t4[0] == ["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)"]
+    assert t4[0][:6] == ["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)"]
     assert len(t4) == 1 + 8
     paper = cfg["paper_dem"]["pile_aor_deg"]
     assert [row[3] for row in t4[1:]] == [fmt(a) for rpm in ("250", "450") for a in paper[rpm]]
@@ -195,11 +197,13 @@ def test_a_pile_of_a_mass_table_4_lacks_is_shown_and_not_compared(tmp_path, cfg)
     v = make_results(root, cfg, validation=True)
     for a in v["auger"].values():
         a["pile_aor_deg"], a["pile_rel_err_pct"] = {"1": 22.5}, dict.fromkeys(a["lab_pile_aor_deg"])
+        a["piles"] = {"1": {"measured": "at rest", "height_mm": 52.5, "n_kernels": 2800, "mass_kg": 0.98}}
     jsonio.write_json(root / "validation/validation.json", v)
     page = build_report(cfg, root).read_text()
     piles = table_starting(page, "Angle of repose (deg) of the pile")
     assert [row[:3] for row in piles[1:]] == [["1", "250", "n/a"], ["1", "450", "n/a"]]
     assert [row[4] for row in piles[1:]] == [fmt(22.5)] * 2
+    assert [row[6:] for row in piles[1:]] == [["at rest", fmt(0.98), "2800", fmt(52.5)]] * 2   # how it was measured
     assert "Piles of 1 kg have no lab or paper value" in html.unescape(page)
 
 
