@@ -33,6 +33,11 @@ What differs, and why:
   (roll_lever: 2 for equal radii, 2.05 for the 2-sphere kernel) to give the same torque cap.
   Walls need no factor (both use the member radius). cdt is a constant torque against the
   relative spin; YADE's is a stiff elastic-plastic spring saturating at the same cap.
+* rolling at a wall: LIGGGHTS' cdt turns against the kernel's own spin (wr = omega_i: the
+  mesh's motion does not enter, LIGGGHTS-PUBLIC surface_model_default.h, rolling_model_cdt.h),
+  YADE's law against the spin relative to the facet, which turns with the screw (RotationEngine
+  sets its angVel). On the tube and hopper the two agree; on the screw a kernel that turns with
+  it is braked in LIGGGHTS and not in YADE (README, code-to-code check).
 * counting: `fix massflow/mesh` (count once) on a square at x = length covering the outlet
   (half side OUTLET_MARGIN x R) counts each member sphere as its centre crosses, weighted by its
   share of the kernel's volume; YADE counts a kernel whole once its centre of mass is past
