@@ -56,6 +56,9 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     assert "24 already done, 0 to run" in again.stdout
     assert "[validate] 8 runs, 8 done already, 0 to run" in again.stdout        # 3 + 3 verification seeds, 2 augers
     validation = json.loads((root / "validation" / "validation.json").read_text())
+    piles = validation["auger"]["450"]["piles"]                                  # how each pile was measured
+    assert {m: p["n_kernels"] for m, p in piles.items()} == {m: p["n_kernels"] for m, p in auger["piles"].items()}
+    assert {p["measured"] for p in piles.values()} == {"as poured"}              # smoke: keep_pile = "yes"
     twin = root / "validation" / "liggghts_450" / "result.json"
     if shutil.which("liggghts"):                                                 # the code-to-code twin, reused
         assert validation["auger"]["450"]["liggghts"]["mass_flow_kg_s"] == json.loads(twin.read_text())["mass_flow_kg_s"]
