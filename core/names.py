@@ -16,6 +16,8 @@ SURFACES = ("acrylic", "smooth_steel", "steel_plate")       # wall materials
 SURFACE_PAIR = {"acrylic": "ca", "smooth_steel": "cs", "steel_plate": "cp", "bed": "cc"}
 ROLLING_MODELS = ("cdt", "edem_standard")                 # [numerics] rolling_model (yade_scripts/contact.py)
 DEFAULT_ROLLING = "cdt"   # left out of a run's set-up (and hash) at this value: runs made before the key existed stay current
+WALL_SPINS = ("relative", "own")                          # [numerics] wall_spin (yade_scripts/contact.py: OwnSpin)
+DEFAULT_WALL_SPIN = "relative"                            # left out of a run's set-up (and hash) at this value, as above
 
 # files of a run folder
 PARAMS = "params.json"        # written by the parent before YADE starts: everything the child reads

@@ -17,7 +17,7 @@ import json
 
 from core.config import check_rig, data_path, rig_values, scale_notes
 from core.lab import bucket_reference
-from core.names import BED_SHAPE, DEFAULT_ROLLING, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
+from core.names import BED_SHAPE, DEFAULT_ROLLING, DEFAULT_WALL_SPIN, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
 from core.schema import FRACTION, POS, RIGS, ConfigError, Num, Str
 
 RIG_NAMES = tuple(RIGS)
@@ -117,8 +117,9 @@ def setup(cfg, rig, params):
     numerics and the clump templates it uses (sphere centres and radii [mm])."""
     shapes = {str(params["shape"])} | ({str(BED_SHAPE)} if rig == "drop" else set())
     numerics = {k: cfg["numerics"][k] for k in PHYSICS_NUMERICS}
-    if cfg["numerics"]["rolling_model"] != DEFAULT_ROLLING:
-        numerics["rolling_model"] = cfg["numerics"]["rolling_model"]
+    for key, default in (("rolling_model", DEFAULT_ROLLING), ("wall_spin", DEFAULT_WALL_SPIN)):
+        if cfg["numerics"][key] != default:
+            numerics[key] = cfg["numerics"][key]
     out = {"materials": {n: {k: m[k] for k in PHYSICS_MATERIAL} for n, m in cfg["materials"].items()},
            "numerics": numerics,
            "clumps_mm": {s: cfg["clumps"][s]["spheres_mm"] for s in sorted(shapes)}}

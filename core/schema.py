@@ -6,7 +6,7 @@ value, so the user sees exactly which field to fix.
 """
 import math
 
-from core.names import ROLLING_MODELS, SCALED_RIGS, SURFACES
+from core.names import ROLLING_MODELS, SCALED_RIGS, SURFACES, WALL_SPINS
 
 
 class ConfigError(ValueError):
@@ -183,7 +183,7 @@ SPEC = Table({
     "clumps": Table(each=CLUMP, key_pattern=_positive_int_key),
     "numerics": Table({"source": SRC, "dt_rayleigh_fraction": Num(0.01, 0.5), "rolling_stiffness_factor": POS,
                        "clump_discretization": Num(5, 200, integer=True), "gravity_m_s2": POS,
-                       "rolling_model": Str(ROLLING_MODELS)}),
+                       "rolling_model": Str(ROLLING_MODELS), "wall_spin": Str(WALL_SPINS)}),
     "rigs": Table(RIGS),
     "lab": Table({"source": SRC, "bucket_aor_deg": Num(0.0, 90.0), "bucket_aor_sd_deg": NONNEG,
                   "anchor_aor_deg": Num(0.0, 90.0), "anchor_aor_sd_deg": NONNEG,

@@ -15,10 +15,11 @@ from core.params import child_input
 CFG = config.load()
 
 
-def yade_json(script, run_dir, rig, all_clumps=False, **explicit):
-    """Run tests/yade/<script> under YADE in `run_dir`, prepared as a `rig` run with `explicit`
-    parameters (all clump templates in its set-up with `all_clumps`); return the JSON it prints last."""
-    doc = child_input(CFG, rig, {"profile": "smoke", **explicit}, "t")
+def yade_json(script, run_dir, rig, all_clumps=False, cfg=CFG, **explicit):
+    """Run tests/yade/<script> under YADE in `run_dir`, prepared as a `rig` run of config `cfg` with
+    `explicit` parameters (all clump templates in its set-up with `all_clumps`); return the JSON it
+    prints last."""
+    doc = child_input(cfg, rig, {"profile": "smoke", **explicit}, "t")
     if all_clumps:
         doc["setup"]["clumps_mm"] = {s: c["spheres_mm"] for s, c in CFG["clumps"].items()}
     folder.prepare(run_dir, doc)
@@ -133,3 +134,21 @@ def test_two_wall_surfaces_keep_their_own_rolling_friction(tmp_path):
     assert got["hooked"] == {"steel_plate": 0.03} and "PyRunner" in got["engines"]
     assert got["decel_m_s2"]["acrylic"] == pytest.approx(5 / 7 * 0.1 * g, rel=0.05)
     assert got["decel_m_s2"]["steel_plate"] == pytest.approx(5 / 7 * 0.03 * g, rel=0.05)
+
+
+def test_rolling_at_a_turning_wall_opposes_the_spin_wall_spin_names(tmp_path, config_copy):
+    """wall_spin = "relative": a still kernel on a turning wall is twisted as much as a spinning
+    kernel on a still wall (the law sees the spin relative to the wall); "own": only the kernel's own
+    spin counts (EDEM's standard model, LIGGGHTS' cdt at walls), so the still kernel feels nothing.
+    On a still wall the two agree. The moment grows elastically by kr W dt per step (below its cap)."""
+    own = config.load(config_copy(('wall_spin = "relative"', 'wall_spin = "own"')))
+    for spin, cfg in (("relative", CFG), ("own", own)):
+        got = yade_json("turning_wall.py", tmp_path / spin, "roll", cfg=cfg, ca_roll=1.0)
+        assert got["wall_spin"] == spin and ("PyRunner" in got["engines"]) == (spin == "own")
+        grown = got["kr_n_m_per_rad"] * got["spin_rad_s"] * got["dt_s"] * got["steps"]
+        turning, static = (got["moment_n_m"][k] for k in ("turning", "static"))
+        assert static[0] == pytest.approx(-grown, rel=0.02) and abs(static[1]) + abs(static[2]) < 1e-3 * grown
+        if spin == "relative":                                        # measured: 0.95 grown (the plate tilts)
+            assert turning[0] == pytest.approx(grown, rel=0.1)       # the wall's spin, seen from the kernel
+        else:
+            assert abs(turning[0]) < 0.02 * grown

@@ -67,7 +67,7 @@ class Auger(scene.Rig):
         spin = RotationEngine(ids=list(screw), rotationAxis=self.info["conveying_spin_axis"], angularVelocity=omega,
                               rotateAroundZero=True, zeroPoint=(0, 0, 0), label="screw")
         self.spin = spin
-        run.start(before_newton=[spin])
+        run.start(before_newton=[spin], turning=screw)
         self.slab_lo = np.array([0.0, -half_w, hopper_top - SLAB_M])
         self.slab_hi = np.array([p["intake_length_mm"] * 1e-3, half_w, hopper_top])
         self.per_refill = max(1, int(p["feed_rate_kg_s"] * FEED_S / run.clump_mass))

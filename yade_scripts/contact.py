@@ -36,6 +36,10 @@ YADE dispatches by material class:
 [numerics] rolling_model = "edem_standard" replaces that R by EDEM's lever, the
 distance from the contact point to the kernel's centre of mass (`com_lever`),
 set once per contact by `ComLever` (see there for what it leaves as it is).
+
+[numerics] wall_spin = "own": at a turning wall (the auger's screw) the rolling moment opposes the
+kernel's own spin, as EDEM's standard model and LIGGGHTS' cdt at walls do, instead of its spin
+relative to the wall (YADE's law, "relative"); `OwnSpin`, a per-step hook on the turning walls only.
 """
 import math
 
@@ -112,6 +116,28 @@ def com_lever(i):
         if isinstance(b.shape, Sphere):
             arms.append((p - (O.bodies[b.clumpId].state.pos if b.isClumpMember else b.state.pos)).norm())
     return sum(arms) / len(arms)
+
+
+class OwnSpin:
+    """wall_spin = "own" on the turning walls `ids`. YADE's law adds -kr w_rel dt to a contact's
+    bending moment each step, w_rel the bending part of (angVel2 - angVel1), the wall's spin included;
+    apply() (a PyRunner every step after NewtonIntegrator) adds the wall's share back, -+ kr w_wall dt
+    (minus when the wall is id1), so that the moment grows by -kr dt times the kernel's own spin (sign
+    as the law's); the law's cap mu_r R Fn holds it at the next step."""
+
+    def __init__(self, ids):
+        self.ids = list(ids)
+
+    def apply(self):
+        """Correct the bending moment of every real contact of the turning walls."""
+        dt = O.dt
+        for wid in self.ids:
+            w = O.bodies[wid].state.angVel
+            for i in O.interactions.withBody(wid):
+                if i.isReal and i.phys.kr > 0.0:
+                    n = i.geom.normal
+                    bend = (w - n * n.dot(w)) * (i.phys.kr * dt)
+                    i.phys.momentBend = i.phys.momentBend - bend if i.id1 == wid else i.phys.momentBend + bend
 
 
 class ComLever:

@@ -61,6 +61,10 @@ class Run:
         """[numerics] rolling_model of the run (absent from params.json at its default)."""
         return self.setup["numerics"].get("rolling_model", names.DEFAULT_ROLLING)
 
+    def wall_spin(self):
+        """[numerics] wall_spin of the run (absent from params.json at its default)."""
+        return self.setup["numerics"].get("wall_spin", names.DEFAULT_WALL_SPIN)
+
     def setup_contacts(self, extra_radii=()):
         """Materials, fixed time step and rolling stiffness from the kernel template.
 
@@ -108,11 +112,12 @@ class Run:
             O.bodies[i].state.mass = m
         return cid
 
-    def start(self, before_newton=(), after_newton=()):
+    def start(self, before_newton=(), after_newton=(), turning=()):
         """Install the engine chain.
 
         Corn-wall rolling friction is native for the first wall surface added;
-        surfaces with another mu_r get the per-step WallRolling hook.
+        surfaces with another mu_r get the per-step WallRolling hook. `turning`: ids
+        of the walls an engine turns (the auger's screw), for [numerics] wall_spin.
         """
         import __main__
         krot = self.derived["krot_n_m_per_rad"]
@@ -129,6 +134,10 @@ class Run:
         if edem:
             __main__.STUDY_LEVER = contact.ComLever(self.p["cc_roll"], native, self.walls)
             hook.insert(0, PyRunner(command="STUDY_LEVER.apply()", iterPeriod=contact.LEVER_PERIOD, label="com_lever"))
+        spin = self.wall_spin()
+        if spin == "own" and turning:
+            __main__.STUDY_SPIN = contact.OwnSpin(turning)
+            hook.append(PyRunner(command="STUDY_SPIN.apply()", iterPeriod=1, label="own_spin"))
         g = self.setup["numerics"]["gravity_m_s2"]
         O.engines = ([ForceResetter(),
                       InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb()], label="collider"),
@@ -137,7 +146,7 @@ class Run:
                      + [NewtonIntegrator(gravity=(0, 0, -g), damping=0.0, label="newton")]
                      + hook + list(after_newton))
         self.derived.update(wall_mu_r_native=native, wall_mu_r_hooked={s: m for s, m in mu.items() if m != native},
-                            rolling_model=model)
+                            rolling_model=model, wall_spin=spin)
 
     # ------------------------------------------------------------ running
     @staticmethod
