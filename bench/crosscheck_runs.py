@@ -14,7 +14,7 @@ import numpy as np
 from bench import crosscheck
 from core import layout, names, result_schema
 from core.jsonio import read_json, write_json
-from core.params import child_input
+from core.params import child_input, mass_flow_only
 from core.schema import ConfigError
 from runs.launch import run_many
 
@@ -44,7 +44,7 @@ def docs(cfg, profile, shape, rpms, seeds, sets):
         for seed in seeds:
             name = f"{rpm:g}_seed{seed}"
             out[name] = child_input(cfg, "auger", {"profile": profile, "shape": int(shape), "seed": int(seed),
-                                                   "rpm": float(rpm), **sets, "keep_pile": "no"}, name)
+                                                   "rpm": float(rpm), **sets, **mass_flow_only(cfg)}, name)
     return out
 
 
@@ -88,7 +88,7 @@ def validation_twins(cfg, root, specs, jobs, log=print):
         log(f"[validate] rolling_model = {cfg['numerics']['rolling_model']}: LIGGGHTS has {SHARED_ROLLING} only, "
             "so no code-to-code check")
         return
-    docs = {f"liggghts_{name[len('auger_'):]}": child_input(cfg, rig, {**explicit, "keep_pile": "no"}, name)
+    docs = {f"liggghts_{name[len('auger_'):]}": child_input(cfg, rig, {**explicit, **mass_flow_only(cfg)}, name)
             for name, (rig, explicit) in specs.items() if rig == "auger"}
     log(f"[validate] the {len(docs)} auger runs again in LIGGGHTS (code-to-code check)")
     done = liggghts_runs(docs, Path(root) / layout.VALIDATION, cfg["runner"]["run_timeout_s"], root, jobs)

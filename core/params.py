@@ -158,6 +158,12 @@ def child_input(cfg, rig, explicit, run_id, script=None):
             "config_hash": cfg["_hash"], "physics_hash": physics_hash(params, physics)}
 
 
+def mass_flow_only(cfg):
+    """Explicit parameters of an auger run for the mass flow alone: no pile kept, and the rig's own
+    pile masses (unused then), so that its physics hash does not follow a profile's pile."""
+    return {"keep_pile": "no", "pile_masses_kg": cfg["rigs"]["auger"]["pile_masses_kg"]}
+
+
 def steel_from_acrylic(cfg, ca_stat, ca_roll):
     """cs_/cp_ friction of the auger pairs derived from a calibrated corn-acrylic set (T2 notes a, b)."""
     f = cfg["steel_from_acrylic"]

@@ -9,7 +9,7 @@ beside the run's own fit.
 """
 from core.config import rig_values
 from core.schema import ConfigError
-from core.params import child_input
+from core.params import child_input, mass_flow_only
 from postproc import massflow
 from postproc.validation import speeds
 
@@ -50,7 +50,7 @@ def docs(cfg, profile, shape=2, only=None, rpms=None):
         for rpm in (r for r in lab_speeds if not rpms or r in rpms):
             run = f"{name}_{rpm}"
             out[run] = child_input(cfg, "auger", {"profile": profile, "shape": int(shape), "rpm": float(rpm),
-                                                  "keep_pile": "no", **explicit}, run)
+                                                  **mass_flow_only(cfg), **explicit}, run)
     return out
 
 
