@@ -30,7 +30,8 @@
   floor = plate top. heap_saturation flags a material-limited heap (a flat
   top reaching the plate edge instead of a heap: the angle then reads the top).
 - pile_angle (auger pile): ring profile (surface.radial_surface) around the
-  volume-weighted (= mass-weighted, one density) xy centroid; base radius =
+  volume-weighted (= mass-weighted, one density) xy centroid; a heap's margins are
+  PILE_TOE_M, so its flank ends above the single layer of kernels lying flat around it; base radius =
   where the fitted flank meets the floor (the grain's extent for a flat pile). Heights read the highest point of
   each cell, so the fitted line sits up to half a cell outward (base radius).
 """
@@ -39,6 +40,10 @@ import numpy as np
 from postproc import surface
 
 KERNEL_DIAMETER_M = 8e-3                          # §DEM corn particle definition
+PILE_TOE_M = 1.25 * KERNEL_DIAMETER_M              # [m] margins of a heap (crest >= 3 x this): its flank ends above the
+                                                  # one layer of kernels lying flat around it, which reads one kernel
+                                                  # diameter high, so a toe at exactly that height moved a 1.5 kg
+                                                  # heap's angle by 2 deg for a 0.03 mm shift of the floor (stop 17)
 LAB_TUBE_RADIUS_M = 15.7e-3 / 2                   # §Anchor-lifted AOR test: anchor tube
 SIDES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
 
@@ -66,10 +71,11 @@ def slope_angle(s, h, exclude_top=KERNEL_DIAMETER_M, exclude_toe=KERNEL_DIAMETER
                 intercept=float(intercept), r2=float(r2), used=used, sloping=sloping, method=method)
 
 
-def _flank_fit(s, h):
-    """slope_angle over the flank (see module doc); the dict also holds the profile s, h [m]."""
+def _flank_fit(s, h, margin=None):
+    """slope_angle over the flank (see module doc), with top and toe margins `margin` [m] (None: one
+    kernel diameter, or a quarter of the crest if less); the dict also holds the profile s, h [m]."""
     h = np.asarray(h, float)
-    margin = min(KERNEL_DIAMETER_M, 0.25 * h.max())
+    margin = min(KERNEL_DIAMETER_M, 0.25 * h.max()) if margin is None else margin
     crest = int(np.argmax(h))
     toe = np.flatnonzero(h[crest:] <= margin)
     flank = np.zeros(h.size, bool)
@@ -203,6 +209,7 @@ def pile_angle(centers, radii, axis_xy=None, floor=0.0, cell=5e-3):
         axis_xy = np.average(c[:, :2], axis=0, weights=r ** 3)
     extent = np.max(np.hypot(*(c[:, :2] - axis_xy).T) + r)
     edges = _edges(0.0, extent + cell, cell)
-    fit = _flank_fit(_centres(edges), surface.radial_surface(c, r, axis_xy, edges, floor))
+    h = surface.radial_surface(c, r, axis_xy, edges, floor)
+    fit = _flank_fit(_centres(edges), h, PILE_TOE_M if h.max() >= 3 * PILE_TOE_M else None)
     base = -fit["intercept"] / fit["slope"] if fit["slope"] < 0 else extent     # flat: the grain's extent
     return dict(angle_deg=fit["angle_deg"], height_m=float(fit["h"].max()), base_radius_m=float(base), fit=fit)

@@ -185,6 +185,18 @@ def test_pile_angle_of_a_cone(angle_deg):
     assert angles.pile_angle(c, r, axis_xy=axis)["angle_deg"] == pytest.approx(res["angle_deg"], abs=0.2)
 
 
+def test_a_low_heap_ringed_by_one_flat_layer_reads_its_flank_whatever_the_floor_offset():
+    """A 9.5 deg heap 38 mm high with an apron of single kernels lying flat (one kernel diameter high,
+    as around the default run's 1.5 kg heap): the flank stops above the apron, so a floor read 0.05 mm
+    lower (the kernels' overlap with the plate) does not move the angle."""
+    t, base = math.tan(math.radians(9.5)), 0.25
+    g = np.arange(-0.3, 0.3 + 1e-9, 8e-3)
+    cone = layer(g, g, lambda x, y: np.maximum((base - np.hypot(x, y)) * t - R, R), jitter=1e-5,
+                 keep=lambda x, y: np.hypot(x, y) <= 0.3)
+    for floor in (0.0, -5e-5):
+        assert angles.pile_angle(*cone, floor=floor)["angle_deg"] == pytest.approx(9.5, abs=TOL_DEG)  # toe at 8 mm: 6.2
+
+
 # ---------------------------------------------------------------- saturation, flank length
 
 QUICK_HALF = 40e-3                                # quick-profile anchor plate half side [m]
