@@ -234,6 +234,9 @@ def assumptions_section(study):
                  "(Table 2 parameters); the fit window: the same series fitted by the steady rule over shorter "
                  "windows and by a line over its last window alone (n/a: the rule never held)")
 
+SPIN_WORDS = {"relative": "spin relative to the screw", "own": "own spin too"}
+
+
 def crosscheck_section(study):
     """./study crosscheck auger: YADE beside LIGGGHTS 3.8 on the same auger and parameters."""
     c = study.need("crosscheck")
@@ -250,7 +253,9 @@ def crosscheck_section(study):
                   "LIGGGHTS R²", "YADE kernels (max)", "LIGGGHTS kernels (max)", "YADE vol. eff.",
                   "LIGGGHTS vol. eff.", "YADE CPU (h)", "LIGGGHTS CPU (h)"], rows,
                  f"Code-to-code check: ./study crosscheck auger --profile {c['profile']} --shape {c['shape']} "
-                 f"(seeds {c['seeds']}{sets}); mean ± seed sd")
+                 f"(seeds {c['seeds']}{sets}); mean ± seed sd. At the turning screw LIGGGHTS' rolling opposes "
+                 f"each kernel's own spin, YADE's here its {SPIN_WORDS[study.cfg['numerics']['wall_spin']]} "
+                 "([numerics] wall_spin)")
 
 SECTIONS = (("Numbers the paper leaves open", open_numbers), ("Materials and parameters", materials),
             ("Design of experiments", design), ("Shape comparison", shapes_section),

@@ -229,6 +229,7 @@ def test_report_shows_the_crosscheck_and_the_auger_assumptions(tmp_path, cfg):
     assert cross[1][:4] == ["250", f"{fmt(1.15)} ± {fmt(np.std([1.1, 1.2], ddof=1))}",
                             f"{fmt(1.45)} ± {fmt(np.std([1.4, 1.5], ddof=1))}", fmt(100 * 0.3 / 1.15)]
     assert cross[1][4].startswith("differ") and cross[1][-2:] == [fmt(1.0), fmt(0.1)]
+    assert "YADE's here its spin relative to the screw" in html.unescape(page)      # the config's wall_spin
     rows = table_starting(page, "./study auger-assumptions")
     assert rows[1][:3] == ["hopper_100", "hopper head 100 mm", "250"] and rows[1][9] == fmt(-34.2)
     assert rows[1][7] == fmt(1.1)
