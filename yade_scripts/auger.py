@@ -148,10 +148,10 @@ class Auger(scene.Rig):
         t, m = massflow.resample(self.t_series, self.m_series, self.p["sample_hz"])
         return massflow.steady_since(t, m, self.p["steady_window_s"], self.p["steady_tol"]) is not None
 
-    def take_pile(self, counted, **settled):
-        """Snapshot and angle of the pile on the plate (kernels at rest and touching, not in flight);
-        `settled` (settled_s [s], at_rest_share) is recorded for a pile measured after settling."""
-        pile = [i for i in counted if O.bodies[i].state.pos[2] < -self.R
+    def take_pile(self, members, **settled):
+        """Snapshot and angle of the pile on the plate: those of the kernels `members` at rest and touching,
+        not in flight; `settled` (settled_s [s], at_rest_share) is recorded for a pile measured after settling."""
+        pile = [i for i in members if O.bodies[i].state.pos[2] < -self.R
                 and O.bodies[i].state.vel.norm() < IN_FLIGHT_M_S and bed.touching(i)]
         name = f"{self.targets[len(self.piles)]:.6g}"
         if not pile:                                        # everything discharged is still in the air
