@@ -10,15 +10,20 @@ from postproc import massflow
 from core import config
 
 
-def test_turning_screw_conveys_corn_and_piles_it(tmp_path):
-    """keep_pile = "settled": the 0.02 kg pile is taken as poured, the last (0.05 kg) is closed at its
-    mass (later kernels are not added), left to come to rest and measured at rest."""
-    r = run_rig(tmp_path / "a", "auger", "rpm=250", "keep_pile=settled", shape=1)
-    _, m = np.array(r["mass_series"]).T
+def test_turning_screw_conveys_corn_until_steady_and_piles_it(tmp_path):
+    """One run (keep_pile = "settled", cap 3 s): it stops once the 4 Hz flow is steady, fitted after the
+    first discharge; the 0.02 kg pile is taken as poured, the last (0.05 kg) is closed at its mass (later
+    kernels are not added), left to come to rest after the flow and measured at rest."""
+    r = run_rig(tmp_path / "a", "auger", "rpm=250", "keep_pile=settled", "time_cap_s=3.0", shape=1)
+    t, m = np.array(r["mass_series"]).T
     assert r["mass_discharged_kg"] > 0.1
     assert np.all(np.diff(m) >= 0) and m[-1] > m[len(m) // 2] > 0     # grows with time
     assert r["mass_flow_kg_s"] > 0 and r["capacity_estimate_kg_s"] > r["mass_flow_kg_s"]
     assert r["n_clumps_max"] > 0 and r["scale"]["tube_inner_diameter_mm"] == [100.0, 60.0]
+    assert r["steady"] and r["fit_method"] == "steady" and r["t_end_s"] < 2.5
+    w0, w1 = r["fit_window_s"]
+    assert t[m > 0][0] < w0 and w1 == pytest.approx(t[-1])          # the fit starts after the first discharge
+    assert r["mass_flow_kg_s"] == pytest.approx(np.polyfit(t[t >= w0], m[t >= w0], 1)[0])
     poured, settled = r["piles"]["0.02"], r["piles"]["0.05"]
     assert "settled_s" not in poured and 0.0 <= poured["aor_deg"] < 60.0 and poured["n_kernels"] > 0
     assert settled["at_rest_share"] >= 0.99 and settled["settled_s"] > 0
@@ -38,15 +43,6 @@ def test_screw_from_a_users_stl_in_mm_conveys_corn(tmp_path):
     used = meshio.read(tmp_path / "u" / "geometry_screw.vtk")
     assert len(used.cells_dict["triangle"]) == len(triangles)
     assert np.abs(used.points).max() == pytest.approx(np.abs(points).max(), rel=1e-6)     # metres again
-
-
-def test_run_stops_once_the_flow_is_steady(tmp_path):
-    r = run_rig(tmp_path / "q", "auger", "rpm=250", "keep_pile=no", "time_cap_s=3.0", shape=1)
-    assert r["steady"] and r["fit_method"] == "steady" and r["t_end_s"] < 2.5
-    t, m = np.array(r["mass_series"]).T
-    w0, w1 = r["fit_window_s"]
-    assert t[m > 0][0] < w0 and w1 == pytest.approx(t[-1])          # the fit starts after the first discharge
-    assert r["mass_flow_kg_s"] == pytest.approx(np.polyfit(t[t >= w0], m[t >= w0], 1)[0])
 
 
 def test_standing_screw_conveys_nothing(tmp_path):
