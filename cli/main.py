@@ -111,10 +111,14 @@ def cmd_design(cfg, args):
     print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core; "
           "per run: its share of a shared fill included):")
     for (test, shape), h in per_run.items():
-        print(f"  {test:6s} {shape:>2}-sphere: {h:6.3f} core-h per run x {prof['doe_points']}")
+        print(f"  {test:6s} {shape:>2}-sphere: {h:6.3f} core-h per run x {len(dsg) + reps} "
+              f"({len(dsg)} points + {reps} replicates)")
     cores = os.cpu_count() or 1
     print(f"  total {total:.2f} core-h: {total / cores:.2f} h on this machine ({cores} cores), "
           f"{total / 64:.2f} h on 64 cores")
+    verify = reps * sum(max(h for (t, _), h in per_run.items() if t == test) for test in {t for t, _ in per_run})
+    print(f"  then ./study validate: {reps} verification runs per test at the optimum, at most {verify:.2f} core-h, "
+          "and the auger (not estimated here: README, Validation, gives its measured CPU time per speed)")
     ratios = cost.reference_ratios(cfg, 2)
     for label, scale in (("estimated", None), ("scaled by the reference runs", ratios)):
         if scale is None or scale:

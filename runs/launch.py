@@ -9,6 +9,7 @@ from pathlib import Path
 from core import names
 from core.config import ROOT
 from runs import folder, procs
+from runs.progress import eta_text
 from runs.tables import write_table
 
 SCRIPTS = ROOT / "yade_scripts"
@@ -90,7 +91,7 @@ def run_many(docs, base, timeout, root, jobs=1, label="run", log=print):
             name, elapsed = running[future], time.monotonic() - t0
             codes[name] = future.result()
             log(f"[{label}] {len(codes)}/{len(docs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}"
-                f"; elapsed {elapsed / 60:.1f} min, ETA {elapsed / k * (len(todo) - k) / 60:.1f} min")
+                f"; {eta_text(elapsed, k, len(todo), jobs)}")
     except BaseException:      # interrupted (a signal's KeyboardInterrupt or SystemExit): queued runs never start
         pool.shutdown(wait=True, cancel_futures=True)
         raise

@@ -23,6 +23,7 @@ from core.names import TESTS
 from core.params import NOT_COMPARED
 from core.schema import ConfigError
 from runs import folder, launch
+from runs.progress import eta_text
 from core.params import child_input
 from runs.tables import read_table, write_table
 
@@ -117,18 +118,16 @@ def run_job(test, table, line, root, run_dir, timeout):
 class Progress:
     """Prints runs done / failed / total, elapsed time and ETA."""
 
-    def __init__(self, total, stream=sys.stdout, label="run"):
-        self.total, self.t0, self.stream, self.label = total, time.time(), stream, label
+    def __init__(self, total, stream=sys.stdout, label="run", workers=1):
+        self.total, self.t0, self.stream, self.label, self.workers = total, time.time(), stream, label, workers
         self.last = None
 
     def show(self, done, failed):
         if (done, failed) == self.last:
             return
         self.last = (done, failed)
-        el = time.time() - self.t0
-        eta = el / done * (self.total - done - failed) if done else float("nan")
-        self.stream.write(f"[{self.label}] {done}/{self.total} done, {failed} failed, elapsed {el / 60:.1f} min, "
-                          f"ETA {'?' if eta != eta else f'{eta / 60:.1f} min'}\n")
+        eta = eta_text(time.time() - self.t0, done, self.total - failed, self.workers)
+        self.stream.write(f"[{self.label}] {done}/{self.total} done, {failed} failed, {eta}\n")
         self.stream.flush()
 
 
@@ -199,7 +198,7 @@ def run_stage(cfg, jobs, runner, retries, out, label):
     pending = [j for j in jobs if not is_done(j, cfg)]
     what = "runs in the design" if label == "run" else "shared fills"
     out.write(f"[{label}] {len(jobs)} {what}, {len(jobs) - len(pending)} already done, {len(pending)} to run\n")
-    bar = Progress(len(pending), out, label)
+    bar = Progress(len(pending), out, label, runner.jobs_n)
     finished = set()
     for attempt in range(retries + 1):
         if not pending:
