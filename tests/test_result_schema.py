@@ -33,7 +33,7 @@ GOOD = {   # transcribed from yade_scripts/*.py (RUN.finish / measure) and bed.s
     "anchor": {"aor_deg": 27.0, "aor_positions_deg": [26.0, 27.5, 27.0, 27.5], "aor_fit_methods": ["flank"] * 4,
                "saturated": False, "saturation_reason": None, "apex_height_mm": 30.0, "available_mm": 60.0,
                "flank_len_kernels": 3.5,
-               "mse_deg2": 4.1, "heap_mass_kg": 0.05, "n_clumps": 180, **FILL, "lift_sim_time_s": 0.8,
+               "mse_deg2": 4.1, "heap_mass_kg": 0.05, "n_clumps": 180, **FILL, "lift_sim_time_s": 0.8, "lift_ended_by": "free", "heap_free_s": 0.7,
                "heap_stopped_by": "time_cap"},
     "auger": {"rpm": 250, "mass_flow_kg_s": 1.9, "mass_flow_r2": 0.99, "fit_window_s": [0.4, 1.0],
               "fit_method": "steady", "steady": True,

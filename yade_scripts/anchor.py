@@ -2,8 +2,9 @@
 
 Acrylic cylinder loosely filled around and over the anchor (square plate
 with a low wall around its edge and a central tube) the same way as the
-bucket. The anchor is lifted at lift_speed_m_s until its plate is
-lift_clearance_mm above the fill; the grain held on it forms a heap. The rest
+bucket. The anchor is lifted at lift_speed_m_s until the grain held on its plate
+stands free of the bed (lift_until = "free") or its plate is lift_clearance_mm above
+the fill; the grain held on it forms a heap. The rest
 of the bed can no longer touch the heap and is removed, the heap settles
 (KE/mass < ke_stop, or time_cap_s), and its angle is read at the 4 sides
 (+x, +y, -x, -y) from side-view silhouettes between the tube and the plate
@@ -21,6 +22,7 @@ from postproc import angles, mse, surface
 from yade_scripts import bed, scene
 
 FILL_CELL_M = 5e-3           # [m] ring width of the fill-height reading (the bucket's cell)
+FREE_S = 0.1                 # [s] the heap stands free of the bed this long before a "free" lift ends (3 mm at 30 mm/s)
 
 
 class Anchor(scene.Rig):
@@ -64,18 +66,39 @@ class Anchor(scene.Rig):
                 "fill_stopped_by": fill_stop, "fill_sim_time_s": O.time}
 
     def lift_anchor(self):
-        """Lift the anchor at lift_speed_m_s until its plate is lift_clearance_mm above the fill."""
+        """Lift the anchor at lift_speed_m_s until its plate is lift_clearance_mm above the fill or, with
+        lift_until = "free", as soon as the heap has stood free of the bed for FREE_S (no kernel on the plate
+        touching one off it; a kernel on the plate cannot reach the cylinder wall): lifting further only moves
+        the heap at constant speed, out of the bed's reach. Either way heap_free_s records from when on [s
+        of the lift] the heap stood free (None: the bed still touched it when it was removed)."""
         run, speed = self.scene, self.p["lift_speed_m_s"]
         self.lift.velocity = speed
-        t_lift = O.time
+        t_lift, free_since = O.time, None
         chunk = max(1, int(0.01 / O.dt))
         self.plate_z = rigs.ANCHOR_PLATE_Z
         while self.plate_z < self.lift_to:
             run.advance(chunk)
-            run.check_time("lifting")
             self.plate_z = rigs.ANCHOR_PLATE_Z + (O.time - t_lift) * speed
+            contacts = self.heap_bed_contacts()
+            free_since = (O.time if free_since is None else free_since) if contacts == 0 else None
+            run.check_time(f"lifting ({contacts} heap-bed contacts)")
+            if self.p["lift_until"] == "free" and free_since is not None and O.time - free_since >= FREE_S:
+                break
         self.lift.velocity = 0.0
         self.lift_time = O.time - t_lift
+        self.lift_ended_by = "height" if self.plate_z >= self.lift_to else "free"
+        self.heap_free_s = None if free_since is None else free_since - t_lift
+
+    def heap_bed_contacts(self):
+        """Real contacts between a kernel on the plate (on_anchor) and a kernel off it."""
+        kernels = set(self.kernels)
+        on = {i for i in kernels if self.on_anchor(*O.bodies[i].state.pos)}
+        n = 0
+        for it in O.interactions:
+            if it.isReal:
+                a, b = (bed.kernel_of(i, kernels) for i in (it.id1, it.id2))
+                n += a is not None and b is not None and (a in on) != (b in on)
+        return n
 
     def on_anchor(self, x, y, z):
         return abs(x) < self.half + 0.01 and abs(y) < self.half + 0.01 and z > self.plate_z
@@ -105,7 +128,8 @@ class Anchor(scene.Rig):
                 "aor_fit_methods": [f["method"] for f in fit["fits"]],
                 "mse_deg2": mse.anchor_mse(fit["angles_deg"], self.scene.lab["anchor_aor_deg"]),
                 "heap_mass_kg": bed.total_mass(self.heap), "n_clumps": len(self.heap), **self.filled,
-                "lift_sim_time_s": self.lift_time, "heap_stopped_by": self.stopped_by}
+                "lift_sim_time_s": self.lift_time, "lift_ended_by": self.lift_ended_by,
+                "heap_free_s": self.heap_free_s, "heap_stopped_by": self.stopped_by}
 
     def save(self, result):
         """Particle and rig VTK files, result.json."""

@@ -14,8 +14,13 @@ COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enoug
 
 def pour(run, inside, lo, hi, n, existing=None):
     """Place `n` kernels by random sequential addition (yade_scripts.fill), clear
-    of the `existing` (centres, radii) spheres, and append them; returns their ids."""
+    of the `existing` (centres, radii) spheres, and append them in space-filling curve order
+    (fill.spatial_order: neighbours at nearby body ids; a quick bucket steps 1.18x faster than in
+    placing order, README Performance); returns their ids."""
     pos, quats = fill.place(run.template, inside, lo, hi, n, run.rng, existing)
+    if len(pos):
+        order = fill.spatial_order(pos, 2 * run.template[:, 3].max())
+        pos, quats = pos[order], quats[order]
     return [run.add_clump(tuple(p), Quaternion(*map(float, q))) for p, q in zip(pos, quats)]
 
 
@@ -125,6 +130,13 @@ def touching(i):
     """Kernel `i` has at least one real contact (it is not in free flight)."""
     b = O.bodies[i]
     return any(it.isReal for m in (b.shape.members if b.isClump else [i]) for it in O.interactions.withBody(m))
+
+
+def kernel_of(body_id, kernels):
+    """The kernel (clump or lone sphere) among `kernels` that body `body_id` belongs to, else None (a wall)."""
+    b = O.bodies[body_id]
+    k = b.clumpId if b.isClumpMember else body_id
+    return k if k in kernels else None
 
 
 def member_counts(ids):
