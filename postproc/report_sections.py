@@ -115,12 +115,16 @@ def design(study):
     planned = (points + reps) * len(prof["shapes"]) * len(TESTS)
     flagged = {k: int(runs[k].fillna(False).astype(bool).sum()) if k in runs else 0
                for k in ("saturated", "flank_too_short")}
+    lifted = runs[runs["test"] == "anchor"] if "lift_ended_by" in runs else runs.iloc[:0]   # runs that record it
+    flagged["not_free"] = int(lifted["heap_free_s"].isna().sum()) if "heap_free_s" in lifted else len(lifted)
     return (para(f"{points} design points (design.csv) and {reps} replicates at the centre of the bounds, shapes "
                  f"{sorted(runs['shape'].unique().tolist())}, {len(runs)} finished runs of {planned} planned "
                  "(runs.csv).")
             + para(f"Flagged: {flagged['saturated']} anchor runs whose heap is limited by its material (saturated) "
                    f"and {flagged['flank_too_short']} bucket runs whose flank is too short to fit; their angles are "
-                   "kept in the analysis and should not be read as angles of repose.",
+                   f"kept in the analysis and should not be read as angles of repose. {flagged['not_free']} anchor "
+                   "runs ended their lift while the bed still touched the heap (heap_free_s empty: a larger "
+                   "lift_clearance_mm would let the heap stand free before the bed is removed).",
                    note=any(flagged.values()))
             + table(["Test", "Shape", "Runs", "CPU h per simulation", "CPU h of the shared fill", "CPU h total"],
                     [(r.test, int(r.shape), int(r.runs), r.cpu_h_mean, getattr(r, "fill_cpu_h", 0.0), r.cpu_h_total)

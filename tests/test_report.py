@@ -276,3 +276,15 @@ def test_an_empty_calibrated_set_names_the_closest_sampled_set(tmp_path, cfg):
     jsonio.write_json(root / "analysis/calibration.json", cal)
     section = html.unescape(calibrated_section(Study(cfg, root)))
     assert "closest sampled set" not in section and "surrogate's sd). The desirability optimum lies" in section
+
+
+def test_anchor_runs_whose_heap_never_stood_free_are_counted(tmp_path, cfg):
+    root = tmp_path / "smoke"
+    make_results(root, cfg)
+    runs = pd.read_csv(root / "runs.csv")
+    anchor = runs["test"] == "anchor"
+    runs.loc[anchor, "lift_ended_by"] = "height"
+    runs.loc[anchor, "heap_free_s"] = [2.5, None, 3.0, None, None, 1.0]     # 3 of 6 touched the bed to the end
+    runs.to_csv(root / "runs.csv", index=False)
+    page = build_report(cfg, root).read_text()
+    assert "3 anchor runs ended their lift while the bed still touched the heap" in page
