@@ -12,22 +12,23 @@ from physics import fill
 COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enough for random addition)
 
 
-def pour(run, inside, lo, hi, n, existing=None):
+def pour(run, inside, lo, hi, n, existing=None, curve_order=False):
     """Place `n` kernels by random sequential addition (yade_scripts.fill), clear
-    of the `existing` (centres, radii) spheres, and append them in space-filling curve order
-    (fill.spatial_order: neighbours at nearby body ids; a quick bucket steps 1.18x faster than in
-    placing order, README Performance); returns their ids."""
+    of the `existing` (centres, radii) spheres, and append them (in space-filling curve order with
+    `curve_order`: fill.spatial_order); returns their ids."""
     pos, quats = fill.place(run.template, inside, lo, hi, n, run.rng, existing)
-    if len(pos):
+    if curve_order and len(pos):
         order = fill.spatial_order(pos, 2 * run.template[:, 3].max())
         pos, quats = pos[order], quats[order]
     return [run.add_clump(tuple(p), Quaternion(*map(float, q))) for p, q in zip(pos, quats)]
 
 
 def pour_or_load(run, inside, lo, hi, n):
-    """Kernels of the rig's fill: `n` poured (pour) or, when run.p["fill_file"] names a
-    saved fill, that fill's kernels where they settled (load_fill)."""
-    return load_fill(run, run.p["fill_file"]) if run.p["fill_file"] else pour(run, inside, lo, hi, n)
+    """Kernels of the rig's fill: `n` poured in space-filling curve order (neighbours at nearby body
+    ids: a quick bucket steps 1.18x faster than in placing order, README Performance) or, when
+    run.p["fill_file"] names a saved fill, that fill's kernels where they settled (load_fill)."""
+    return load_fill(run, run.p["fill_file"]) if run.p["fill_file"] else pour(run, inside, lo, hi, n,
+                                                                              curve_order=True)
 
 
 def save_fill(run, ids, path):
