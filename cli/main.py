@@ -100,7 +100,6 @@ def cmd_design(cfg, args):
     from doe import cost, design
     root = layout.results_dir(args.profile)
     dsg, tables = design.write(cfg, args.profile, root)
-    prof = cfg["profiles"][args.profile]
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
     reps = config.replicates(cfg, args.profile)
