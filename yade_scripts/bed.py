@@ -15,12 +15,18 @@ COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enoug
 def pour(run, inside, lo, hi, n, existing=None, curve_order=False):
     """Place `n` kernels by random sequential addition (yade_scripts.fill), clear
     of the `existing` (centres, radii) spheres, and append them (in space-filling curve order with
-    `curve_order`: fill.spatial_order); returns their ids."""
+    `curve_order`: in_curve_order); returns their ids."""
     pos, quats = fill.place(run.template, inside, lo, hi, n, run.rng, existing)
     if curve_order and len(pos):
-        order = fill.spatial_order(pos, 2 * run.template[:, 3].max())
+        order = in_curve_order(run, pos)
         pos, quats = pos[order], quats[order]
     return [run.add_clump(tuple(p), Quaternion(*map(float, q))) for p, q in zip(pos, quats)]
+
+
+def in_curve_order(run, centres):
+    """Indices that put kernel `centres` (n, 3) [m] in space-filling curve order (fill.spatial_order) on
+    cubes of the kernel's largest member sphere diameter."""
+    return fill.spatial_order(centres, 2 * run.template[:, 3].max())
 
 
 def pour_or_load(run, inside, lo, hi, n):
@@ -37,7 +43,7 @@ def save_fill(run, ids, path):
     curve order (fill.spatial_order): a run that loads them steps faster than in pouring order
     (README, Performance)."""
     centre = np.array([tuple(O.bodies[i].state.pos) for i in ids]).reshape(-1, 3)
-    ids = [ids[k] for k in fill.spatial_order(centre, 2 * run.template[:, 3].max())]
+    ids = [ids[k] for k in in_curve_order(run, centre)]
     c, r = spheres(ids)
     owner = np.repeat(np.arange(len(ids)), member_counts(ids))
     tmp = path.with_name(path.stem + ".tmp.npz")
