@@ -29,9 +29,14 @@ def _unit(X, bounds):
     return (X[list(bounds)].to_numpy(dtype=float) - lo) / (hi - lo)
 
 
-def _models(X, Y, bounds, seed):
-    """{response: GP surrogate} of Y {response: (n,)} at X; seed seeds the optimizer restarts."""
-    return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), bounds, seed) for r, y in Y.items()}
+def _models(X, Y, bounds, seed, seed_sd):
+    """{response: GP surrogate} of Y {response: (n,)} at X; seed seeds the optimizer restarts; each
+    GP's white noise starts at the response's seed_sd and may not fall below half of it
+    (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed noise and
+    pins the calibrated set to it (synthetic study, tests/test_sequential.py: 7 of 16 seeds within
+    13 runs of the true set without the floor, 10 with it)."""
+    return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), bounds, seed, noise_sd=seed_sd[r])
+            for r, y in Y.items()}
 
 
 def _bands(models, X, targets, seed_sd):
@@ -128,7 +133,7 @@ def propose(X, Y, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
     box has no room: _spread). Distances are in unit
     coordinates weighted by factor relevance (_relevance), so a batch does not spread along a
     factor the responses ignore (an inert ca_roll) instead of the active ones."""
-    return _propose(_models(X, Y, bounds, seed), X, targets, seed_sd, bounds, q, seed, n_candidates)
+    return _propose(_models(X, Y, bounds, seed, seed_sd), X, targets, seed_sd, bounds, q, seed, n_candidates)
 
 
 def _set_size(models, targets, seed_sd, bounds, seed):
@@ -143,7 +148,7 @@ def set_size(X, Y, targets, seed_sd, bounds, seed):
     Returns {"lo": {factor: lo}, "hi": {factor: hi}, "frac": {factor: (hi - lo) / bound range},
     "acceptance": kept fraction of calibrated_set's 20000 uniform points (Generator(seed))};
     lo, hi (factor units) are the 2.5 / 97.5 percentiles of the kept sets, nan if none is kept."""
-    return _set_size(_models(X, Y, bounds, seed), targets, seed_sd, bounds, seed)
+    return _set_size(_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, seed)
 
 
 def _move(a, b):
@@ -223,7 +228,7 @@ def run_rounds(evaluate, bounds, targets, seed_sd, n_init, q, budget, seed, stat
     records = []
     while True:
         r, s = len(records), round_seed(seed, len(records))
-        models = _models(runs[factors], {name: runs[name] for name in responses}, bounds, s)
+        models = _models(runs[factors], {name: runs[name] for name in responses}, bounds, s, seed_sd)
         records.append(_record(r, runs, new, models, targets, seed_sd, bounds, s, [x["set"] for x in records]))
         left = budget - len(runs)
         if records[-1]["converged"] or left <= 0:
