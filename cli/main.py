@@ -118,17 +118,21 @@ def cmd_design(cfg, args):
     verify = reps * sum(max(h for (t, _), h in per_run.items() if t == test) for test in {t for t, _ in per_run})
     print(f"  then ./study validate: {reps} verification runs per test at the optimum, at most {verify:.2f} core-h, "
           "and the auger (not estimated here: README, Validation, gives its measured CPU time per speed)")
-    ratios = cost.reference_ratios(cfg, 2)
-    for label, scale in (("estimated", None), ("scaled by the reference runs", ratios)):
-        if scale is None or scale:
-            lhs, seq = cost.calibration_core_hours(cfg, "paper", 2, scale=scale)
+    paper = cost.paper_calibration(cfg, 2, workers=(cores, 16, 64))
+    write_json(root / layout.COST_ESTIMATE, {"profile": args.profile, "total_core_h": total,
+                                             "per_run_core_h": {f"{t}_s{s}": h for (t, s), h in per_run.items()},
+                                             "paper_calibration": paper})
+    for label, key in (("estimated", "estimated"), ("scaled by the reference runs", "scaled_by_reference_runs")):
+        if paper[key]:
+            lhs, seq = paper[key]["lhs_core_h"], paper[key]["sequential_core_h"]
             print(f"a paper-scale 2-sphere calibration (both tests), {label}: Latin hypercube of "
-                  f"{cfg['profiles']['paper']['doe_points']} points {lhs:.1f} core-h; ./study calibrate (default budget "
-                  f"{cost.SEQUENTIAL_BUDGET} points, fewer when it converges) at most {seq:.1f} core-h; wall time on N "
-                  "workers: " + ", ".join(f"N={n}: {lhs / n:.1f} h vs {seq / n:.1f} h" for n in (cores, 16, 64)))
-    if ratios:
+                  f"{paper['lhs_points']} points {lhs:.1f} core-h; ./study calibrate (default budget "
+                  f"{paper['sequential_budget']} points, fewer when it converges) at most {seq:.1f} core-h; wall time "
+                  "on N workers: " + ", ".join(f"N={n}: {lhs / n:.1f} h vs {seq / n:.1f} h" for n in paper["workers"]))
+    if paper["reference_ratios"]:
         print("  paper-size reference runs (reference/, CPU time as measured, on a machine that may have been "
-              "shared): measured / estimated " + ", ".join(f"{t} {r:.2f}x" for t, r in ratios.items()))
+              "shared): measured / estimated " + ", ".join(f"{t} {r:.2f}x" for t, r in paper["reference_ratios"].items()))
+    print(f"  -> {root / layout.COST_ESTIMATE}")
     return 0
 
 
@@ -377,14 +381,15 @@ def cmd_calibrate(cfg, args):
     top = layout.results_dir(args.profile)
     root = top / "calibrate"
     density = profile_density(cfg, args.profile, args.shape, top)
-    sds, source = calibrate.seed_sd(cfg, top)
-    print(f"[calibrate] {args.shape}-sphere, {args.init} initial points, batches of {q}, budget {args.budget} points "
-          f"(each run on both rigs); seed sd from {source}", flush=True)
     rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, runners.LocalRunner(args.jobs), density,
                               log=lambda m: print(m, flush=True))
     try:
         with owned(root, "./study calibrate"):
-            records = calibrate.calibrate(cfg, args.profile, args.shape, args.budget, q, args.init, root, rounds, sds)
+            sds, source = calibrate.seed_sd(cfg, top, root)
+            print(f"[calibrate] {args.shape}-sphere, {args.init} initial points, batches of {q}, budget {args.budget} "
+                  f"points (each run on both rigs); seed sd from {source}", flush=True)
+            records, versus = calibrate.calibrate(cfg, args.profile, args.shape, args.budget, q, args.init, root,
+                                                  rounds, sds, calibrate.lhs_runs(top, args.shape))
     except KeyboardInterrupt:
         print("[calibrate] interrupted: the runs in flight are stopped; ./study calibrate resumes at this round",
               file=sys.stderr)
@@ -394,6 +399,12 @@ def cmd_calibrate(cfg, args):
           f"{'converged' if last['converged'] else 'budget spent'}; calibrated set: "
           + ", ".join(f"{f} [{last['set']['lo'][f]:.3g}, {last['set']['hi'][f]:.3g}]" for f in last["set"]["lo"])
           + f" -> {root / 'rounds.csv'}")
+    if versus:
+        n = versus["points_to_lhs_tightness"]
+        print(f"[calibrate] the {versus['lhs_points']}-point Latin hypercube in {top} keeps "
+              f"{100 * versus['lhs_set']['acceptance']:.3g} % of the box, these rounds "
+              f"{100 * last['set']['acceptance']:.3g} % at {last['points']} points: "
+              + (f"as tight from {n} points on" if n else "not as tight yet"))
     return 0
 
 

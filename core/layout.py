@@ -13,6 +13,7 @@ REPORT = "report"
 LOGS = "logs"
 RUNS_CSV = "runs.csv"
 DESIGN_CSV = "design.csv"
+COST_ESTIMATE = "cost_estimate.json"   # ./study design's estimate, the paper-scale calibration both ways
 REFERENCE_DIR = ROOT / "reference"   # tracked paper-size reference runs, <rig>_<point>_s<shape>/ (reference/README.md)
 
 

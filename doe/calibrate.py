@@ -5,8 +5,12 @@ run through the same runners and run folders as `./study run`.
 Round r's points are the table batch/<test>_s<shape>_r<rr>.table under results/<profile>/calibrate/,
 run <test>_s<shape>_r<rr>_<i>. A killed calibration resumes at its round: the proposals are
 deterministic for the seed and the runs before them, so the same tables are written again and
-the runner skips every run that finished. rounds.csv: one row per round (points so far, best
-match, calibrated-set interval per factor).
+the runner skips every run that finished. The seed sd the rounds use is fixed at the first start
+(seed_sd.json), so a resume proposes the same points even after ./study analyze has measured the
+replicates since. rounds.csv: one row per round (points so far, best match, calibrated-set interval
+per factor); calibrate.json: the last round, and beside it the calibrated set of the profile's own
+Latin hypercube (results/<profile>/runs.csv, same shape, same seed sd and GP surrogates) with the
+points the rounds needed to be as tight (versus_lhs).
 """
 from pathlib import Path
 
@@ -21,6 +25,7 @@ from runs.launch import RunFailed
 from runs.tables import write_table
 
 RESPONSE = {test: f"{test}_aor_deg" for test in TESTS}
+SEED_SD_JSON = "seed_sd.json"
 
 
 def targets(cfg):
@@ -29,15 +34,53 @@ def targets(cfg):
     return {RESPONSE[t]: (lab[f"{t}_aor_deg"], lab[f"{t}_aor_sd_deg"]) for t in TESTS}
 
 
-def seed_sd(cfg, root):
-    """({response: seed-to-seed sd [deg]}, where from): the replicates of ./study analyze when they
-    exist (analysis/calibration.json), else the lab sd (a conservative stand-in)."""
-    path = Path(root) / layout.ANALYSIS / "calibration.json"
+def seed_sd(cfg, top, root):
+    """({response: seed-to-seed sd [deg]}, where from) for the calibration in `root`: the one fixed
+    in root/seed_sd.json at its first start; else the replicates of ./study analyze under `top`
+    (analysis/calibration.json) when they exist, else the lab sd (a conservative stand-in), then
+    fixed in seed_sd.json."""
+    fixed = Path(root) / SEED_SD_JSON
+    if fixed.is_file():
+        doc = jsonio.read_json(fixed)
+        return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
+    path = Path(top) / layout.ANALYSIS / "calibration.json"
     noise = jsonio.read_json(path)["noise"] if path.is_file() else {}
     sds = {r: (noise.get(r) or {}).get("sd") for r in RESPONSE.values()}
-    if all(sd is not None for sd in sds.values()):
-        return sds, f"replicates ({path})"
-    return {r: t[1] for r, t in targets(cfg).items()}, "lab sd (no replicates analysed yet)"
+    source = f"replicates ({path})"
+    if any(sd is None for sd in sds.values()):
+        sds, source = {r: t[1] for r, t in targets(cfg).items()}, "lab sd (no replicates analysed yet)"
+    Path(root).mkdir(parents=True, exist_ok=True)
+    jsonio.write_json(fixed, {"sd": sds, "source": source})
+    return sds, source
+
+
+def lhs_runs(top, shape):
+    """(X factor DataFrame, {response: (n,) angles}) of the shape's Latin hypercube points (point
+    p<k>, replicates left out) in top/runs.csv with both angles, or None without such points."""
+    path = Path(top) / layout.RUNS_CSV
+    if not path.is_file():
+        return None
+    runs = pd.read_csv(path)
+    runs = runs[(runs["shape"] == shape) & runs["point"].astype(str).str.startswith("p")]
+    if runs.empty:
+        return None
+    wide = runs.pivot_table(index="point", columns="test", values="aor_deg").reindex(columns=list(TESTS)).dropna()
+    points = runs.drop_duplicates("point").set_index("point").loc[wide.index, list(FACTORS)]
+    return points.reset_index(drop=True), {RESPONSE[t]: wide[t].to_numpy() for t in TESTS}
+
+
+def versus_lhs(records, lhs, targets_, sds, bounds, seed):
+    """The rounds against the Latin hypercube's calibrated set (GP surrogates, the same seed sd):
+    {"lhs_points", "lhs_set" (sequential.set_size), "points_to_lhs_tightness": fewest points from
+    which on every round's set keeps no more of the box than the LHS's (acceptance, the set's
+    volume), None if the last round's does not}; None without LHS points."""
+    if lhs is None:
+        return None
+    X, Y = lhs
+    lhs_set = sequential.set_size(X, Y, targets_, sds, bounds, seed)
+    ok = [(r["points"], r["set"]["acceptance"] <= lhs_set["acceptance"]) for r in records]
+    reached = [n for i, (n, _) in enumerate(ok) if all(good for _, good in ok[i:])]
+    return {"lhs_points": len(X), "lhs_set": lhs_set, "points_to_lhs_tightness": min(reached, default=None)}
 
 
 class Rounds:
@@ -77,14 +120,16 @@ def rounds_table(records):
                           "acceptance": r["set"]["acceptance"], "converged": r["converged"]} for r in records])
 
 
-def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds):
-    """Run the rounds, write rounds.csv and calibrate.json under `root`; returns the records."""
+def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=None):
+    """Run the rounds, write rounds.csv and calibrate.json under `root` (versus_lhs with lhs =
+    lhs_runs(...)); returns (records, versus_lhs)."""
     bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
     records = sequential.run_rounds(evaluate, bounds, targets(cfg), sds, n_init, q, budget, cfg["doe"]["seed"])
+    versus = versus_lhs(records, lhs, targets(cfg), sds, bounds, cfg["doe"]["seed"])
     rounds_table(records).to_csv(Path(root) / "rounds.csv", index=False)
     last = records[-1]
     jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
         {"profile": profile, "shape": shape, "budget": budget, "batch": q, "n_init": n_init, "seed_sd": sds,
          "runs": last["points"] * len(TESTS), "points": last["points"], "converged": last["converged"],
-         "best": last["best"], "set": last["set"]}))
-    return records
+         "best": last["best"], "set": last["set"], "versus_lhs": versus}))
+    return records, versus

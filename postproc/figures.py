@@ -195,6 +195,25 @@ def calibrated_pairs(sample, bounds, optimum, path):
     return save(fig, path)
 
 
+def calibrate_rounds(rounds, bounds, lhs_set, path):
+    """./study calibrate's convergence: per factor, the calibrated set's [2.5 %, 97.5 %] interval against
+    the points run (calibrate/rounds.csv), beside the Latin hypercube's interval (lhs_set: {"lo", "hi"}
+    per factor, or None) as a band."""
+    fig, axes = _panels(len(bounds), width=3.2, height=3.0)
+    for ax, f in zip(axes, bounds):
+        ax.fill_between(rounds["points"], rounds[f"{f}_lo"], rounds[f"{f}_hi"], color=OURS, alpha=0.35, step="post",
+                        label="sequential")
+        ax.plot(rounds["points"], rounds[f"{f}_lo"], "o-", color=OURS, ms=3, drawstyle="steps-post")
+        ax.plot(rounds["points"], rounds[f"{f}_hi"], "o-", color=OURS, ms=3, drawstyle="steps-post")
+        if lhs_set:
+            ax.axhspan(lhs_set["lo"][f], lhs_set["hi"][f], color="tab:gray", alpha=0.25, label="Latin hypercube")
+        ax.set(title=f, xlabel="design points run", ylim=bounds[f])
+    axes[0].set_ylabel("calibrated set, 2.5-97.5 %")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Sequential calibration: the calibrated set per factor, round by round")
+    return save(fig, path)
+
+
 def pareto_front(front, design, optimum_mse, path):
     """Pareto front of the two MSE surrogates (analysis/pareto.csv) with the design points' observed
     MSEs and the desirability optimum's predicted MSEs."""

@@ -64,6 +64,14 @@ def _validation_summary(study):
             "pile_rel_err_pct": {r: a["pile_rel_err_pct"] for r, a in aug.items()},
             "mass_flow_ratio_450_250": v["ratio_450_250"]["ours"] if v else None}
 
+def _sequential_summary(cal):
+    """summary.json's sequential: ./study calibrate's points, stop and tightness against the LHS (None without it)."""
+    if cal is None:
+        return None
+    vs = cal.get("versus_lhs") or {}
+    return {"points": cal["points"], "converged": cal["converged"], "lhs_points": vs.get("lhs_points"),
+            "points_to_lhs_tightness": vs.get("points_to_lhs_tightness")}
+
 def summary(study, info, drawn):
     """The summary.json dict (schema in the module docstring; info: build_report)."""
     o, mm = study.files["optimum"], study.files["metamodels"]
@@ -81,6 +89,7 @@ def summary(study, info, drawn):
             "validation_run": study.files["validation"] is not None,
             **_calibration_summary(study.files["calibration"]),
             "rig_check_pass": _rig_check_summary(study.files["rig_check"]),
+            "sequential": _sequential_summary(study.files["calibrate"]),
             "scale": {rig: config.scale_notes(study.cfg, rig, study.profile) for rig in SCALED_RIGS},
             "cpu_h": info["cpu_h"], "total_cpu_h": info["cpu_h"]["doe"] + info["cpu_h"]["validation"],
             "versions": info["versions"],

@@ -1,7 +1,8 @@
 """Report sections of the calibration beside the paper's method: the headline answer, the noise
-floor and the surrogates, the calibrated set, the Sobol indices, the rig check and the scale bridge
-(inputs: analysis/calibration.json and its CSVs, validation/validation.json, rig_check/rig_check.json,
-the reference runs in reference/)."""
+floor and the surrogates, the calibrated set, the Sobol indices, the rig check and the scale bridge,
+the sequential calibration and the cost of a calibration both ways (inputs: analysis/calibration.json
+and its CSVs, validation/validation.json, rig_check/rig_check.json, the reference runs in reference/,
+calibrate/calibrate.json and rounds.csv, cost_estimate.json)."""
 from core.names import FACTORS, TESTS
 from postproc.html import bullets, fmt, para, pm, table
 from postproc.report_data import Missing
@@ -165,6 +166,57 @@ def design_bridge_section(study):
             + bridge_para(rows))
 
 
+def paper_cost_text(paper):
+    """The paper-scale calibration both ways (cost_estimate.json's paper_calibration) as one sentence."""
+    ways = [(label, paper[key]) for label, key in (("estimated", "estimated"),
+                                                   ("scaled by the paper-size reference runs", "scaled_by_reference_runs"))
+            if paper[key]]
+    return (f"A paper-scale {paper['shape']}-sphere calibration (both tests): "
+            + "; ".join(f"{label}, Latin hypercube of {paper['lhs_points']} points {fmt(w['lhs_core_h'], '.3g')} core-h, "
+                        f"./study calibrate at most {fmt(w['sequential_core_h'], '.3g')} core-h (budget "
+                        f"{paper['sequential_budget']} points); wall time on N workers: "
+                        + ", ".join(f"N={n}: {fmt(w['lhs_core_h'] / n, '.2g')} h vs {fmt(w['sequential_core_h'] / n, '.2g')} h"
+                                    for n in paper["workers"]) for label, w in ways) + ".")
+
+
+def _interval(s, f):
+    return f"[{fmt(s['lo'][f], '.3g')}, {fmt(s['hi'][f], '.3g')}]"
+
+
+def sequential_section(study):
+    """./study calibrate's rounds beside the profile's Latin hypercube, and the cost both ways."""
+    cost, cal, rounds = study.files["cost_estimate"], study.files["calibrate"], study.files["rounds"]
+    if cost is None and cal is None:
+        raise Missing("calibrate/calibrate.json (./study calibrate) and cost_estimate.json (./study design) not found")
+    out = para(paper_cost_text(cost["paper_calibration"])) if cost else ""
+    if cal is None:
+        return out + para(f"No sequential calibration in this results folder: ./study calibrate --profile "
+                          f"{study.profile} runs one (rounds of Gaussian-process proposals aimed at the calibrated set).",
+                          note=True)
+    rows = [(int(r["round"]), int(r["points"]), 100 * r["acceptance"],
+             *(_interval({"lo": {f: r[f"{f}_lo"]}, "hi": {f: r[f"{f}_hi"]}}, f) for f in FACTORS),
+             "yes" if r["converged"] else "") for _, r in rounds.iterrows()]
+    vs = cal.get("versus_lhs")
+    if vs:
+        rows.append(("LHS", vs["lhs_points"], 100 * vs["lhs_set"]["acceptance"],
+                     *(_interval(vs["lhs_set"], f) for f in FACTORS), ""))
+        n = vs["points_to_lhs_tightness"]
+        verdict = (f"as tight as the {vs['lhs_points']}-point Latin hypercube's from {n} points on "
+                   f"({fmt(n / vs['lhs_points'], '.2g')} of its runs)" if n else
+                   f"not yet as tight as the {vs['lhs_points']}-point Latin hypercube's")
+    else:
+        verdict = "no Latin hypercube of this shape in runs.csv to compare with"
+    sd = ", ".join(f"{RESPONSE_LABEL[r]} {fmt(v, '.3g')}" for r, v in cal["seed_sd"].items())
+    return (out + para(f"./study calibrate, {cal['shape']}-sphere kernel: {cal['n_init']} initial points, batches "
+                       f"of {cal['batch']}, {cal['points']} points ({cal['runs']} runs), "
+                       f"{'converged' if cal['converged'] else 'budget spent'}; seed sd {sd}. Its calibrated set "
+                       f"(GP surrogates, both angles within 2 combined sd of the lab) is {verdict}; tightness = the "
+                       "share of the box the set keeps, the LHS's set made with the same surrogates and seed sd.")
+            + table(["Round", "Points", "Set (% of box)", *FACTORS, "Converged"], rows,
+                    "Calibrated set per round, [2.5 %, 97.5 %] per factor; last row: the Latin hypercube of this profile"))
+
+
 SECTIONS = (("Noise floor and surrogates", noise_section), ("Calibrated set", calibrated_section),
             ("Sensitivity: Sobol indices", sobol_section), ("Scale bridge from the design", design_bridge_section),
-            ("Rig check and scale bridge", rig_check_section))
+            ("Rig check and scale bridge", rig_check_section),
+            ("Sequential calibration and the cost of a calibration", sequential_section))

@@ -17,7 +17,8 @@ FILES = {"runs": "runs.csv", "cost": "cost.csv", "design": "design.csv", "errors
          "validation": "validation/validation.json", "calibration": "analysis/calibration.json",
          "calibrated_set": "analysis/calibrated_set.csv", "surrogates": "analysis/surrogates.csv",
          "sobol": "analysis/sobol.csv", "pareto": "analysis/pareto.csv", "rig_check": "rig_check/rig_check.json",
-         "assumptions": "auger_assumptions/assumptions.csv", "crosscheck": "crosscheck/crosscheck.json"}
+         "assumptions": "auger_assumptions/assumptions.csv", "crosscheck": "crosscheck/crosscheck.json",
+         "cost_estimate": "cost_estimate.json", "calibrate": "calibrate/calibrate.json", "rounds": "calibrate/rounds.csv"}
 
 class Missing(Exception):
     """Input files of a report part are absent; the message names them."""

@@ -53,6 +53,12 @@ def _fig_pareto(study, path):
                                 path)
 
 
+def _fig_rounds(study, path):
+    vs = study.need("calibrate").get("versus_lhs")
+    bounds = {f: tuple(b) for f, b in study.cfg["doe"]["bounds"].items()}
+    return figures.calibrate_rounds(study.need("rounds"), bounds, vs["lhs_set"] if vs else None, path)
+
+
 FIGURES = (
     ("fig1_bucket_mse.png", "MSE of every bucket run (eq. 1) per design point, one panel per shape (cf. paper Fig. 6).",
      partial(_fig_mse, "bucket")),
@@ -76,6 +82,8 @@ FIGURES = (
      _fig_calibrated),
     ("fig10_pareto.png", "Pareto front of the two MSE surrogates (bucket against anchor), the design points' "
      "observed MSEs and the desirability optimum.", _fig_pareto),
+    ("fig11_calibrate_rounds.png", "Sequential calibration (./study calibrate): the calibrated set's interval per "
+     "factor against the points run, beside the Latin hypercube's (grey).", _fig_rounds),
 )
 
 def draw_figures(study, outdir):

@@ -6,8 +6,12 @@ import subprocess
 import time
 
 import pandas as pd
+import pytest
 
 from conftest import ROOT, study
+from core import config, jsonio
+from core.names import FACTORS
+from doe import calibrate, sequential
 
 ARGS = ("calibrate", "--profile", "smoke", "--shape", "1", "--init", "3", "--batch", "2", "--budget", "5",
         "--jobs", "1")
@@ -34,3 +38,40 @@ def test_calibrate_runs_rounds_and_resumes_after_a_kill(tmp_path):
     rounds = pd.read_csv(root / "rounds.csv")
     assert rounds["round"].tolist() == list(range(len(rounds))) and rounds["points"].iloc[-1] <= 5
     assert len(list(root.glob("runs/*/result.json"))) == 2 * rounds["points"].iloc[-1]
+
+
+def test_seed_sd_is_fixed_at_the_first_start(tmp_path):
+    cfg = config.load()
+    top, root = tmp_path / "top", tmp_path / "top" / "calibrate"
+    sds, source = calibrate.seed_sd(cfg, top, root)
+    assert source.startswith("lab sd") and sds == {"bucket_aor_deg": cfg["lab"]["bucket_aor_sd_deg"],
+                                                   "anchor_aor_deg": cfg["lab"]["anchor_aor_sd_deg"]}
+    (top / "analysis").mkdir()
+    jsonio.write_json(top / "analysis" / "calibration.json",
+                      {"noise": {"bucket_aor_deg": {"sd": 0.7}, "anchor_aor_deg": {"sd": 4.0}}})
+    again, source = calibrate.seed_sd(cfg, top, root)                 # a resume after ./study analyze
+    assert again == sds and "fixed at the first start" in source
+    fresh, source = calibrate.seed_sd(cfg, top, tmp_path / "other")   # a new calibration takes the replicates
+    assert fresh == {"bucket_aor_deg": 0.7, "anchor_aor_deg": 4.0} and source.startswith("replicates")
+
+
+def test_lhs_runs_pairs_the_angles_of_each_design_point(tmp_path):
+    rows = [("p01", "bucket", 20.0), ("p01", "anchor", 30.0), ("p02", "bucket", 25.0), ("p02", "anchor", None),
+            ("p03", "anchor", 33.0), ("p03", "bucket", 22.0), ("c1", "bucket", 21.0), ("c1", "anchor", 31.0)]
+    factors = {"p01": 0.1, "p02": 0.2, "p03": 0.3, "c1": 0.325}
+    pd.DataFrame([{"shape": 2, "point": p, "test": t, "aor_deg": a, **dict.fromkeys(FACTORS, factors[p])}
+                  for p, t, a in rows]).to_csv(tmp_path / "runs.csv", index=False)
+    X, Y = calibrate.lhs_runs(tmp_path, 2)
+    assert X["cc_stat"].tolist() == [0.1, 0.3]                        # p02 lacks its anchor angle, c1 is a replicate
+    assert Y == {"bucket_aor_deg": pytest.approx([20.0, 22.0]), "anchor_aor_deg": pytest.approx([30.0, 33.0])}
+    assert calibrate.lhs_runs(tmp_path, 1) is None
+
+
+def test_versus_lhs_counts_the_points_from_which_on_the_set_is_as_tight(monkeypatch):
+    monkeypatch.setattr(sequential, "set_size", lambda *args: {"acceptance": 0.15})
+    records = [{"points": n, "set": {"acceptance": a}} for n, a in ((8, 0.3), (9, 0.1), (10, 0.2), (11, 0.1), (12, 0.05))]
+    lhs = (pd.DataFrame({f: [0.2] * 27 for f in FACTORS}), {})
+    out = calibrate.versus_lhs(records, lhs, {}, {}, {}, 0)
+    assert out["lhs_points"] == 27 and out["points_to_lhs_tightness"] == 11   # 9 was, 10 was not again
+    assert calibrate.versus_lhs(records[:3], lhs, {}, {}, {}, 0)["points_to_lhs_tightness"] is None
+    assert calibrate.versus_lhs(records, None, {}, {}, {}, 0) is None

@@ -288,3 +288,36 @@ def test_anchor_runs_whose_heap_never_stood_free_are_counted(tmp_path, cfg):
     runs.to_csv(root / "runs.csv", index=False)
     page = build_report(cfg, root).read_text()
     assert "3 anchor runs ended their lift while the bed still touched the heap" in page
+
+
+def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path, cfg):
+    from doe import calibrate, cost
+    from doe.design import sample
+    root = tmp_path / "smoke"
+    make_results(root, cfg)
+    bounds = {f: tuple(b) for f, b in cfg["doe"]["bounds"].items()}
+
+    def evaluate(points):      # angles rising with friction, the noise of a point fixed by its values
+        x = points[list(FACTORS)].to_numpy()
+        z = np.random.default_rng(np.round(x.sum(axis=1) * 1e6).astype(np.int64)).standard_normal((2, len(x)))
+        return {"bucket_aor_deg": 12 + 25 * x[:, 0] + 80 * x[:, 1] + 15 * x[:, 2] + 1.5 * z[0],
+                "anchor_aor_deg": 14 + 30 * x[:, 0] + 120 * x[:, 1] + 2 * x[:, 2] + 2.5 * z[1]}
+
+    lhs_x = sample(bounds, 27, 3)[list(FACTORS)]
+    sds = {"bucket_aor_deg": 1.5, "anchor_aor_deg": 2.5}
+    (root / "calibrate").mkdir()
+    records, versus = calibrate.calibrate(cfg, "smoke", 2, 12, 2, 8, root / "calibrate", evaluate, sds,
+                                          (lhs_x, evaluate(lhs_x)))
+    jsonio.write_json(root / "cost_estimate.json", {"paper_calibration": cost.paper_calibration(cfg)})
+    page = html.unescape(build_report(cfg, root).read_text())
+    rows = table_starting(page, "Calibrated set per round")
+    assert [r[1] for r in rows[1:]] == [str(r["points"]) for r in records] + ["27"]
+    assert rows[-1][0] == "LHS" and rows[-1][2] == fmt(100 * versus["lhs_set"]["acceptance"])
+    n = versus["points_to_lhs_tightness"]
+    assert (f"from {n} points on" if n else "not yet as tight") in page
+    paper = cost.paper_calibration(cfg)["estimated"]
+    assert f"Latin hypercube of 27 points {fmt(paper['lhs_core_h'], '.3g')} core-h" in page
+    assert (root / "report" / "fig11_calibrate_rounds.png").is_file()
+    summary = json.loads((root / "report" / "summary.json").read_text())
+    assert summary["sequential"] == {"points": records[-1]["points"], "converged": records[-1]["converged"],
+                                     "lhs_points": 27, "points_to_lhs_tightness": n}
