@@ -72,13 +72,13 @@ def lhs_runs(top, shape):
 def versus_lhs(records, lhs, targets_, sds, bounds, seed):
     """The rounds against the Latin hypercube's calibrated set (GP surrogates, the same seed sd):
     {"lhs_points", "lhs_set" (sequential.set_size), "points_to_lhs_tightness": fewest points from
-    which on every round's set keeps no more of the box than the LHS's (acceptance, the set's
-    volume), None if the last round's does not}; None without LHS points."""
+    which on every round's set is not empty and keeps no more of the box than the LHS's
+    (acceptance, the set's volume), None if the last round's does not}; None without LHS points."""
     if lhs is None:
         return None
     X, Y = lhs
     lhs_set = sequential.set_size(X, Y, targets_, sds, bounds, seed)
-    ok = [(r["points"], r["set"]["acceptance"] <= lhs_set["acceptance"]) for r in records]
+    ok = [(r["points"], 0 < r["set"]["acceptance"] <= lhs_set["acceptance"]) for r in records]
     reached = [n for i, (n, _) in enumerate(ok) if all(good for _, good in ok[i:])]
     return {"lhs_points": len(X), "lhs_set": lhs_set, "points_to_lhs_tightness": min(reached, default=None)}
 

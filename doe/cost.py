@@ -93,13 +93,13 @@ def paper_calibration(cfg, shape=2, workers=(16, 64)):
     "estimated": {"lhs_core_h", "sequential_core_h"}, "scaled_by_reference_runs": the same with
     reference_ratios applied (None without reference runs), "reference_ratios", "workers"}; wall time
     on N workers = core-h / N (one run per worker, the runs many more than N)."""
+    def both(scale):
+        lhs, seq = calibration_core_hours(cfg, "paper", shape, scale=scale)
+        return {"lhs_core_h": lhs, "sequential_core_h": seq}
     ratios = reference_ratios(cfg, shape)
-    ways = {}
-    for label, scale in (("estimated", None), ("scaled_by_reference_runs", ratios)):
-        lhs, seq = calibration_core_hours(cfg, "paper", shape, scale=scale) if scale is None or scale else (None, None)
-        ways[label] = None if lhs is None else {"lhs_core_h": lhs, "sequential_core_h": seq}
     return {"shape": shape, "lhs_points": cfg["profiles"]["paper"]["doe_points"], "sequential_budget": SEQUENTIAL_BUDGET,
-            **ways, "reference_ratios": ratios, "workers": list(workers)}
+            "estimated": both(None), "scaled_by_reference_runs": both(ratios) if ratios else None,
+            "reference_ratios": ratios, "workers": list(workers)}
 
 
 def reference_ratios(cfg, shape):

@@ -4,14 +4,16 @@ beside it, no JavaScript, no network) and report/summary.json, read from a resul
 Every number shown is read from the pipeline's files (runs.csv, cost.csv, design.csv,
 analysis/*, validation/*, run folders) or from the config; the paper's and the lab's values
 come from [paper_dem] and [lab] and are labelled as such. A part whose input files are absent
-is replaced by a note naming them ("validation not run" without validation/validation.json).
+is replaced by a note naming them ("validation not run" without validation/validation.json);
+./study calibrate's calibrate/* and ./study design's cost_estimate.json feed the last section.
 
 summary.json: profile, config_hash, generated (ISO date), best_shape, optimum {cc_stat, cc_roll,
 ca_stat, ca_roll}, optimum_method, optimum_desirability (null when neither meta-model has a term),
 responses_without_terms, metamodels {bucket|anchor: {terms, r2, rmse, cv_rmse}},
 verification {bucket_aor_deg, bucket_rel_err_pct, anchor_aor_deg, anchor_rel_err_pct},
 validation {mass_flow_kg_s {rpm}, mass_flow_rel_err_pct {rpm}, pile_aor_deg {rpm: {pile kg}},
-pile_rel_err_pct {rpm: {pile kg}}, mass_flow_ratio_450_250}, validation_run (bool), scale {rig:
+pile_rel_err_pct {rpm: {pile kg}}, mass_flow_ratio_450_250}, validation_run (bool), sequential
+{points, converged, lhs_points, points_to_lhs_tightness} (./study calibrate; null without it), scale {rig:
 {setting: [paper, used]}}, cpu_h {doe, validation, n_validation}, total_cpu_h, versions {runs,
 report}, figures [PNG names]. Values absent from the inputs are null.
 """

@@ -74,4 +74,6 @@ def test_versus_lhs_counts_the_points_from_which_on_the_set_is_as_tight(monkeypa
     out = calibrate.versus_lhs(records, lhs, {}, {}, {}, 0)
     assert out["lhs_points"] == 27 and out["points_to_lhs_tightness"] == 11   # 9 was, 10 was not again
     assert calibrate.versus_lhs(records[:3], lhs, {}, {}, {}, 0)["points_to_lhs_tightness"] is None
+    empty = records + [{"points": 13, "set": {"acceptance": 0.0}}]                # no calibration, not a tight one
+    assert calibrate.versus_lhs(empty, lhs, {}, {}, {}, 0)["points_to_lhs_tightness"] is None
     assert calibrate.versus_lhs(records, None, {}, {}, {}, 0) is None
