@@ -162,6 +162,14 @@ def owned(root, command):
         yield
 
 
+def make_runner(cfg, args):
+    """The runner of --backend (local yade-batch or Dask) with --jobs workers and, for Dask, --scheduler."""
+    from runs import runners
+    if args.backend == "dask":
+        return runners.DaskRunner(args.jobs, cfg["runner"]["run_timeout_s"], args.scheduler)
+    return runners.LocalRunner(args.jobs)
+
+
 def cmd_run(cfg, args):
     from doe import design
     from runs import runners
@@ -171,9 +179,7 @@ def cmd_run(cfg, args):
         raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
     runners.check_rows(cfg, jobs)                      # values in range first, then the match with design.csv
     design.check_tables(cfg, args.profile, root, jobs)
-    timeout = cfg["runner"]["run_timeout_s"]
-    runner = (runners.DaskRunner(args.jobs, timeout, args.scheduler) if args.backend == "dask"
-              else runners.LocalRunner(args.jobs))
+    runner = make_runner(cfg, args)
     try:
         with owned(root, "./study run"):
             failed = runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
@@ -372,7 +378,6 @@ def cmd_rig_check(cfg, args):
 def cmd_calibrate(cfg, args):
     from doe import calibrate
     from doe.density import profile_density
-    from runs import runners
     check_shape_and_seeds(cfg, args, seeds=False)
     q = args.batch or args.jobs or os.cpu_count() or 1
     for key, value, least in (("--batch", q, 1), ("--init", args.init, 2), ("--budget", args.budget, args.init)):
@@ -381,7 +386,7 @@ def cmd_calibrate(cfg, args):
     top = layout.results_dir(args.profile)
     root = top / "calibrate"
     density = profile_density(cfg, args.profile, args.shape, top)
-    rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, runners.LocalRunner(args.jobs), density,
+    rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, make_runner(cfg, args), density,
                               log=lambda m: print(m, flush=True))
     try:
         with owned(root, "./study calibrate"):
@@ -511,10 +516,12 @@ def build_parser():
 
     command("design", "seeded Latin hypercube -> design.csv and yade-batch tables", cmd_design)
 
-    s = command("run", "run the design (skips finished runs)", cmd_run)
-    s.add_argument("--backend", default="local", choices=("local", "dask"))
-    s.add_argument("--jobs", type=int, help="parallel runs (default: cores; Dask: local workers)")
-    s.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster)")
+    def backend_options(s):
+        s.add_argument("--backend", default="local", choices=("local", "dask"))
+        s.add_argument("--jobs", type=int, help="parallel runs (default: cores; Dask: local workers)")
+        s.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: a LocalCluster)")
+
+    backend_options(command("run", "run the design (skips finished runs)", cmd_run))
 
     s = command("collect", "finished runs -> runs.csv, cost.csv", cmd_collect)
     s.add_argument("--allow-missing", action="store_true", help="write runs.csv even if runs are missing")
@@ -561,9 +568,10 @@ def build_parser():
     s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
     s.add_argument("--budget", type=int, default=SEQUENTIAL_BUDGET, help="most design points, each run on both rigs "
                    f"(default {SEQUENTIAL_BUDGET})")
-    s.add_argument("--batch", type=int, help="points per round (default: --jobs, else the cores)")
+    s.add_argument("--batch", type=int, help="points per round (default: --jobs, else the cores; with --scheduler, "
+                   "give the cluster's worker count)")
     s.add_argument("--init", type=int, default=8, help="points of the initial Latin hypercube (default 8)")
-    s.add_argument("--jobs", type=int, help="parallel runs (default: cores)")
+    backend_options(s)
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")
     s.add_argument("--steps", type=int, default=2000, help="timed steps per phase (default 2000)")

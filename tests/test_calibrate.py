@@ -1,5 +1,6 @@
 """./study calibrate on the smoke rigs: rounds through the runners, and a kill between rounds
-resumes at its round without running a finished run again."""
+resumes at its round without running a finished run again (resumed through Dask: both backends
+share the run folders)."""
 import os
 import signal
 import subprocess
@@ -30,7 +31,7 @@ def test_calibrate_runs_rounds_and_resumes_after_a_kill(tmp_path):
     proc.wait()
     first = {p.parent.name: p.stat().st_mtime for p in root.glob("runs/*_r00_*/result.json")}
     assert len(first) == 6                                   # 3 points x 2 rigs
-    p = study(*ARGS, env=env)
+    p = study(*ARGS, "--backend", "dask", env=env)
     assert p.returncode == 0, p.stdout + p.stderr
     assert "6 already done, 0 to run" in p.stdout            # round 0 again: nothing re-run
     for name, mtime in first.items():
