@@ -213,7 +213,8 @@ def sequential_section(study):
                        f"(GP surrogates, both angles within 2 combined sd of the lab) is {verdict}; tightness = the "
                        "share of the box the set keeps, the LHS's set made with the same surrogates and seed sd.")
             + table(["Round", "Points", "Set (% of box)", *FACTORS, "Converged"], rows,
-                    "Calibrated set per round, [2.5 %, 97.5 %] per factor; last row: the Latin hypercube of this profile"))
+                    "Calibrated set per round, [2.5 %, 97.5 %] per factor"
+                    + ("; last row: the Latin hypercube of this profile" if vs else "")))
 
 
 SECTIONS = (("Noise floor and surrogates", noise_section), ("Calibrated set", calibrated_section),
