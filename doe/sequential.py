@@ -33,8 +33,9 @@ def _models(X, Y, bounds, seed, seed_sd):
     """{response: GP surrogate} of Y {response: (n,)} at X; seed seeds the optimizer restarts; each
     GP's white noise starts at the response's seed_sd and may not fall below half of it
     (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed noise and
-    pins the calibrated set to it (synthetic study, tests/test_sequential.py: 7 of 16 seeds within
-    13 runs of the true set without the floor, 10 with it)."""
+    pins the calibrated set to it (synthetic study, tests/test_sequential.py: 10 of 16 seeds within
+    13 runs of the true set without the floor, 12 with it; at the stop, median interval error 0.108
+    of the bound range without, 0.092 with)."""
     return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), bounds, seed, noise_sd=seed_sd[r])
             for r, y in Y.items()}
 

@@ -10,12 +10,14 @@ BOUNDS = {"cc_stat": (0.1, 0.55), "cc_roll": (0.0, 0.1), "ca_stat": (0.1, 0.55),
 F = list(BOUNDS)
 LO, HI = np.array(list(BOUNDS.values())).T
 TARGETS = {"bucket_aor_deg": (21.1, 1.5), "anchor_aor_deg": (29.8, 3.5)}  # lab (mean, sd), deg
-SEED_SD = {"bucket_aor_deg": 1.5, "anchor_aor_deg": 2.5}  # replicate sd = the synthetic noise, deg
+# the synthetic noise, deg: the quick rigs' seed sd, pooled over low corner, Table 2 and high corner
+# (reference/rig_check/quick_s2/rig_check.json: bucket 1.38, anchor 3.04)
+SEED_SD = {"bucket_aor_deg": 1.4, "anchor_aor_deg": 3.0}
 SEEDS = range(16)
 N_INIT, Q, BUDGET = 8, 2, 20       # ./study calibrate's default start, batches of 2 (a 2-core machine)
 LHS_SIZES = (8, 10, 12, 14, 18, 22, 27)  # one-shot designs, 27 = the paper's
 # "within noise": every per-factor interval end within 15% of the bound range of the true one, about
-# the shift of the bucket band edge along cc_stat by one replicate sd (1.5 deg / (25 deg * 0.45) = 0.13)
+# the shift of the bucket band edge along cc_stat by one replicate sd (1.4 deg / (25 deg * 0.45) = 0.12)
 TOL = 0.15
 
 
@@ -78,11 +80,11 @@ def test_runs_to_true_set_sequential_vs_lhs(study):
     final = {s: (interval_error(recs[-1]["set"]), interval_error(sets[27])) for s, (recs, sets) in study.items()}
     print("\nseed: runs to target sequential / LHS, runs at the stop, final error sequential / LHS-27:",
           {s: (seq[s], lhs[s], used[s], *np.round(final[s], 3)) for s in SEEDS})
-    # measured, 16 seeds (runs to target, sequential / LHS): median 11 / 22 (half); within 13 runs, half
-    # the 27-point LHS: 10 of 16 seeds sequential, 1 of 16 LHS; never within TOL: 2 sequential (seed 2
-    # at its budget of 20, seed 10 stopped at 12 with the set off), 3 LHS. At its stop (median 15 runs) the sequential
-    # set is as far from the true one as the LHS-27's: median interval error 0.108 vs 0.110. Without
-    # the GP noise floor (sequential._models) the sequential median was 14 runs, 7 of 16 within 13.
+    # measured, 16 seeds (runs to target, sequential / LHS): median 10 / 16; within 13 runs, half the
+    # 27-point LHS: 12 of 16 seeds sequential, 1 of 16 LHS; never within TOL: 1 sequential (seed 10,
+    # stopped at 12 runs with the set off), 3 LHS. At its stop (median 18 runs) the sequential set is
+    # closer to the true one than the LHS-27's: median interval error 0.092 vs 0.100. Without the GP
+    # noise floor (sequential._models): sequential 10 of 16 within 13 runs, final error 0.108.
     half = 27 // 2
     assert sum(n <= half for n in seq.values()) >= len(SEEDS) / 2
     assert sum(n <= half for n in lhs.values()) <= len(SEEDS) / 4
