@@ -119,7 +119,7 @@ def cmd_design(cfg, args):
     print(f"  then ./study validate: {reps} verification runs per test at the optimum, at most {verify:.2f} core-h, "
           "and the auger (not estimated here: README, Validation, gives its measured CPU time per speed)")
     paper = cost.paper_calibration(cfg, 2, workers=(cores, 16, 64))
-    write_json(root / layout.COST_ESTIMATE, {"profile": args.profile, "total_core_h": total,
+    write_json(root / layout.COST_ESTIMATE, {"profile": args.profile, "config_hash": cfg["_hash"], "total_core_h": total,
                                              "per_run_core_h": {f"{t}_s{s}": h for (t, s), h in per_run.items()},
                                              "paper_calibration": paper})
     for label, key in (("estimated", "estimated"), ("scaled by the reference runs", "scaled_by_reference_runs")):

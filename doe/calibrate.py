@@ -8,7 +8,7 @@ deterministic for the seed and the runs before them, so the same tables are writ
 the runner skips every run that finished. The seed sd the rounds use is fixed at the first start
 (seed_sd.json), so a resume proposes the same points even after ./study analyze has measured the
 replicates since. rounds.csv: one row per round (points so far, best match, calibrated-set interval
-per factor); calibrate.json: the last round, and beside it the calibrated set of the profile's own
+per factor); calibrate.json: the config hash, the software versions, the last round, and beside it the calibrated set of the profile's own
 Latin hypercube (results/<profile>/runs.csv, same shape, same seed sd and GP surrogates) with the
 points the rounds needed to be as tight (versus_lhs).
 """
@@ -18,6 +18,7 @@ import pandas as pd
 
 from core import jsonio, layout, names
 from core.names import FACTORS, TESTS
+from core.versions import versions
 from doe import sequential
 from doe.design import DECIMALS, run_row
 from runs import runners
@@ -129,7 +130,8 @@ def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=N
     rounds_table(records).to_csv(Path(root) / "rounds.csv", index=False)
     last = records[-1]
     jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
-        {"profile": profile, "shape": shape, "budget": budget, "batch": q, "n_init": n_init, "seed_sd": sds,
+        {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "shape": shape, "budget": budget,
+         "batch": q, "n_init": n_init, "seed_sd": sds,
          "runs": last["points"] * len(TESTS), "points": last["points"], "converged": last["converged"],
          "best": last["best"], "set": last["set"], "versus_lhs": versus}))
     return records, versus

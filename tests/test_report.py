@@ -318,6 +318,8 @@ def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path
     paper = cost.paper_calibration(cfg)["estimated"]
     assert f"Latin hypercube of 27 points {fmt(paper['lhs_core_h'], '.3g')} core-h" in page
     assert (root / "report" / "fig11_calibrate_rounds.png").is_file()
+    made = jsonio.read_json(root / "calibrate" / "calibrate.json")
+    assert made["config_hash"] == cfg["_hash"] and "numpy" in made["versions"]
     summary = json.loads((root / "report" / "summary.json").read_text())
     assert summary["sequential"] == {"points": records[-1]["points"], "converged": records[-1]["converged"],
                                      "lhs_points": 27, "points_to_lhs_tightness": n}
