@@ -179,8 +179,8 @@ def paper_cost_text(paper):
                                     for n in paper["workers"]) for label, w in ways) + ".")
 
 
-def _interval(s, f):
-    return f"[{fmt(s['lo'][f], '.3g')}, {fmt(s['hi'][f], '.3g')}]"
+def _interval(lo, hi):
+    return f"[{fmt(lo, '.3g')}, {fmt(hi, '.3g')}]"
 
 
 def sequential_section(study):
@@ -194,12 +194,12 @@ def sequential_section(study):
                           f"{study.profile} runs one (rounds of Gaussian-process proposals aimed at the calibrated set).",
                           note=True)
     rows = [(int(r["round"]), int(r["points"]), 100 * r["acceptance"],
-             *(_interval({"lo": {f: r[f"{f}_lo"]}, "hi": {f: r[f"{f}_hi"]}}, f) for f in FACTORS),
+             *(_interval(r[f"{f}_lo"], r[f"{f}_hi"]) for f in FACTORS),
              "yes" if r["converged"] else "") for _, r in rounds.iterrows()]
     vs = cal.get("versus_lhs")
     if vs:
         rows.append(("LHS", vs["lhs_points"], 100 * vs["lhs_set"]["acceptance"],
-                     *(_interval(vs["lhs_set"], f) for f in FACTORS), ""))
+                     *(_interval(vs["lhs_set"]["lo"][f], vs["lhs_set"]["hi"][f]) for f in FACTORS), ""))
         n = vs["points_to_lhs_tightness"]
         verdict = (f"as tight as the {vs['lhs_points']}-point Latin hypercube's from {n} points on "
                    f"({fmt(n / vs['lhs_points'], '.2g')} of its runs)" if n else
