@@ -33,9 +33,7 @@ def _models(X, Y, bounds, seed, seed_sd):
     """{response: GP surrogate} of Y {response: (n,)} at X; seed seeds the optimizer restarts; each
     GP's white noise starts at the response's seed_sd and may not fall below half of it
     (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed noise and
-    pins the calibrated set to it (synthetic study, tests/test_sequential.py: 10 of 16 seeds within
-    13 runs of the true set without the floor, 12 with it; at the stop, median interval error 0.108
-    of the bound range without, 0.092 with)."""
+    pins the calibrated set to it (synthetic study, tests/test_sequential.py)."""
     return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), bounds, seed, noise_sd=seed_sd[r])
             for r, y in Y.items()}
 
@@ -102,19 +100,26 @@ def _spread(score, candidates, taken, q, radius):
     raise ValueError(f"no room for {q} candidates farther than {r:.4f} from the runs and each other")
 
 
-def _relevance(models):
-    """(d,) weight of each factor in batch distances: max over responses of l_min / l_factor, l the
-    fitted RBF length scales (unit coordinates; GPSurrogate's kernel ConstantKernel * RBF + White):
-    1 for a response's most active factor, ~0 for a factor no response depends on."""
-    ls = np.array([m.gp.kernel_.k1.k2.length_scale for m in models.values()], dtype=float)
-    return np.max(ls.min(axis=1, keepdims=True) / ls, axis=0)
+def _relevance(models, X, bounds, step=0.01):
+    """(d,) weight of each factor in batch distances: max over responses of the mean |slope| of the
+    GP mean along the factor at the points X (the runs; unit coordinates, forward differences of
+    `step` of the bound range), relative to that response's steepest factor: 1 for a response's
+    most active factor, ~0 for a factor no response depends on."""
+    lo, hi = np.array(list(bounds.values()), dtype=float).T
+    weights = []
+    for m in models.values():
+        base = m.predict(X)
+        slope = np.array([np.mean(np.abs(m.predict(X.assign(**{f: X[f] + step * (b - a)})) - base)) / step
+                          for f, a, b in zip(bounds, lo, hi)])
+        weights.append(slope / max(slope.max(), 1e-12))
+    return np.max(weights, axis=0)
 
 
 def _propose(models, X, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
     lo, hi = np.array(list(bounds.values()), dtype=float).T
     cand = pd.DataFrame(np.random.default_rng(seed).uniform(lo, hi, (n_candidates, len(bounds))),
                         columns=list(bounds))
-    w = _relevance(models)
+    w = _relevance(models, X, bounds)
     picked = _spread(acquisition(models, cand, targets, seed_sd), _unit(cand, bounds) * w, _unit(X, bounds) * w,
                      q, RADIUS)
     return cand.iloc[picked].reset_index(drop=True)
