@@ -30,12 +30,10 @@ def angles(X):
 
 
 def corner_angles(X):
-    """As angles, but every angle of the box above the lab bucket angle but in its low corner (true
-    set 2 % of the box, cc_stat < 0.22, cc_roll < 0.04), as on the quick rigs, whose 8-point start
-    measured 27.7-37.0 deg against the lab's 21.1 (reference/calibrate_vs_lhs/quick_s2)."""
-    x = X[F].to_numpy()
-    return {"bucket_aor_deg": 17 + 25 * x[:, 0] + 80 * x[:, 1] + 15 * x[:, 2],
-            "anchor_aor_deg": 20 + 30 * x[:, 0] + 120 * x[:, 1] + 2 * x[:, 2]}
+    """angles raised by 5 (bucket) and 6 deg (anchor): the lab angles are matched only in the box's
+    low corner (true set 2 % of the box, cc_stat < 0.22, cc_roll < 0.04), as on the quick rigs, whose
+    8-point start measured 27.7-37.0 deg against the lab's 21.1 (reference/calibrate_vs_lhs/quick_s2)."""
+    return {r: y + {"bucket_aor_deg": 5.0, "anchor_aor_deg": 6.0}[r] for r, y in angles(X).items()}
 
 
 UNIFORM = pd.DataFrame(np.random.default_rng(0).uniform(LO, HI, (100000, 4)), columns=F)
