@@ -182,6 +182,7 @@ def cmd_run(cfg, args):
     runner = make_runner(cfg, args)
     try:
         with owned(root, "./study run"):
+            runners.reuse_finished(cfg, jobs, root / layout.CALIBRATE / layout.RUNS)
             failed = runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
     except KeyboardInterrupt:
         print("[run] interrupted: the runs in flight are stopped and not counted; ./study run continues from here",
@@ -384,7 +385,7 @@ def cmd_calibrate(cfg, args):
         if value < least:
             raise ConfigError(key, value, f"an integer >= {least}")
     top = layout.results_dir(args.profile)
-    root = top / "calibrate"
+    root = top / layout.CALIBRATE
     density = profile_density(cfg, args.profile, args.shape, top)
     rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, make_runner(cfg, args), density,
                               log=lambda m: print(m, flush=True))

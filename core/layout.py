@@ -10,6 +10,7 @@ FILLS = "fills"
 ANALYSIS = "analysis"
 VALIDATION = "validation"
 REPORT = "report"
+CALIBRATE = "calibrate"      # ./study calibrate: its batch/, runs/, rounds.csv, calibrate.json
 LOGS = "logs"
 RUNS_CSV = "runs.csv"
 DESIGN_CSV = "design.csv"

@@ -5,7 +5,10 @@ run through the same runners and run folders as `./study run`.
 Round r's points are the table batch/<test>_s<shape>_r<rr>.table under results/<profile>/calibrate/,
 run <test>_s<shape>_r<rr>_<i>. A killed calibration resumes at its round: the proposals are
 deterministic for the seed and the runs before them, so the same tables are written again and
-the runner skips every run that finished. The seed sd the rounds use is fixed at the first start
+the runner skips every run that finished. A run of the same input that ./study run finished in
+results/<profile>/runs is copied, not run again (runs.runners.reuse_finished): round 0 is the
+profile's own design when --init equals its doe_points (the default profile's 8), so after
+./run_all.sh a calibration starts at round 1 (and ./study run copies round 0's runs the same way). The seed sd the rounds use is fixed at the first start
 (seed_sd.json), so a resume proposes the same points even after ./study analyze has measured the
 replicates since. rounds.csv: one row per round (points so far, best match, calibrated-set interval
 per factor); calibrate.json: the config hash, the software versions, the last round, and beside it the calibrated set of the profile's own
@@ -101,6 +104,7 @@ class Rounds:
         jobs = [j for j in runners.load_jobs(self.root) if j.table in tables]
         self.log(f"[calibrate] round {self.round}: {len(points)} points on both rigs")
         runners.check_rows(self.cfg, jobs)
+        runners.reuse_finished(self.cfg, jobs, self.root.parent / layout.RUNS)
         failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
         if failed:
             raise RunFailed(f"calibrate round {self.round}: {len(failed)} runs failed, e.g. {failed[0].run_dir / names.LOG}")

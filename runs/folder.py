@@ -73,6 +73,29 @@ def problem(run_dir):
     return None
 
 
+REUSED_FROM = "reused_from"   # params.json key of a run copied from another folder (adopt): that folder
+NOT_INPUT = ("run_id", "run_token", REUSED_FROM)   # params.json keys that name a run, not what it simulates
+
+
+def input_key(doc):
+    """What a params.json (or core.params.child_input) document simulates, as a comparable string:
+    all of it but the run's name, token and origin."""
+    return json.dumps({k: v for k, v in doc.items() if k not in NOT_INPUT}, sort_keys=True)
+
+
+def adopt(run_dir, source, run_id):
+    """Make run_dir a copy of the finished run folder `source` (same input): every file copied,
+    params.json renamed to run_id with REUSED_FROM = source; the token stays the source's, so
+    the copied result.json counts as this run's."""
+    run_dir, source = Path(run_dir), Path(source)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for name in names.RUN_FILES:
+        (run_dir / name).unlink(missing_ok=True)
+    params = read(source, names.PARAMS)
+    shutil.copytree(source, run_dir, dirs_exist_ok=True, ignore=shutil.ignore_patterns(names.PARAMS))
+    write_json(run_dir / names.PARAMS, {**params, "run_id": run_id, REUSED_FROM: str(source)})
+
+
 def finished(run_dir):
     """The run's result.json counts (problem() is None)."""
     return problem(run_dir) is None

@@ -100,6 +100,29 @@ def is_done(job, cfg):
     return folder.current(job.run_dir, job.doc(cfg)["physics_hash"])
 
 
+def reuse_finished(cfg, jobs, pool, out=sys.stdout):
+    """Copy into the folders of the jobs not yet done the finished runs of the same input
+    (runs.folder.input_key: same rig, parameters, seed, profile and physics) found in the run
+    folders under `pool` (./study calibrate looks in results/<profile>/runs, ./study run in
+    results/<profile>/calibrate/runs: the calibration's round 0 is the profile's own design when
+    their sizes agree); returns how many."""
+    todo = [j for j in jobs if not is_done(j, cfg)]
+    pool = Path(pool)
+    if not todo or not pool.is_dir():
+        return 0
+    found = {}
+    for run in sorted(pool.iterdir()):
+        params = folder.read(run, names.PARAMS)
+        if isinstance(params, dict) and folder.finished(run):
+            found.setdefault(folder.input_key(params), run)
+    reused = [(j, found[folder.input_key(j.doc(cfg))]) for j in todo if folder.input_key(j.doc(cfg)) in found]
+    for j, source in reused:
+        folder.adopt(j.run_dir, source, j.name)
+    if reused:
+        out.write(f"[run] {len(reused)} runs copied from {pool}: the same input, already finished there\n")
+    return len(reused)
+
+
 def state(job, cfg):
     """Why a run does not count: 'not run', 'failed' or 'stale' (runs.folder.state)."""
     return folder.state(job.run_dir, job.doc(cfg)["physics_hash"])

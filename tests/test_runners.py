@@ -109,3 +109,34 @@ def test_nan_result_and_malformed_table_are_refused(tmp_path, config_copy):
     table.write_text(table.read_text().replace("'smoke'", "'smoke' 99", 1))
     p = study("run", "--profile", "smoke", env=env)
     assert p.returncode == 2 and "anchor_s1.table:2" in p.stderr
+
+
+def test_a_finished_run_of_the_same_input_is_copied_not_run_again(tmp_path):
+    """./study calibrate's first round is the profile's design when their sizes agree: its runs
+    are copied from results/<profile>/runs (same rig, parameters, seed and physics), others not."""
+    from core import config, jsonio, names
+    from runs import folder, runners
+    cfg = config.load()
+    point = design.sample(BOUNDS, 8, cfg["doe"]["seed"]).iloc[0].to_dict()
+    seed = cfg["doe"]["seed"]
+    root, pool = tmp_path / "calibrate", tmp_path / "runs"
+    tables.write_table(root / "batch" / "anchor_s2_r00.table",
+                       [design.run_row("anchor_s2_r00_00", 2, "quick", seed, point),
+                        design.run_row("anchor_s2_r00_01", 2, "quick", seed, {**point, "cc_roll": 0.02})])
+    jobs = runners.load_jobs(root)
+    result = jsonio.read_json(ROOT / "reference/calibrate_vs_lhs/quick_s2/calibrate/runs/anchor_s2_r00_00/result.json")
+
+    def pool_run(name, doc, finish=True):
+        token = folder.prepare(pool / name, {**doc, "run_id": name})
+        if finish:
+            jsonio.write_json(pool / name / names.RESULT, {**result, "run_token": token})
+
+    pool_run("anchor_s2_p01", jobs[0].doc(cfg))                                  # same input: copied
+    pool_run("anchor_s2_p02", {**jobs[1].doc(cfg), "physics_hash": "other"})     # other physics: not
+    pool_run("anchor_s2_p03", jobs[1].doc(cfg), finish=False)                    # not finished: not
+    assert runners.reuse_finished(cfg, jobs, pool) == 1
+    assert runners.is_done(jobs[0], cfg) and not runners.is_done(jobs[1], cfg)
+    params = jsonio.read_json(jobs[0].run_dir / names.PARAMS)
+    assert params["run_id"] == "anchor_s2_r00_00" and params[folder.REUSED_FROM] == str(pool / "anchor_s2_p01")
+    assert jsonio.read_json(jobs[0].run_dir / names.RESULT) == jsonio.read_json(pool / "anchor_s2_p01" / names.RESULT)
+    assert runners.reuse_finished(cfg, jobs, pool) == 0                          # done runs are left alone
