@@ -1,0 +1,30 @@
+"""Run from the project folder: .venv/bin/python3 reference/calibrate_vs_lhs/quick_s2/default_run_cv.py
+The default run's (quick, 8 points + 3 replicates, shape 2) surrogate choice for the two angles,
+from reference runs bit-identical to its own: the design points are calibrate round 0
+(sample(bounds, 8, seed)), the replicates the LHS-27's c1-c3 (same seeds)."""
+import glob, json, sys
+import numpy as np, pandas as pd
+from pathlib import Path
+ROOT = Path(__file__).resolve().parents[3]
+sys.path.insert(0, str(ROOT))
+from core import config
+from core.names import FACTORS
+from postproc import calibration
+R = f"{Path(__file__).resolve().parent}/"
+rows = []
+for test in ("bucket", "anchor"):
+    for d in sorted(glob.glob(f"{R}calibrate/runs/{test}_s2_r00_*")) + sorted(glob.glob(f"{R}lhs27/runs/{test}_s2_c*")):
+        p = json.load(open(d + '/params.json'))['params']; r = json.load(open(d + '/result.json'))
+        name = d.rstrip('/').split('_')[-1]
+        rows.append({"shape": 2, "test": test, "point": name if name.startswith("c") else f"p{int(name) + 1:02d}",
+                     **{f: p[f] for f in FACTORS}, "aor_deg": r["aor_deg"], "mse": np.nan})
+errors = pd.DataFrame(rows)
+print(errors.groupby("test").size().to_dict())
+cfg = config.load()
+bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
+sd = calibration.replicate_sd(errors, 2)
+angles = ("bucket_aor_deg", "anchor_aor_deg")
+_, table = calibration.surrogate_choice(cfg, calibration.response_data(errors, 2), sd, bounds, angles)
+t = pd.DataFrame(table)
+t["cv_over_sd"] = t.cv_rmse / t.noise_sd
+print(t[["response", "family", "cv_rmse", "best", "noise_sd", "cv_over_sd"]].round(3).to_string(index=False))
