@@ -115,12 +115,15 @@ def reuse_finished(cfg, jobs, pool, out=sys.stdout):
         params = folder.read(run, names.PARAMS)
         if isinstance(params, dict) and folder.finished(run):
             found.setdefault(folder.input_key(params), run)
-    reused = [(j, found[folder.input_key(j.doc(cfg))]) for j in todo if folder.input_key(j.doc(cfg)) in found]
-    for j, source in reused:
-        folder.adopt(j.run_dir, source, j.name)
+    reused = 0
+    for j in todo:
+        source = found.get(folder.input_key(j.doc(cfg)))
+        if source:
+            folder.adopt(j.run_dir, source, j.name)
+            reused += 1
     if reused:
-        out.write(f"[run] {len(reused)} runs copied from {pool}: the same input, already finished there\n")
-    return len(reused)
+        out.write(f"[run] {reused} runs copied from {pool}: the same input, already finished there\n")
+    return reused
 
 
 def state(job, cfg):
