@@ -10,10 +10,11 @@ results/<profile>/runs is copied, not run again (runs.runners.reuse_finished): r
 profile's own design when --init equals its doe_points (the default profile's 8), so after
 ./run_all.sh a calibration starts at round 1 (and ./study run copies round 0's runs the same
 way). The seed sd the rounds use is fixed at the first start (seed_sd.json), so a resume
-proposes the same points even after ./study analyze has measured the replicates since. rounds.csv: one row per round (points so far, best match, calibrated-set interval
-per factor); calibrate.json: the config hash, the software versions, the last round, and beside it the calibrated set of the profile's own
-Latin hypercube (results/<profile>/runs.csv, same shape, same seed sd and GP surrogates) with the
-points the rounds needed to be as tight (versus_lhs).
+proposes the same points even after ./study analyze has measured the replicates since.
+rounds.csv: one row per round (points so far, best match, calibrated-set interval per factor);
+calibrate.json: the config hash, the software versions, the last round, and beside it the
+calibrated set of the profile's own Latin hypercube (results/<profile>/runs.csv, same shape,
+same seed sd and GP surrogates) with the points the rounds needed to be as tight (versus_lhs).
 """
 from pathlib import Path
 
