@@ -410,7 +410,9 @@ def cmd_calibrate(cfg, args):
         print(f"[calibrate] the {versus['lhs_points']}-point Latin hypercube in {top} keeps "
               f"{100 * versus['lhs_set']['acceptance']:.3g} % of the box, these rounds "
               f"{100 * last['set']['acceptance']:.3g} % at {last['points']} points: "
-              + (f"as tight from {n} points on" if n else "not as tight yet"))
+              + (f"as tight from {n} points on" if n else
+                 "its set is empty (no part of the box matches both targets), nothing to compare"
+                 if versus["lhs_set"]["acceptance"] == 0 else "not as tight yet"))
     return 0
 
 

@@ -203,6 +203,8 @@ def sequential_section(study):
         n = vs["points_to_lhs_tightness"]
         verdict = (f"as tight as the {vs['lhs_points']}-point Latin hypercube's from {n} points on "
                    f"({fmt(n / vs['lhs_points'], '.2g')} of its runs)" if n else
+                   f"not compared: the {vs['lhs_points']}-point Latin hypercube's set is empty (its surrogates "
+                   "match no part of the box to both targets)" if vs["lhs_set"]["acceptance"] == 0 else
                    f"not yet as tight as the {vs['lhs_points']}-point Latin hypercube's")
     else:
         verdict = "no Latin hypercube of this shape in runs.csv to compare with"

@@ -323,3 +323,10 @@ def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path
     summary = json.loads((root / "report" / "summary.json").read_text())
     assert summary["sequential"] == {"points": records[-1]["points"], "converged": records[-1]["converged"],
                                      "lhs_points": 27, "points_to_lhs_tightness": n}
+    empty = {"lo": {f: None for f in FACTORS}, "hi": {f: None for f in FACTORS},
+             "frac": {f: None for f in FACTORS}, "acceptance": 0.0}      # an LHS whose surrogates match nowhere
+    made["versus_lhs"].update(lhs_set=empty, points_to_lhs_tightness=None)
+    jsonio.write_json(root / "calibrate" / "calibrate.json", made)
+    page = html.unescape(build_report(cfg, root).read_text())
+    assert "not compared: the 27-point Latin hypercube's set is empty" in page
+    assert table_starting(page, "Calibrated set per round")[-1][2] == fmt(0.0)
