@@ -1,7 +1,8 @@
-"""Run from the project folder: .venv/bin/python3 reference/calibrate_vs_lhs/quick_s2/default_run_cv.py
+"""Run from the project folder: .venv/bin/python3 reference/calibrate_vs_lhs/quick_s2/default_run_cv.py [lhs27]
 The default run's (quick, 8 points + 3 replicates, shape 2) surrogate choice for the two angles,
 from reference runs bit-identical to its own: the design points are calibrate round 0
-(sample(bounds, 8, seed)), the replicates the LHS-27's c1-c3 (same seeds)."""
+(sample(bounds, 8, seed)), the replicates the LHS-27's c1-c3 (same seeds). With lhs27: the same
+for the 27-point LHS and its replicates."""
 import glob, json, sys
 import numpy as np, pandas as pd
 from pathlib import Path
@@ -13,10 +14,11 @@ from postproc import calibration
 R = f"{Path(__file__).resolve().parent}/"
 rows = []
 for test in ("bucket", "anchor"):
-    for d in sorted(glob.glob(f"{R}calibrate/runs/{test}_s2_r00_*")) + sorted(glob.glob(f"{R}lhs27/runs/{test}_s2_c*")):
+    design = f"lhs27/runs/{test}_s2_p*" if sys.argv[1:] == ["lhs27"] else f"calibrate/runs/{test}_s2_r00_*"
+    for d in sorted(glob.glob(f"{R}{design}")) + sorted(glob.glob(f"{R}lhs27/runs/{test}_s2_c*")):
         p = json.load(open(d + '/params.json'))['params']; r = json.load(open(d + '/result.json'))
         name = d.rstrip('/').split('_')[-1]
-        rows.append({"shape": 2, "test": test, "point": name if name.startswith("c") else f"p{int(name) + 1:02d}",
+        rows.append({"shape": 2, "test": test, "point": name if name[0] in "cp" else f"p{int(name) + 1:02d}",
                      **{f: p[f] for f in FACTORS}, "aor_deg": r["aor_deg"], "mse": np.nan})
 errors = pd.DataFrame(rows)
 print(errors.groupby("test").size().to_dict())
