@@ -45,7 +45,7 @@ def error(s, ref):
                for f in FACTORS)
 
 
-half = {r: 2 * np.hypot(targets[r][1], sds[r]) for r in targets}
+half = {r: sequential.K * np.hypot(targets[r][1], sds[r]) for r in targets}
 both = designs["all 40"][np.all([abs(designs["all 40"][r] - targets[r][0]) <= half[r] for r in targets], axis=0)]
 for seed in (cfg["doe"]["seed"], 1, 2):
     sets = {n: set_of(d, seed) for n, d in designs.items()}
