@@ -12,6 +12,8 @@ from core import config
 from core.names import FACTORS
 from postproc import calibration
 R = f"{Path(__file__).resolve().parent}/"
+if sys.argv[1:] not in ([], ["lhs27"]):
+    sys.exit(f"default_run_cv.py: unknown arguments {sys.argv[1:]} (allowed: none, or lhs27)")
 rows = []
 for test in ("bucket", "anchor"):
     design = f"lhs27/runs/{test}_s2_p*" if sys.argv[1:] == ["lhs27"] else f"calibrate/runs/{test}_s2_r00_*"
