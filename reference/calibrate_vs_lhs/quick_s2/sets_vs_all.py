@@ -3,7 +3,9 @@ The quick rigs' calibrated sets (2-sphere; GP surrogates, seed sd of calibrate/s
 within 2 combined sd of the lab: doe.sequential.set_size) from the 27-point LHS, from ./study calibrate's 13
 points and from all 40 points, for three seeds of the GP restarts and the set's sample; the interval error
 of each design's set against the all-40 set (largest distance of an interval end, share of the bound range);
-and the runs that match both bands as measured."""
+the runs that match both bands as measured; and each design's GP surrogates tested on the other design's runs
+(hold-out: RMSE, share of |z| > 2 with z the error over the predictive sd of one run, and the set's verdict
+against the measured one at those runs)."""
 import glob, json, sys
 from pathlib import Path
 import numpy as np, pandas as pd
@@ -56,3 +58,16 @@ for seed in (cfg["doe"]["seed"], 1, 2):
 print("bands (lab +- 2 combined sd):", {r: f"{targets[r][0]} +- {half[r]:.2f}" for r in targets})
 print("runs within both bands as measured:")
 print(both.round(3).to_string(index=False))
+print("hold-out: each design's surrogates (GP seed 20190101) at the other design's runs")
+for a, b in (("LHS-27", "calibrate-13"), ("calibrate-13", "LHS-27")):
+    A, B = designs[a], designs[b]
+    models = sequential._models(A[list(FACTORS)], {r: A[r].to_numpy() for r in targets}, bounds, cfg["doe"]["seed"], sds)
+    fits = []
+    for r, m in models.items():
+        mu, sd = m.predict(B[list(FACTORS)], return_std=True, noise=True)
+        fits.append(f"{r} RMSE {np.sqrt(np.mean((B[r] - mu) ** 2)):.2f} deg, |z| > 2 at {np.mean(abs(B[r] - mu) > 2 * sd):.2f}")
+    kept = sequential.z_max(models, B[list(FACTORS)], targets, sds) <= sequential.K
+    measured = np.all([abs(B[r] - targets[r][0]) <= half[r] for r in targets], axis=0)
+    print(f"  {a} on {b}'s {len(B)} runs: " + "; ".join(fits)
+          + f"; its set keeps {kept.sum()} of them, {measured.sum()} match both bands as measured, "
+          f"verdicts agree at {np.mean(kept == measured):.2f}, matching runs kept {int((kept & measured).sum())}")
