@@ -5,7 +5,8 @@ cross-validation, the calibrated set, Sobol indices and the Pareto front of the 
 Responses (on the best shape's runs, design points and replicates together):
   bucket_aor_deg, anchor_aor_deg: the angles;  bucket_mse_mm2, anchor_mse_deg2: eq. 1 / eq. 2.
 The family with the lowest CV RMSE (within 5 %, the simplest first: postproc.surrogates.compare)
-is used for everything that follows. Files in results/<profile>/analysis/: noise.csv,
+is used for everything that follows, with the model discrepancy its out-of-fold errors show
+added to its sd (surrogates.discrepancy_sd). Files in results/<profile>/analysis/: noise.csv,
 surrogates.csv, calibrated_set.csv (a sample of the set), calibrated_factors.csv, sobol.csv,
 pareto.csv and calibration.json (all of it, for the report and summary.json).
 """
@@ -57,8 +58,9 @@ def predicted_bridge(models, seed_sd, references):
     of each rig and point beside this profile's surrogate prediction at their parameters. models:
     {response: Surrogate} of the angles; seed_sd: {response: replicate sd}. Per rig and point: rig,
     point, predicted_deg, paper_deg (mean of its m seeds), paper_n = m, diff_deg and diff_sd_deg =
-    sqrt(surrogate sd^2 + seed sd^2 / m) (the paper runs' scatter taken equal to this profile's seed
-    sd: one or two runs cannot measure it), within = |diff| <= 2 diff_sd [deg]."""
+    sqrt(surrogate sd^2 + seed sd^2 / m) (the surrogate's sd with its discrepancy_sd; the paper runs'
+    scatter taken equal to this profile's seed sd: one or two runs cannot measure it), within =
+    |diff| <= 2 diff_sd [deg]."""
     groups = {}
     for ref in references:
         groups.setdefault((ref["rig"], ref["point"]), []).append(ref)
@@ -79,13 +81,16 @@ def replicate_sd(errors, shape):
 
 
 def surrogate_choice(cfg, data, sd, bounds, responses=tuple(RESPONSES)):
-    """({response: the family best by k-fold CV, fitted}, CV table rows) of `responses` of response_data."""
+    """({response: the family best by k-fold CV, fitted, with the CV's discrepancy_sd}, CV table
+    rows) of `responses` of response_data."""
     an, chosen, comparison = cfg["analysis"], {}, []
     for r in responses:
         X, y, _ = data[r]
         cmp = surrogates.compare(X, y, k=min(an["cv_folds"], len(y)), seed=an["seed"], bounds=bounds, noise_sd=sd[r])
-        family = cmp.loc[cmp.best, "family"].iloc[0]
-        chosen[r] = surrogates.fit(family, X, y, bounds=bounds, seed=an["seed"], noise_sd=sd[r])
+        best = cmp[cmp.best].iloc[0]
+        delta = best.discrepancy_sd if np.isfinite(best.discrepancy_sd) else 0.0
+        chosen[r] = surrogates.fit(best.family, X, y, bounds=bounds, seed=an["seed"], noise_sd=sd[r],
+                                   discrepancy_sd=delta)
         lof = lack_of_fit(surrogates.fit("stepwise", X, y, bounds=bounds, seed=an["seed"]), X, y)
         comparison += [{"response": r, **row, "noise_sd": sd[r], "lack_of_fit_p_stepwise": lof and lof["p"]}
                        for row in cmp.to_dict("records")]
@@ -134,7 +139,9 @@ def calibrate(cfg, errors, shape, bounds, references=()):
         "shape": int(shape),
         "noise": {r: {"sd": sd[r], "n": int(data[r][2].sum())} for r in RESPONSES},
         "surrogates": {row.response: {"family": row.family, "cv_rmse": row.cv_rmse,
-                                      "cv_rmse_over_noise_sd": row.cv_rmse / sd[row.response]}
+                                      "cv_rmse_over_noise_sd": row.cv_rmse / sd[row.response],
+                                      "cv_z_rms": row.cv_z_rms, "cv_within_2sd": row.cv_within_2sd,
+                                      "discrepancy_sd": chosen[row.response].discrepancy_sd}
                        for row in best.itertuples()},
         "calibrated_set": {row.factor: {"lo": row.lo, "hi": row.hi, "verdict": row.verdict, "text": row.text}
                            for row in cs["factors"].itertuples()},

@@ -64,14 +64,20 @@ def noise_section(study):
     """Noise floor per response and the surrogate families compared by k-fold CV."""
     cal, sur = study.need("calibration"), study.need("surrogates")
     rows = [(RESPONSE_LABEL[r.response], r.family, r.cv_rmse, r.noise_sd,
-             (r.cv_rmse / r.noise_sd) if r.noise_sd else None, r.lack_of_fit_p_stepwise, "yes" if r.best else "")
-            for r in sur.itertuples()]
+             (r.cv_rmse / r.noise_sd) if r.noise_sd else None, r.cv_within_2sd, r.discrepancy_sd,
+             r.lack_of_fit_p_stepwise, "yes" if r.best else "") for r in sur.itertuples()]
     return (para(f"Shape {cal['shape']}: each response modelled on the design points and the replicates; the "
                  "family with the lowest CV RMSE (within 5 %, the simplest first) is used for the calibrated set, "
-                 "the Sobol indices and the Pareto front. Lack of fit: pure-error F test of the stepwise model "
-                 "against the replicates (small p: the model misses structure the replicates show is not noise).")
-            + table(["Response", "Family", "CV RMSE", "Replicate sd", "CV RMSE / sd", "Lack-of-fit p (stepwise)",
-                     "Chosen"], rows, "Surrogates compared by k-fold cross-validation"))
+                 "the Sobol indices and the Pareto front. Within 2 sd: the share of out-of-fold runs within 2 sd "
+                 "of their prediction (sd of the predicted mean and the replicate sd; 0.95 when the model's sd "
+                 "is right); discrepancy sd: what must be added to the model's sd (in quadrature) for those "
+                 "errors to be as large as its sd says, added for the chosen family (calibrated set, scale "
+                 "bridge). Lack of fit: "
+                 "pure-error F test of the stepwise model against the replicates (small p: the model misses "
+                 "structure the replicates show is not noise).")
+            + table(["Response", "Family", "CV RMSE", "Replicate sd", "CV RMSE / sd", "CV within 2 sd",
+                     "Discrepancy sd", "Lack-of-fit p (stepwise)", "Chosen"], rows,
+                    "Surrogates compared by k-fold cross-validation"))
 
 
 def calibrated_section(study):
@@ -82,7 +88,8 @@ def calibrated_section(study):
     reasons = opt.get("free_factor_reasons", {})
     return (para(f"{cal['calibrated_set_size']} of the sampled parameter sets "
                  f"({fmt(100 * cal['calibrated_set_acceptance'], '.3g')} %) predict both the bucket and the anchor "
-                 "angle within 2 combined sd of the lab (lab sd, replicate sd and the surrogate's sd). "
+                 "angle within 2 combined sd of the lab (lab sd, replicate sd and the surrogate's sd, with the "
+                 "discrepancy cross-validation shows). "
                  + (nearest_sentence(cal) or f"The desirability optimum lies {'inside' if inside else 'OUTSIDE'} "
                                               "every factor interval of the set."), note=not cal["calibrated_set_size"])
             + table(["Factor", "Optimum", "Set 2.5 %", "Set 97.5 %", "Verdict"],

@@ -4,8 +4,16 @@ fit(family, X, y, bounds) returns a Surrogate: `family`, `factors`, `bounds` and
 predict(X, return_std=False, noise=False) -> mean, or (mean, sd), in response units.
 X: a DataFrame with one column per factor, or a 2-D array with the factors in bounds order.
 bounds: {factor: (lo, hi)} (default: the data range); they code the inputs, so CV folds share them.
-sd: with noise=False the sd of the predicted mean response (model uncertainty only); with
-noise=True that of one new run (adds the fitted residual / white-noise variance).
+sd: with noise=False the sd of the predicted mean response (model uncertainty, and the model's
+discrepancy_sd added in quadrature); with noise=True that of one new run (adds the fitted residual /
+white-noise variance).
+
+Cross-validation also checks that sd (compare): z = out-of-fold error / sqrt(sd^2 + noise_sd^2)
+should have an rms of 1 and 95 % of |z| within 2. A model fitted to ~10 runs is often surer of
+itself than its errors on runs it has not seen (a smooth model misses a steep change, a GP's
+fitted length scales are taken as known); discrepancy_sd is the sd delta >= 0 which, added in
+quadrature, makes the rms 1 (fit(..., discrepancy_sd=delta) applies it): the model discrepancy
+of calibration practice (Kennedy and O'Hagan 2001), here measured by cross-validation.
 
 Families:
   "stepwise"  postproc.stepwise term selection (main effects, two-way interactions), then OLS;
@@ -20,6 +28,7 @@ import warnings
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import brentq
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
@@ -34,6 +43,7 @@ NOISE_FLOOR = 0.5    # lowest GP white-noise sd, as a fraction of the replicate 
 class Surrogate:
     """Base: a fitted model of one response over named, bounded factors."""
     family = None
+    discrepancy_sd = 0.0  # added in quadrature to the sd of the mean, response units (compare's discrepancy_sd)
 
     def __init__(self, bounds):
         self.bounds = bounds
@@ -47,8 +57,11 @@ class Surrogate:
     def predict(self, X, return_std=False, noise=False):
         """Predicted mean response (n,) at X; with return_std, (mean, sd), sd (n,) of the mean
         (noise=False) or of one new run (noise=True); response units."""
-        mean, var = self._moments(self._frame(X), return_std, noise)
-        return (mean, np.sqrt(np.clip(var, 0.0, None))) if return_std else mean
+        mean, var, noise_var = self._moments(self._frame(X), return_std)
+        if not return_std:
+            return mean
+        var = np.clip(var, 0.0, None) + self.discrepancy_sd ** 2 + (noise_var if noise else 0.0)
+        return mean, np.sqrt(var)
 
 
 class LinearSurrogate(Surrogate):
@@ -64,12 +77,13 @@ class LinearSurrogate(Surrogate):
     def _coded(self, X):
         return _code(_columns(X, self.factors), self.bounds)
 
-    def _moments(self, X, return_std, noise):
+    def _moments(self, X, return_std):
+        """(mean, variance of the mean or None, residual variance) at X."""
         D = _design(self._coded(X), self.terms)
         if not return_std:
-            return D @ self.result.params, None
+            return D @ self.result.params, None, None
         var = np.einsum("ij,jk,ik->i", D, self.result.cov_params(), D)
-        return D @ self.result.params, var + (self.result.scale if noise else 0.0)
+        return D @ self.result.params, var, self.result.scale
 
 
 class GPSurrogate(Surrogate):
@@ -100,12 +114,12 @@ class GPSurrogate(Surrogate):
         lo, hi = np.array([self.bounds[f] for f in self.factors]).T
         return (X[self.factors].to_numpy(dtype=float) - lo) / (hi - lo)
 
-    def _moments(self, X, return_std, noise):
+    def _moments(self, X, return_std):
+        """(mean, variance of the mean or None, white-noise variance) at X."""
         if not return_std:
-            return self.gp.predict(self._unit(X)) * self.y_sd + self.y_mean, None
+            return self.gp.predict(self._unit(X)) * self.y_sd + self.y_mean, None, None
         mean, sd = self.gp.predict(self._unit(X), return_std=True)  # sd includes the white noise
-        var = sd ** 2 * self.y_sd ** 2 - (0.0 if noise else self.noise_sd ** 2)
-        return mean * self.y_sd + self.y_mean, var
+        return mean * self.y_sd + self.y_mean, sd ** 2 * self.y_sd ** 2 - self.noise_sd ** 2, self.noise_sd ** 2
 
 
 def _stepwise(bounds, X, y, seed, noise_sd=None):
@@ -133,43 +147,80 @@ def _inputs(X, y, bounds):
     return X[factors].reset_index(drop=True), y, bounds
 
 
-def fit(family, X, y, bounds=None, seed=0, noise_sd=None):
+def fit(family, X, y, bounds=None, seed=0, noise_sd=None, discrepancy_sd=0.0):
     """Fit one surrogate family (a FAMILIES key) to y (n,) at X (n, d); returns a Surrogate.
 
     seed: seeds the GP optimizer restarts (the OLS families are deterministic); noise_sd: the
-    response's replicate sd (response units), the GP's white-noise floor (module docstring)."""
+    response's replicate sd (response units), the GP's white-noise floor (module docstring);
+    discrepancy_sd: added in quadrature to the predicted sd of the mean (compare's discrepancy_sd)."""
     if family not in FAMILIES:
         raise ValueError(f"unknown surrogate family {family!r}; choose from {list(FAMILIES)}")
     X, y, bounds = _inputs(X, y, bounds)
-    return FAMILIES[family](bounds, X, y, seed, noise_sd)
+    model = FAMILIES[family](bounds, X, y, seed, noise_sd)
+    model.discrepancy_sd = float(discrepancy_sd)
+    return model
 
 
-def cross_validate(family, X, y, k=5, seed=0, bounds=None, noise_sd=None):
-    """k-fold CV RMSE (response units): sqrt of the mean squared out-of-fold prediction error.
+def cv_predictions(family, X, y, k=5, seed=0, bounds=None, noise_sd=None):
+    """Out-of-fold (error y - mean, sd of the mean), each (n,), response units, of k-fold CV.
 
     Folds: sklearn KFold(k, shuffle=True, random_state=seed); bounds default to the full data range."""
     X, y, bounds = _inputs(X, y, bounds)
-    err = np.empty(len(y))
+    err, sd = np.empty(len(y)), np.empty(len(y))
     for train, test in KFold(k, shuffle=True, random_state=seed).split(X):
         model = fit(family, X.iloc[train], y[train], bounds, seed, noise_sd)
-        err[test] = y[test] - model.predict(X.iloc[test])
-    return math.sqrt(np.mean(err ** 2))
+        mean, sd[test] = model.predict(X.iloc[test], return_std=True)
+        err[test] = y[test] - mean
+    return err, sd
+
+
+def cross_validate(family, X, y, k=5, seed=0, bounds=None, noise_sd=None):
+    """k-fold CV RMSE (response units): sqrt of the mean squared out-of-fold prediction error."""
+    return math.sqrt(np.mean(cv_predictions(family, X, y, k, seed, bounds, noise_sd)[0] ** 2))
+
+
+def discrepancy_sd(err, sd, noise_sd=None):
+    """delta >= 0 (response units) that makes mean(err^2 / (sd^2 + delta^2 + noise_sd^2)) = 1 over
+    out-of-fold errors err and sds of the mean sd (n,) (noise_sd: the replicate sd; None or nan: 0);
+    0 when the errors are no larger than sd and noise_sd say (a negative variance is not trusted
+    from a few folds)."""
+    s2 = noise_sd ** 2 if noise_sd is not None and np.isfinite(noise_sd) else 0.0
+    base = sd ** 2 + s2
+
+    def excess(delta):
+        return np.mean(err ** 2 / np.maximum(base + delta * delta, 1e-300)) - 1.0
+    if excess(0.0) <= 0.0:
+        return 0.0
+    return brentq(excess, 0.0, math.sqrt(np.sum(err ** 2)))   # there every term is below 1/n
+
+
+def _cv_row(family, X, y, k, seed, bounds, noise_sd):
+    """compare's columns of one family: cv_rmse, cv_z_rms, cv_within_2sd, discrepancy_sd."""
+    err, sd = cv_predictions(family, X, y, k, seed, bounds, noise_sd)
+    if not np.all(np.isfinite(sd)):  # a fold with no residual degrees of freedom has no sd
+        return math.sqrt(np.mean(err ** 2)), math.nan, math.nan, math.nan
+    s = noise_sd if noise_sd is not None and np.isfinite(noise_sd) else 0.0
+    z = err / np.maximum(np.hypot(sd, s), 1e-300)
+    return (math.sqrt(np.mean(err ** 2)), math.sqrt(np.mean(z ** 2)), float(np.mean(np.abs(z) <= 2.0)),
+            discrepancy_sd(err, sd, noise_sd))
 
 
 def compare(X, y, k=5, seed=0, families=tuple(FAMILIES), bounds=None, tol=0.05, noise_sd=None):
-    """CV RMSE of each family on the same folds; DataFrame with columns family, cv_rmse, best.
+    """Each family cross-validated on the same folds; DataFrame with columns family, cv_rmse,
+    cv_z_rms and cv_within_2sd (z = out-of-fold error / sqrt(sd of the mean^2 + noise_sd^2): rms and
+    share of |z| <= 2, 1 and 0.95 for an sd that is right), discrepancy_sd (discrepancy_sd()), best.
 
     best marks the first family, in the given order (simplest first by default), whose cv_rmse is
-    within tol (relative) of the smallest; cv_rmse is nan for a family that cannot be fitted on some
-    fold (too few runs for its terms)."""
+    within tol (relative) of the smallest; the columns are nan for a family that cannot be fitted
+    on some fold (too few runs for its terms)."""
     X, y, bounds = _inputs(X, y, bounds)
     rows = []
     for family in families:
         try:
-            rows.append((family, cross_validate(family, X, y, k, seed, bounds, noise_sd)))
+            rows.append((family, *_cv_row(family, X, y, k, seed, bounds, noise_sd)))
         except ValueError:
-            rows.append((family, math.nan))
-    table = pd.DataFrame(rows, columns=["family", "cv_rmse"])
+            rows.append((family, *[math.nan] * 4))
+    table = pd.DataFrame(rows, columns=["family", "cv_rmse", "cv_z_rms", "cv_within_2sd", "discrepancy_sd"])
     ok = table["cv_rmse"] <= table["cv_rmse"].min() * (1.0 + tol)
     table["best"] = ok & (ok.cumsum() == 1)
     return table

@@ -29,6 +29,7 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     for response in ("bucket_aor_deg", "anchor_aor_deg", "bucket_mse_mm2", "anchor_mse_deg2"):
         assert summary["noise"][response]["n"] == 3 and summary["noise"][response]["sd"] > 0   # the replicates
         assert summary["surrogates"][response]["family"] in ("stepwise", "quadratic", "gp")
+        assert summary["surrogates"][response]["discrepancy_sd"] >= 0.0              # the CV check of its sd
         assert set(summary["sobol"][response]) == {"cc_stat", "cc_roll", "ca_stat", "ca_roll"}
     assert summary["calibrated_set"] == {f: {k: c[k] for k in ("lo", "hi", "verdict")}
                                          for f, c in calibration["calibrated_set"].items()}

@@ -268,14 +268,14 @@ def test_an_empty_calibrated_set_names_the_closest_sampled_set(tmp_path, cfg):
     jsonio.write_json(root / "analysis/calibration.json", cal)
     study = Study(cfg, root)
     section = html.unescape(calibrated_section(study))
-    assert "surrogate's sd). No parameter set matches both lab angles" in section and "OUTSIDE" not in section
+    assert "cross-validation shows). No parameter set matches both lab angles" in section and "OUTSIDE" not in section
     assert "cc_stat 0.1, cc_roll 0, ca_stat 0.12, ca_roll 0.08" in section
     assert "bucket angle (deg) 27.4 (z +2.3); anchor angle (deg) 31 (z +0.2)" in section
     assert "./study calibrate" in html.unescape(headline(study, ""))
     cal.update(calibrated_set_size=5, calibrated_set_acceptance=0.01)      # a set: no such sentence
     jsonio.write_json(root / "analysis/calibration.json", cal)
     section = html.unescape(calibrated_section(Study(cfg, root)))
-    assert "closest sampled set" not in section and "surrogate's sd). The desirability optimum lies" in section
+    assert "closest sampled set" not in section and "cross-validation shows). The desirability optimum lies" in section
 
 
 def test_anchor_runs_whose_heap_never_stood_free_are_counted(tmp_path, cfg):

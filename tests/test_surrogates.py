@@ -76,6 +76,37 @@ def test_predictive_sd_and_noise_part():
     assert np.mean(np.abs(mean - curved(Xnew)) <= 2 * sd) > 0.8
 
 
+def test_discrepancy_sd_makes_the_out_of_fold_errors_as_large_as_the_sd():
+    rng = np.random.default_rng(0)
+    sd = rng.uniform(0.3, 0.7, 100_000)
+    err = rng.normal(0.0, np.sqrt(sd ** 2 + 0.8 ** 2 + 1.0))      # a model that misses by 0.8 more than its sd
+    delta = surrogates.discrepancy_sd(err, sd, noise_sd=1.0)
+    assert np.mean(err ** 2 / (sd ** 2 + delta ** 2 + 1.0)) == pytest.approx(1.0, abs=1e-9)
+    assert delta == pytest.approx(0.8, abs=0.03)
+    assert surrogates.discrepancy_sd(0.5 * err, sd, noise_sd=1.5) == 0.0          # never a negative variance
+    one = surrogates.discrepancy_sd(np.array([3.0]), np.zeros(1))                  # no sd, no noise: |err|
+    assert one == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_cv_flags_a_model_surer_than_its_errors(seed):
+    X, Xnew = lhs(seed), lhs(seed + 10, n=50)
+    y = noisy(curved, X, seed)
+    table = surrogates.compare(X, y, k=5, seed=seed, bounds=BOUNDS, noise_sd=NOISE_SD).set_index("family")
+    # measured, seed 0 / 1: stepwise within 2 sd 0.40 / 0.50, discrepancy 1.72 / 1.42 deg; gp 0.975 / 0.85, 0 / 0.20
+    assert table["cv_within_2sd"]["stepwise"] <= 0.6 and table["discrepancy_sd"]["stepwise"] > 1.0
+    assert table["cv_within_2sd"]["gp"] >= 0.8 and table["discrepancy_sd"]["gp"] < 0.5
+    delta = table["discrepancy_sd"]["stepwise"]
+    plain, wide = (surrogates.fit("stepwise", X, y, BOUNDS, discrepancy_sd=d) for d in (0.0, delta))
+    (m0, sd0), (m1, sd1) = plain.predict(Xnew, return_std=True), wide.predict(Xnew, return_std=True)
+    assert np.array_equal(m0, m1) and np.allclose(sd1 ** 2, sd0 ** 2 + delta ** 2)
+    _, run0 = plain.predict(Xnew, return_std=True, noise=True)
+    _, run1 = wide.predict(Xnew, return_std=True, noise=True)
+    assert np.allclose(run1 ** 2 - sd1 ** 2, run0 ** 2 - sd0 ** 2)        # the residual part is unchanged
+    # with the discrepancy the sd covers the true curve, without it not (measured: 0.96 / 0.80 vs 0.28 / 0.32)
+    assert np.mean(np.abs(m1 - curved(Xnew)) <= 2 * sd1) > 0.75 and np.mean(np.abs(m0 - curved(Xnew)) <= 2 * sd0) < 0.5
+
+
 def test_linear_families_match_statsmodels_and_stepwise():
     X = lhs(5)
     y = noisy(linear, X, 5)

@@ -2,7 +2,8 @@
 The quick rigs' calibrated sets (2-sphere; GP surrogates, seed sd of calibrate/seed_sd.json, both angles
 within 2 combined sd of the lab: doe.sequential.set_size) from the 27-point LHS, from ./study calibrate's 13
 points and from all 40 points, for three seeds of the GP restarts and the set's sample; the interval error
-of each design's set against the all-40 set (largest distance of an interval end, share of the bound range);
+of each design's set against the all-40 set (largest distance of an interval end, share of the bound range),
+then the same with each GP's cross-validated model discrepancy added;
 the runs that match both bands as measured; and each design's GP surrogates tested on the other design's runs
 (hold-out: RMSE, share of |z| > 2 with z the error over the predictive sd of one run, and the set's verdict
 against the measured one at those runs)."""
@@ -14,6 +15,7 @@ sys.path.insert(0, str(ROOT))
 from core import config
 from core.names import FACTORS
 from doe import calibrate, sequential
+from postproc import surrogates
 R = Path(__file__).resolve().parent
 
 
@@ -38,8 +40,15 @@ designs["all 40"] = pd.concat(designs.values(), ignore_index=True)
 print({n: len(d) for n, d in designs.items()})
 
 
-def set_of(d, seed):
-    return sequential.set_size(d[list(FACTORS)], {r: d[r].to_numpy() for r in targets}, targets, sds, bounds, seed)
+def set_of(d, seed, discrepancy=False):
+    """sequential.set_size of design d; with discrepancy, each GP with its 5-fold CV discrepancy_sd added
+    (as ./study analyze does for its chosen surrogates; ./study calibrate does not)."""
+    X, Y = d[list(FACTORS)], {r: d[r].to_numpy() for r in targets}
+    models = sequential._models(X, Y, bounds, seed, sds)
+    for r, m in models.items():
+        if discrepancy:
+            m.discrepancy_sd = surrogates.discrepancy_sd(*surrogates.cv_predictions("gp", X, Y[r], 5, seed, bounds, sds[r]), sds[r])
+    return sequential._set_size(models, targets, sds, bounds, seed)
 
 
 def error(s, ref):
@@ -49,12 +58,15 @@ def error(s, ref):
 
 half = {r: sequential.K * np.hypot(targets[r][1], sds[r]) for r in targets}
 both = designs["all 40"][np.all([abs(designs["all 40"][r] - targets[r][0]) <= half[r] for r in targets], axis=0)]
-for seed in (cfg["doe"]["seed"], 1, 2):
-    sets = {n: set_of(d, seed) for n, d in designs.items()}
-    print(f"seed {seed}")
-    for n, s in sets.items():
-        print(f"  {n:12s} {100 * s['acceptance']:6.3f} % of the box; error vs all 40 {error(s, sets['all 40']):.3f}; "
-              + " ".join(f"{f} [{s['lo'][f]:.3g}, {s['hi'][f]:.3g}]" for f in FACTORS))
+for discrepancy in (False, True):
+    if discrepancy:
+        print("the same with each GP's cross-validated model discrepancy added (postproc.surrogates.discrepancy_sd)")
+    for seed in (cfg["doe"]["seed"], 1, 2):
+        sets = {n: set_of(d, seed, discrepancy) for n, d in designs.items()}
+        print(f"seed {seed}")
+        for n, s in sets.items():
+            print(f"  {n:12s} {100 * s['acceptance']:6.3f} % of the box; error vs all 40 {error(s, sets['all 40']):.3f}; "
+                  + " ".join(f"{f} [{s['lo'][f]:.3g}, {s['hi'][f]:.3g}]" for f in FACTORS))
 print("bands (lab +- 2 combined sd):", {r: f"{targets[r][0]} +- {half[r]:.2f}" for r in targets})
 print("runs within both bands as measured:")
 print(both.round(3).to_string(index=False))
