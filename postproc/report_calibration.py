@@ -72,9 +72,8 @@ def noise_section(study):
                  "of their prediction (sd of the predicted mean and the replicate sd; 0.95 when the model's sd "
                  "is right); discrepancy sd: what must be added to the model's sd (in quadrature) for those "
                  "errors to be as large as its sd says, added for the chosen family (calibrated set, scale "
-                 "bridge). Lack of fit: "
-                 "pure-error F test of the stepwise model against the replicates (small p: the model misses "
-                 "structure the replicates show is not noise).")
+                 "bridge). Lack of fit: pure-error F test of the stepwise model against the replicates (small "
+                 "p: the model misses structure the replicates show is not noise).")
             + table(["Response", "Family", "CV RMSE", "Replicate sd", "CV RMSE / sd", "CV within 2 sd",
                      "Discrepancy sd", "Lack-of-fit p (stepwise)", "Chosen"], rows,
                     "Surrogates compared by k-fold cross-validation"))
