@@ -41,7 +41,10 @@ def headline(study, scale_sentence):
                      f"[2.5 %, 97.5 %] of the calibrated set, verdict): {calibrated_text(cal, opt['optimum'])}. "
                      + nearest_sentence(cal))
         noise = ", ".join(f"{RESPONSE_LABEL[r]} sd {fmt(n['sd'], '.3g')} (n = {n['n']})" for r, n in cal["noise"].items())
-        items.append(f"Noise floor (replicates at the design centre): {noise}.")
+        miss = ", ".join(f"{RESPONSE_LABEL[r]} {fmt(s['discrepancy_sd'], '.2g')}" for r, s in cal["surrogates"].items()
+                         if r.endswith("_aor_deg"))
+        items.append(f"Noise floor (replicates at the design centre): {noise}. The angle surrogates' discrepancy "
+                     f"(what they miss beyond their sd on runs they were not fitted to, by cross-validation): {miss}.")
     if v:
         for test in TESTS:
             e = v["verification"][test]

@@ -264,14 +264,18 @@ def test_an_empty_calibrated_set_names_the_closest_sampled_set(tmp_path, cfg):
                "pred_anchor_aor_deg": 31.0, "z_anchor_aor_deg": 0.2}
     cal = {"shape": 2, "calibrated_set": {f: empty for f in FACTORS}, "calibrated_set_size": 0,
            "calibrated_set_acceptance": 0.0, "calibrated_set_nearest": nearest,
-           "noise": {"bucket_aor_deg": {"sd": 1.8, "n": 3}}}
+           "noise": {"bucket_aor_deg": {"sd": 1.8, "n": 3}},
+           "surrogates": {"bucket_aor_deg": {"discrepancy_sd": 0.9}, "anchor_aor_deg": {"discrepancy_sd": 5.0},
+                          "bucket_mse_mm2": {"discrepancy_sd": 210.0}}}
     jsonio.write_json(root / "analysis/calibration.json", cal)
     study = Study(cfg, root)
     section = html.unescape(calibrated_section(study))
     assert "cross-validation shows). No parameter set matches both lab angles" in section and "OUTSIDE" not in section
     assert "cc_stat 0.1, cc_roll 0, ca_stat 0.12, ca_roll 0.08" in section
     assert "bucket angle (deg) 27.4 (z +2.3); anchor angle (deg) 31 (z +0.2)" in section
-    assert "./study calibrate" in html.unescape(headline(study, ""))
+    top = html.unescape(headline(study, ""))
+    assert "./study calibrate" in top
+    assert "cross-validation): bucket angle (deg) 0.9, anchor angle (deg) 5." in top and "210" not in top
     cal.update(calibrated_set_size=5, calibrated_set_acceptance=0.01)      # a set: no such sentence
     jsonio.write_json(root / "analysis/calibration.json", cal)
     section = html.unescape(calibrated_section(Study(cfg, root)))
