@@ -3,7 +3,8 @@ The quick rigs' calibrated sets (2-sphere; GP surrogates, seed sd of calibrate/s
 within 2 combined sd of the lab: doe.sequential.set_size) from the 27-point LHS, from ./study calibrate's 13
 points and from all 40 points, for three seeds of the GP restarts and the set's sample; the interval error
 of each design's set against the all-40 set (largest distance of an interval end, share of the bound range),
-then the same with each GP's cross-validated model discrepancy added;
+then the same with each GP's cross-validated model discrepancy added, and the calibration's rounds replayed
+with it (set per round, stop rule);
 the runs that match both bands as measured; and each design's GP surrogates tested on the other design's runs
 (hold-out: RMSE, share of |z| > 2 with z the error over the predictive sd of one run, and the set's verdict
 against the measured one at those runs)."""
@@ -83,3 +84,10 @@ for a, b in (("LHS-27", "calibrate-13"), ("calibrate-13", "LHS-27")):
     print(f"  {a} on {b}'s {len(B)} runs: " + "; ".join(fits)
           + f"; its set keeps {kept.sum()} of them, {measured.sum()} match both bands as measured, "
           f"verdicts agree at {np.mean(kept == measured):.2f}, matching runs kept {int((kept & measured).sum())}")
+print("the calibration's rounds replayed with the discrepancy (round r: its first 8 + r points, round_seed)")
+history = []
+for r in range(len(designs["calibrate-13"]) - 7):
+    s = set_of(designs["calibrate-13"].iloc[:8 + r], sequential.round_seed(cfg["doe"]["seed"], r), True)
+    print(f"  round {r}: {8 + r} points, {100 * s['acceptance']:.2f} % of the box, converged "
+          f"{sequential.converged([*history, s])}")
+    history.append(s)
