@@ -179,13 +179,17 @@ def cross_validate(family, X, y, k=5, seed=0, bounds=None, noise_sd=None):
     return math.sqrt(np.mean(cv_predictions(family, X, y, k, seed, bounds, noise_sd)[0] ** 2))
 
 
+def _run_var(sd, noise_sd):
+    """Variance of one run about a prediction with sd of the mean sd: sd^2 + noise_sd^2 (None or nan: 0)."""
+    return sd ** 2 + (noise_sd ** 2 if noise_sd is not None and np.isfinite(noise_sd) else 0.0)
+
+
 def discrepancy_sd(err, sd, noise_sd=None):
     """delta >= 0 (response units) that makes mean(err^2 / (sd^2 + delta^2 + noise_sd^2)) = 1 over
     out-of-fold errors err and sds of the mean sd (n,) (noise_sd: the replicate sd; None or nan: 0);
     0 when the errors are no larger than sd and noise_sd say (a negative variance is not trusted
     from a few folds)."""
-    s2 = noise_sd ** 2 if noise_sd is not None and np.isfinite(noise_sd) else 0.0
-    base = sd ** 2 + s2
+    base = _run_var(sd, noise_sd)
 
     def excess(delta):
         return np.mean(err ** 2 / np.maximum(base + delta * delta, 1e-300)) - 1.0
@@ -199,8 +203,7 @@ def _cv_row(family, X, y, k, seed, bounds, noise_sd):
     err, sd = cv_predictions(family, X, y, k, seed, bounds, noise_sd)
     if not np.all(np.isfinite(sd)):  # a fold with no residual degrees of freedom has no sd
         return math.sqrt(np.mean(err ** 2)), math.nan, math.nan, math.nan
-    s = noise_sd if noise_sd is not None and np.isfinite(noise_sd) else 0.0
-    z = err / np.maximum(np.hypot(sd, s), 1e-300)
+    z = err / np.sqrt(np.maximum(_run_var(sd, noise_sd), 1e-300))
     return (math.sqrt(np.mean(err ** 2)), math.sqrt(np.mean(z ** 2)), float(np.mean(np.abs(z) <= 2.0)),
             discrepancy_sd(err, sd, noise_sd))
 
