@@ -20,7 +20,6 @@ from postproc.calibrated_set import calibrated_set
 K = 2.0              # target band half-width in combined sd, as calibrated_set's k
 RADIUS = 0.15        # batch rule: least distance of a proposed point to the others and to the runs (see propose)
 N_CANDIDATES = 4000  # uniform candidates scored per proposal
-CV_FOLDS = 5         # folds of the cross-validation that measures each GP's discrepancy (_models)
 ROUND = "round"      # state column: the round a point was run in (0 = the initial Latin hypercube)
 
 
@@ -31,21 +30,12 @@ def _unit(X, bounds):
 
 
 def _models(X, Y, bounds, seed, seed_sd):
-    """{response: GP surrogate} of Y {response: (n,)} at X; seed seeds the optimizer restarts and
-    the CV folds. Each GP's white noise starts at the response's seed_sd and may not fall below
-    half of it (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed
-    noise and pins the calibrated set to it (synthetic study, tests/test_sequential.py). Each GP's
-    sd also carries its CV_FOLDS-fold cross-validated model discrepancy (surrogates.discrepancy_sd):
-    without it a GP fitted to the quick rigs' runs was surer than its errors at the runs of the
-    other design (|z| > 2 at 41 % of them) and its calibrated set excluded the runs that match
-    (reference/calibrate_vs_lhs/quick_s2/sets_vs_all.txt)."""
-    models = {}
-    for r, y in Y.items():
-        y = np.asarray(y, dtype=float)
-        err, sd = surrogates.cv_predictions("gp", X, y, min(CV_FOLDS, len(y)), seed, bounds, seed_sd[r])
-        models[r] = surrogates.fit("gp", X, y, bounds, seed, noise_sd=seed_sd[r],
-                                   discrepancy_sd=surrogates.discrepancy_sd(err, sd, seed_sd[r]))
-    return models
+    """{response: GP surrogate} of Y {response: (n,)} at X; seed seeds the optimizer restarts; each
+    GP's white noise starts at the response's seed_sd and may not fall below half of it
+    (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed noise and
+    pins the calibrated set to it (synthetic study, tests/test_sequential.py)."""
+    return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), bounds, seed, noise_sd=seed_sd[r])
+            for r, y in Y.items()}
 
 
 def _bands(models, X, targets, seed_sd):
