@@ -103,6 +103,10 @@ def test_runs_to_true_set_sequential_vs_lhs(study):
     # as close to the true one as the LHS-27's: median interval error 0.096 vs 0.100. Batch distances
     # weighted by the GPs' fitted length scales instead of the mean slopes (sequential._relevance):
     # the same 12 of 16, error 0.092, stop at 18; without the GP noise floor: 10 of 16, error 0.108.
+    # Each round's GPs with their 5-fold CV discrepancy (surrogates.discrepancy_sd) added to their sd:
+    # 6 of 16 within half the LHS, median final error 0.10 but 0.18-0.32 in 6 seeds; with
+    # the discrepancy only where a 5 % chi-square test rejects the GP's sd, 5 of 16 (likely: CV on 8-14 runs
+    # tests models fitted to 80 % of them, which miss by more than the full fit; 2026-12-19).
     half = 27 // 2
     assert sum(n <= half for n in seq.values()) >= len(SEEDS) / 2
     assert sum(n <= half for n in lhs.values()) <= len(SEEDS) / 4
@@ -135,6 +139,7 @@ def test_true_set_in_a_corner_is_found():
     # weighted by the fitted length scales (stop 20's rule): 5 of 8, error 0.106. A linear trend in the
     # GPs (ConstantKernel * DotProduct, slope prior sd 3 y-sd per bound range) did worse, 3 of 8, 0.23:
     # its slope uncertainty widens the set's tolerance in the corner.
+    # With the rounds' CV discrepancy (see above): 5 of 8 (chi-square-tested: 4 of 8).
     assert all(np.isfinite(final[s]) for s in CORNER_SEEDS)  # never an empty set at the stop
     assert sum(n <= BUDGET for n in seq.values()) >= len(CORNER_SEEDS) - 2
     assert np.median(list(final.values())) <= np.median(list(lhs.values()))
