@@ -381,7 +381,8 @@ def cmd_calibrate(cfg, args):
     from doe.density import profile_density
     check_shape_and_seeds(cfg, args, seeds=False)
     q = args.batch or args.jobs or os.cpu_count() or 1
-    for key, value, least in (("--batch", q, 1), ("--init", args.init, 2), ("--budget", args.budget, args.init)):
+    for key, value, least in (("--batch", q, 1), ("--init", args.init, 2), ("--budget", args.budget, args.init),
+                              ("--check", args.check, 0)):
         if value < least:
             raise ConfigError(key, value, f"an integer >= {least}")
     top = layout.results_dir(args.profile)
@@ -394,8 +395,9 @@ def cmd_calibrate(cfg, args):
             sds, source = calibrate.seed_sd(cfg, top, root)
             print(f"[calibrate] {args.shape}-sphere, {args.init} initial points, batches of {q}, budget {args.budget} "
                   f"points (each run on both rigs); seed sd from {source}", flush=True)
-            records, versus = calibrate.calibrate(cfg, args.profile, args.shape, args.budget, q, args.init, root,
-                                                  rounds, sds, calibrate.lhs_runs(top, args.shape))
+            records, versus, checked = calibrate.calibrate(cfg, args.profile, args.shape, args.budget, q, args.init,
+                                                           root, rounds, sds, calibrate.lhs_runs(top, args.shape),
+                                                           args.check, rounds.check)
     except KeyboardInterrupt:
         print("[calibrate] interrupted: the runs in flight are stopped; ./study calibrate resumes at this round",
               file=sys.stderr)
@@ -413,6 +415,10 @@ def cmd_calibrate(cfg, args):
               + (f"as tight from {n} points on" if n else
                  "its set is empty (no part of the box matches both targets), nothing to compare"
                  if versus["lhs_set"]["acceptance"] == 0 else "not as tight yet"))
+    if checked:
+        print(f"[calibrate] set check: {checked['matched']} of {checked['checked']} points drawn from the calibrated "
+              "set match both lab bands as run" if checked["checked"] else
+              "[calibrate] set check: the calibrated set is empty, nothing to run")
     return 0
 
 
@@ -574,6 +580,8 @@ def build_parser():
     s.add_argument("--batch", type=int, help="points per round (default: --jobs, else the cores; with --scheduler, "
                    "give the cluster's worker count)")
     s.add_argument("--init", type=int, default=8, help="points of the initial Latin hypercube (default 8)")
+    s.add_argument("--check", type=int, default=0, help="after the last round, run this many points drawn from the "
+                   "calibrated set on both rigs (fresh seeds) and count those matching the lab (default 0)")
     backend_options(s)
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")

@@ -18,6 +18,7 @@ same seed sd and GP surrogates) with the points the rounds needed to be as tight
 """
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from core import jsonio, layout, names
@@ -89,32 +90,67 @@ def versus_lhs(records, lhs, targets_, sds, bounds, seed):
 
 
 class Rounds:
-    """evaluate(points) for doe.sequential.run_rounds: each call is the next round, run on both rigs."""
+    """evaluate(points) for doe.sequential.run_rounds: each call is the next round, run on both rigs;
+    check(points) runs the set check (set_check) after the last round."""
 
     def __init__(self, cfg, profile, shape, root, runner, density=None, log=print):
         self.cfg, self.profile, self.shape, self.root = cfg, profile, shape, Path(root)
         self.runner, self.density, self.log, self.round = runner, density, log, 0
 
     def __call__(self, points):
+        out = self._run(points, f"r{self.round:02d}", f"round {self.round}")
+        self.round += 1
+        return out
+
+    def check(self, points):
+        """The set check's runs, named after the last round (check_r<rr>) so that a longer calibration's
+        check is new; point i at seed doe.seed + 1 + i, a seed of no design run (a seed effect shared by
+        the rounds' runs does not carry into the check)."""
+        seeds = [self.cfg["doe"]["seed"] + 1 + i for i in range(len(points))]
+        return self._run(points, f"check_r{self.round - 1:02d}", "set check", seeds)
+
+    def _run(self, points, tag, label, seeds=None):
         points = points[list(FACTORS)].round(DECIMALS)
+        seeds = seeds or [self.cfg["doe"]["seed"]] * len(points)
         tables = set()
         for test in TESTS:
-            rows = [run_row(f"{test}_s{self.shape}_r{self.round:02d}_{i:02d}", self.shape, self.profile,
-                            self.cfg["doe"]["seed"], rec, self.density) for i, rec in enumerate(points.to_dict("records"))]
-            tables.add(write_table(self.root / layout.BATCH / f"{test}_s{self.shape}_r{self.round:02d}.table", rows))
+            rows = [run_row(f"{test}_s{self.shape}_{tag}_{i:02d}", self.shape, self.profile, seed, rec, self.density)
+                    for i, (seed, rec) in enumerate(zip(seeds, points.to_dict("records")))]
+            tables.add(write_table(self.root / layout.BATCH / f"{test}_s{self.shape}_{tag}.table", rows))
         jobs = [j for j in runners.load_jobs(self.root) if j.table in tables]
-        self.log(f"[calibrate] round {self.round}: {len(points)} points on both rigs")
+        self.log(f"[calibrate] {label}: {len(points)} points on both rigs")
         runners.check_rows(self.cfg, jobs)
         runners.reuse_finished(self.cfg, jobs, self.root.parent / layout.RUNS)
         failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
         if failed:
-            raise RunFailed(f"calibrate round {self.round}: {len(failed)} runs failed, e.g. {failed[0].run_dir / names.LOG}")
-        self.round += 1
+            raise RunFailed(f"calibrate {label}: {len(failed)} runs failed, e.g. {failed[0].run_dir / names.LOG}")
         out = {}
         for test in TESTS:
             done = [j for j in jobs if j.test == test]
             out[RESPONSE[test]] = [jsonio.read_json(j.run_dir / names.RESULT)["aor_deg"] for j in done]
         return out
+
+
+def set_check(records, targets_, sds, bounds, seed, m, evaluate):
+    """The last round's calibrated set checked on the rigs: its first m sampled points (uniform over
+    the set: sequential.set_points with the last round's seed) run by evaluate(points) -> {response:
+    (m,) angles [deg]}. A point matches when every measured angle lies within lab +- K sqrt(lab sd^2
+    + seed sd^2), the band the set is defined by (a run's own seed noise included). Returns
+    {"checked": points run, "matched": how many match, "points": [{factor: value, response: measured,
+    "pred_<response>": the set's GP mean, "match": bool}]}; an empty set runs nothing."""
+    runs = pd.concat([r["new"] for r in records], ignore_index=True)
+    points = sequential.set_points(runs[list(bounds)], {r: runs[r].to_numpy() for r in targets_}, targets_, sds,
+                                   bounds, sequential.round_seed(seed, records[-1]["round"])).head(m)
+    if points.empty:
+        return {"checked": 0, "matched": 0, "points": []}
+    points = points.assign(**{f: points[f].round(DECIMALS) for f in bounds}).reset_index(drop=True)
+    measured = evaluate(points[list(bounds)])
+    match = np.all([np.abs(np.asarray(measured[r], dtype=float) - lab) <= sequential.K * np.hypot(lab_sd, sds[r])
+                    for r, (lab, lab_sd) in targets_.items()], axis=0)
+    rows = [{**{f: float(points[f][i]) for f in bounds}, **{r: float(measured[r][i]) for r in targets_},
+             **{f"pred_{r}": float(points[f"pred_{r}"][i]) for r in targets_}, "match": bool(match[i])}
+            for i in range(len(points))]
+    return {"checked": len(rows), "matched": int(match.sum()), "points": rows}
 
 
 def rounds_table(records):
@@ -126,17 +162,19 @@ def rounds_table(records):
                           "acceptance": r["set"]["acceptance"], "converged": r["converged"]} for r in records])
 
 
-def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=None):
-    """Run the rounds, write rounds.csv and calibrate.json under `root` (versus_lhs with lhs =
-    lhs_runs(...)); returns (records, versus_lhs)."""
+def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=None, check=0, check_evaluate=None):
+    """Run the rounds, then the set check of `check` points (set_check, run by check_evaluate), write
+    rounds.csv and calibrate.json under `root` (versus_lhs with lhs = lhs_runs(...)); returns
+    (records, versus_lhs, set_check or None)."""
     bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
     records = sequential.run_rounds(evaluate, bounds, targets(cfg), sds, n_init, q, budget, cfg["doe"]["seed"])
     versus = versus_lhs(records, lhs, targets(cfg), sds, bounds, cfg["doe"]["seed"])
+    checked = set_check(records, targets(cfg), sds, bounds, cfg["doe"]["seed"], check, check_evaluate) if check else None
     rounds_table(records).to_csv(Path(root) / "rounds.csv", index=False)
     last = records[-1]
     jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
         {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "shape": shape, "budget": budget,
          "batch": q, "n_init": n_init, "seed_sd": sds,
          "runs": last["points"] * len(TESTS), "points": last["points"], "converged": last["converged"],
-         "best": last["best"], "set": last["set"], "versus_lhs": versus}))
-    return records, versus
+         "best": last["best"], "set": last["set"], "versus_lhs": versus, "set_check": checked}))
+    return records, versus, checked

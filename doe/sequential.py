@@ -157,6 +157,12 @@ def set_size(X, Y, targets, seed_sd, bounds, seed):
     return _set_size(_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, seed)
 
 
+def set_points(X, Y, targets, seed_sd, bounds, seed):
+    """calibrated_set's kept sample behind set_size (same arguments, same GPs and sample): a DataFrame
+    uniform over the calibrated set, columns the factors (factor units), pred_<r>, sd_<r>, z_<r>."""
+    return calibrated_set(_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, k=K, seed=seed)["accepted"]
+
+
 def _move(a, b):
     """Largest move of a factor's interval from set a to set b: (|dlo| + |dhi|) / (hi - lo of a)."""
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -218,11 +218,16 @@ def sequential_section(study):
     else:
         verdict = "no Latin hypercube of this shape in runs.csv to compare with"
     sd = ", ".join(f"{RESPONSE_LABEL[r]} {fmt(v, '.3g')}" for r, v in cal["seed_sd"].items())
+    check = cal.get("set_check")
+    checked = (f" Set check: {check['matched']} of {check['checked']} points drawn from the last round's set, "
+               "run on both rigs at fresh seeds, match both lab bands (lab ± 2 combined sd) as run."
+               if check and check["checked"] else "")
     return (out + para(f"./study calibrate, {cal['shape']}-sphere kernel: {cal['n_init']} initial points, batches "
                        f"of {cal['batch']}, {cal['points']} points ({cal['runs']} runs), "
                        f"{'converged' if cal['converged'] else 'budget spent'}; seed sd {sd}. Its calibrated set "
                        f"(GP surrogates, both angles within 2 combined sd of the lab) is {verdict}; tightness = the "
-                       "share of the box the set keeps, the LHS's set made with the same surrogates and seed sd.")
+                       "share of the box the set keeps, the LHS's set made with the same surrogates and seed sd."
+                       + checked)
             + table(["Round", "Points", "Set (% of box)", *FACTORS, "Converged"], rows,
                     "Calibrated set per round, [2.5 %, 97.5 %] per factor"
                     + ("; last row: the Latin hypercube of this profile" if vs else "")))

@@ -1,6 +1,6 @@
 """./study calibrate on the smoke rigs: rounds through the runners, and a kill between rounds
 resumes at its round without running a finished run again (resumed through Dask: both backends
-share the run folders)."""
+share the run folders); the set check of the last round's calibrated set."""
 import os
 import signal
 import subprocess
@@ -15,7 +15,7 @@ from core.names import FACTORS
 from doe import calibrate, sequential
 
 ARGS = ("calibrate", "--profile", "smoke", "--shape", "1", "--init", "3", "--batch", "2", "--budget", "5",
-        "--jobs", "1")
+        "--jobs", "1", "--check", "1")
 
 
 def test_calibrate_runs_rounds_and_resumes_after_a_kill(tmp_path):
@@ -38,7 +38,10 @@ def test_calibrate_runs_rounds_and_resumes_after_a_kill(tmp_path):
         assert (root / "runs" / name / "result.json").stat().st_mtime == mtime
     rounds = pd.read_csv(root / "rounds.csv")
     assert rounds["round"].tolist() == list(range(len(rounds))) and rounds["points"].iloc[-1] <= 5
-    assert len(list(root.glob("runs/*/result.json"))) == 2 * rounds["points"].iloc[-1]
+    checked = jsonio.read_json(root / "calibrate.json")["set_check"]
+    assert "[calibrate] set check:" in p.stdout and checked["checked"] <= 1
+    assert len(list(root.glob("runs/*_s1_r??_*/result.json"))) == 2 * rounds["points"].iloc[-1]
+    assert len(list(root.glob("runs/*_check_r*_00/result.json"))) == 2 * checked["checked"]
 
 
 def test_seed_sd_is_fixed_at_the_first_start(tmp_path):
@@ -78,3 +81,31 @@ def test_versus_lhs_counts_the_points_from_which_on_the_set_is_as_tight(monkeypa
     empty = records + [{"points": 13, "set": {"acceptance": 0.0}}]                # no calibration, not a tight one
     assert calibrate.versus_lhs(empty, lhs, {}, {}, {}, 0)["points_to_lhs_tightness"] is None
     assert calibrate.versus_lhs(records, None, {}, {}, {}, 0) is None
+
+
+def test_set_check_runs_points_of_the_set_and_counts_the_lab_matches():
+    cfg = config.load()
+    bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
+    targets = calibrate.targets(cfg)
+    sds = {"bucket_aor_deg": 1.5, "anchor_aor_deg": 2.5}
+
+    def angles(points, shift=0.0):   # noise-free angles rising with friction, the lab inside the box
+        x = points[list(FACTORS)].to_numpy()
+        return {"bucket_aor_deg": 12 + 25 * x[:, 0] + 80 * x[:, 1] + 15 * x[:, 2] + shift,
+                "anchor_aor_deg": 14 + 30 * x[:, 0] + 120 * x[:, 1] + 2 * x[:, 2] + shift}
+
+    records = sequential.run_rounds(angles, bounds, targets, sds, 8, 2, 12, 3)
+    right = calibrate.set_check(records, targets, sds, bounds, 3, 5, angles)
+    assert right["checked"] == 5 and right["matched"] >= 4      # the rigs the GPs learned: the set's points match
+    runs = pd.concat([r["new"] for r in records], ignore_index=True)
+    kept = sequential.set_points(runs[list(FACTORS)], {r: runs[r].to_numpy() for r in targets}, targets, sds, bounds,
+                                 sequential.round_seed(3, records[-1]["round"]))
+    assert len(kept) > 5 and pd.DataFrame(right["points"])[list(FACTORS)].to_numpy() == pytest.approx(
+        kept[list(FACTORS)].head(5).to_numpy(), abs=1e-6)           # the first points of the set the rounds report
+    biased = calibrate.set_check(records, targets, sds, bounds, 3, 5, lambda pts: angles(pts, shift=12.0))
+    assert biased["checked"] == 5 and biased["matched"] == 0    # 12 deg off: beyond every band
+    far = [{**r, "new": r["new"].assign(**{k: r["new"][k] + 40.0 for k in targets})} for r in records]
+
+    def never(points):
+        raise AssertionError("an empty set runs nothing")
+    assert calibrate.set_check(far, targets, sds, bounds, 3, 5, never) == {"checked": 0, "matched": 0, "points": []}

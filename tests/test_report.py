@@ -310,8 +310,8 @@ def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path
     lhs_x = sample(bounds, 27, 3)[list(FACTORS)]
     sds = {"bucket_aor_deg": 1.5, "anchor_aor_deg": 2.5}
     (root / "calibrate").mkdir()
-    records, versus = calibrate.calibrate(cfg, "smoke", 2, 12, 2, 8, root / "calibrate", evaluate, sds,
-                                          (lhs_x, evaluate(lhs_x)))
+    records, versus, checked = calibrate.calibrate(cfg, "smoke", 2, 12, 2, 8, root / "calibrate", evaluate, sds,
+                                                   (lhs_x, evaluate(lhs_x)), check=3, check_evaluate=evaluate)
     jsonio.write_json(root / "cost_estimate.json", {"paper_calibration": cost.paper_calibration(cfg)})
     page = html.unescape(build_report(cfg, root).read_text())
     rows = table_starting(page, "Calibrated set per round")
@@ -319,6 +319,7 @@ def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path
     assert rows[-1][0] == "LHS" and rows[-1][2] == fmt(100 * versus["lhs_set"]["acceptance"])
     n = versus["points_to_lhs_tightness"]
     assert (f"from {n} points on" if n else "not yet as tight") in page
+    assert checked["checked"] == 3 and f"Set check: {checked['matched']} of 3 points drawn" in page
     paper = cost.paper_calibration(cfg)["estimated"]
     assert f"Latin hypercube of 27 points {fmt(paper['lhs_core_h'], '.3g')} core-h" in page
     assert (root / "report" / "fig11_calibrate_rounds.png").is_file()
