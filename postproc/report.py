@@ -13,9 +13,10 @@ responses_without_terms, metamodels {bucket|anchor: {terms, r2, rmse, cv_rmse}},
 verification {bucket_aor_deg, bucket_rel_err_pct, anchor_aor_deg, anchor_rel_err_pct},
 validation {mass_flow_kg_s {rpm}, mass_flow_rel_err_pct {rpm}, pile_aor_deg {rpm: {pile kg}},
 pile_rel_err_pct {rpm: {pile kg}}, mass_flow_ratio_450_250}, validation_run (bool), sequential
-{points, converged, lhs_points, points_to_lhs_tightness} (./study calibrate; null without it), scale {rig:
-{setting: [paper, used]}}, cpu_h {doe, validation, n_validation}, total_cpu_h, versions {runs,
-report}, figures [PNG names]. Values absent from the inputs are null.
+{points, converged, lhs_points, points_to_lhs_tightness, set_check {checked, matched} or null} (./study
+calibrate; null without it), scale {rig: {setting: [paper, used]}}, cpu_h {doe, validation,
+n_validation}, total_cpu_h, versions {runs, report}, figures [PNG names]. Values absent from the
+inputs are null.
 """
 from datetime import datetime
 
@@ -67,12 +68,14 @@ def _validation_summary(study):
             "mass_flow_ratio_450_250": v["ratio_450_250"]["ours"] if v else None}
 
 def _sequential_summary(cal):
-    """summary.json's sequential: ./study calibrate's points, stop and tightness against the LHS (None without it)."""
+    """summary.json's sequential: ./study calibrate's points, stop, tightness against the LHS and set check
+    (None without it)."""
     if cal is None:
         return None
-    vs = cal.get("versus_lhs") or {}
+    vs, check = cal.get("versus_lhs") or {}, cal.get("set_check")
     return {"points": cal["points"], "converged": cal["converged"], "lhs_points": vs.get("lhs_points"),
-            "points_to_lhs_tightness": vs.get("points_to_lhs_tightness")}
+            "points_to_lhs_tightness": vs.get("points_to_lhs_tightness"),
+            "set_check": {k: check[k] for k in ("checked", "matched")} if check else None}
 
 def summary(study, info, drawn):
     """The summary.json dict (schema in the module docstring; info: build_report)."""

@@ -327,7 +327,8 @@ def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path
     assert made["config_hash"] == cfg["_hash"] and "numpy" in made["versions"]
     summary = json.loads((root / "report" / "summary.json").read_text())
     assert summary["sequential"] == {"points": records[-1]["points"], "converged": records[-1]["converged"],
-                                     "lhs_points": 27, "points_to_lhs_tightness": n}
+                                     "lhs_points": 27, "points_to_lhs_tightness": n,
+                                     "set_check": {"checked": 3, "matched": checked["matched"]}}
     empty = {"lo": {f: None for f in FACTORS}, "hi": {f: None for f in FACTORS},
              "frac": {f: None for f in FACTORS}, "acceptance": 0.0}      # an LHS whose surrogates match nowhere
     made["versus_lhs"].update(lhs_set=empty, points_to_lhs_tightness=None)
