@@ -380,7 +380,7 @@ def cmd_calibrate(cfg, args):
     from doe import calibrate
     from doe.density import profile_density
     check_shape_and_seeds(cfg, args, seeds=False)
-    q = args.batch or args.jobs or os.cpu_count() or 1
+    q = args.batch if args.batch is not None else args.jobs or os.cpu_count() or 1
     for key, value, least in (("--batch", q, 1), ("--init", args.init, 2), ("--budget", args.budget, args.init),
                               ("--check", args.check, 0)):
         if value < least:

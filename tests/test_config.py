@@ -81,6 +81,17 @@ def test_bad_auger_study_input_is_named_and_runs_nothing(tmp_path, args, named):
     assert not any(tmp_path.iterdir())
 
 
+@pytest.mark.parametrize("args, named", [
+    (["--check", "-1"], "--check = -1: allowed an integer >= 0"),
+    (["--batch", "0"], "--batch = 0: allowed an integer >= 1"),
+    (["--init", "8", "--budget", "5"], "--budget = 5: allowed an integer >= 8"),
+])
+def test_bad_calibrate_input_is_named_and_runs_nothing(tmp_path, args, named):
+    p = study("calibrate", "--profile", "smoke", *args, env={"STUDY_RESULTS": str(tmp_path)})
+    assert p.returncode == 2 and named in p.stderr, p.stderr
+    assert not any(tmp_path.iterdir())
+
+
 def test_crosscheck_refuses_a_rolling_model_liggghts_lacks(tmp_path, config_copy):
     path = config_copy(('rolling_model = "cdt"', 'rolling_model = "edem_standard"'))
     results = tmp_path / "results"
