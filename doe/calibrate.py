@@ -14,7 +14,9 @@ proposes the same points even after ./study analyze has measured the replicates 
 rounds.csv: one row per round (points so far, best match, calibrated-set interval per factor);
 calibrate.json: the config hash, the software versions, the last round, and beside it the
 calibrated set of the profile's own Latin hypercube (results/<profile>/runs.csv, same shape,
-same seed sd and GP surrogates) with the points the rounds needed to be as tight (versus_lhs).
+same seed sd and GP surrogates) with the points the rounds needed to be as tight (versus_lhs),
+and with --check M the set check (set_check: M points of the final set run on both rigs, tables
+batch/<test>_s<shape>_check_r<rr>.table, runs <test>_s<shape>_check_r<rr>_<i>).
 """
 from pathlib import Path
 
