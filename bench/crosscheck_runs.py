@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from bench import crosscheck
-from core import layout, names, result_schema
+from core import names, result_schema
 from core.jsonio import read_json, write_json
 from core.params import child_input, mass_flow_only
 from core.schema import ConfigError
@@ -79,21 +79,6 @@ def liggghts_runs(docs, base, timeout, root, jobs):
     """{name: run_liggghts result} of `docs` in `base`/<name>, `jobs` at a time."""
     with ThreadPoolExecutor(jobs) as pool:
         return dict(zip(docs, pool.map(lambda n: run_liggghts(docs[n], Path(base) / n, timeout, root), docs)))
-
-
-def validation_twins(cfg, root, specs, jobs, log=print):
-    """The auger runs of the validation specs (doe.validate.run_specs) again in LIGGGHTS, mass flow
-    only, into validation/liggghts_<rpm>/ (postproc.validation reads them); a message without liggghts."""
-    if not shares_rolling(cfg):
-        log(f"[validate] rolling_model = {cfg['numerics']['rolling_model']}: LIGGGHTS has {SHARED_ROLLING} only, "
-            "so no code-to-code check")
-        return
-    docs = {f"liggghts_{name[len('auger_'):]}": child_input(cfg, rig, {**explicit, **mass_flow_only(cfg)}, name)
-            for name, (rig, explicit) in specs.items() if rig == "auger"}
-    log(f"[validate] the {len(docs)} auger runs again in LIGGGHTS (code-to-code check)")
-    done = liggghts_runs(docs, Path(root) / layout.VALIDATION, cfg["runner"]["run_timeout_s"], root, jobs)
-    if any(r is None for r in done.values()):
-        log("[validate] LIGGGHTS not installed (Debian package liggghts): no code-to-code check")
 
 
 def _stats(results, key):

@@ -13,8 +13,15 @@ from core.schema import ConfigError
 EXIT_BAD_INPUT = 2
 
 
+CHAINS = {"lhs": ("design", "run", "collect", "analyze", "validate", "report"),
+          "sequential": ("calibrate", "collect", "analyze", "validate", "report")}   # ./run_all.sh's steps
+
+
 def cmd_check_config(cfg, args):
     prof = cfg["profiles"][args.profile]
+    if args.chain:
+        print(" ".join(CHAINS[prof["calibration"]]))
+        return 0
     print(f"config OK: {cfg['_path']} (sha256 {cfg['_hash']})")
     print(f"profile {args.profile}: {prof['description']}; shapes {prof['shapes']}, {prof['doe_points']} design points")
     for rig in names.SCALED_RIGS:
@@ -200,8 +207,8 @@ def cmd_run(cfg, args):
 def cmd_collect(cfg, args):
     from doe import collect
     root = layout.results_dir(args.profile)
-    jobs = load_jobs(root)
-    runs, missing = collect.collect(cfg, jobs)
+    jobs = load_jobs(layout.tables_dir(cfg, args.profile))
+    runs, missing = collect.collect(cfg, jobs, root)
     if missing and not args.allow_missing:
         runs_n = sum(not j.is_fill for j in jobs)
         print(f"collect: {len(missing)} of {runs_n} runs are not finished: " + ", ".join(missing[:10])
@@ -236,20 +243,33 @@ def cmd_analyze(cfg, args):
     return 0
 
 
-def cmd_validate(cfg, args):
-    from bench.crosscheck_runs import validation_twins
+def validation_point(cfg, args, root):
+    """(shape, point {factor: value}, rule, calibrated set {lo, hi} or None, verification folders or None)
+    the validation runs at: the sequential calibration's chosen point, or the Latin hypercube's optimum."""
     from doe import validate
-    from postproc import validation
-    root = layout.results_dir(args.profile)
+    if cfg["profiles"][args.profile]["calibration"] == "sequential":
+        need(root / layout.CALIBRATE / "calibrate.json", args.profile, "calibrate")
+        cal = read_json(root / layout.CALIBRATE / "calibrate.json")
+        point, rule, verify = validate.sequential_point(cfg, cal)
+        empty = any(v is None for v in cal["set"]["lo"].values())
+        return cal["shape"], point, rule, None if empty else {k: cal["set"][k] for k in ("lo", "hi")}, verify
     need(root / layout.ANALYSIS / "optimum.json", args.profile, "analyze")
     opt = read_json(root / layout.ANALYSIS / "optimum.json")
-    specs = validate.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
+    return opt["best_shape"], opt["optimum"], f"the desirability optimum of ./study analyze ({opt['method']})", None, None
+
+
+def cmd_validate(cfg, args):
+    from doe import study_progress, validate
+    from postproc import validation
+    root = layout.results_dir(args.profile)
+    shape, point, rule, cal_set, verify = validation_point(cfg, args, root)
+    specs = validate.run_specs(cfg, args.profile, point, shape, cfg["doe"]["seed"], root, verify=verify is None)
     jobs, log = args.jobs or os.cpu_count() or 1, (lambda m: print(m, flush=True))
+    log(f"[validate] {shape}-sphere at " + ", ".join(f"{k} {v:.4g}" for k, v in point.items()) + f": {rule}")
+    log(study_progress.line(cfg, args.profile, root, jobs))
     try:
         with owned(root, "./study validate"):
             codes = validate.run_all(cfg, root, specs, jobs, log)
-            if all(c == 0 for c in codes.values()):
-                validation_twins(cfg, root, specs, jobs, log)
     except KeyboardInterrupt:
         print("[validate] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
         return 130
@@ -257,10 +277,13 @@ def cmd_validate(cfg, args):
     if failed:
         print(f"[validate] FAILED: {', '.join(failed)} (logs in {root / 'validation'})", file=sys.stderr)
         return 1
-    summary = validation.summarise(cfg, root, opt["best_shape"], opt["optimum"])
-    write_json(root / layout.VALIDATION / "validation.json", summary)
+    verify_dirs = {t: [f] for t, f in verify.items()} if verify else None
+    summary = validation.summarise(cfg, root, shape, point, verify_dirs)
+    write_json(root / layout.VALIDATION / "point.json", {"shape": shape, "point": point, "rule": rule, "set": cal_set,
+                                                         "config_hash": cfg["_hash"]})
+    write_json(root / layout.VALIDATION / "validation.json", {**summary, "rule": rule})
     v = summary["verification"]
-    print(f"verification ({opt['best_shape']}-sphere): bucket {v['bucket']['aor_deg']:.1f} deg "
+    print(f"verification ({shape}-sphere): bucket {v['bucket']['aor_deg']:.1f} deg "
           f"(lab {v['bucket']['lab_deg']}, paper DEM {v['bucket']['paper_dem_deg']}), anchor "
           f"{v['anchor']['aor_deg']:.1f} deg (lab {v['anchor']['lab_deg']}, paper DEM {v['anchor']['paper_dem_deg']})")
     for rpm, a in summary["auger"].items():
@@ -376,9 +399,22 @@ def cmd_rig_check(cfg, args):
     return 0 if passed and not failed else 1
 
 
+CALIBRATE_DEFAULTS = {"shape": 2, "init": 8, "check": 0}    # without a profile's [sequential] table
+
+
+def calibrate_defaults(cfg, args):
+    """--shape, --init, --budget, --check not given: the profile's `sequential` values, else the defaults."""
+    from doe.cost import SEQUENTIAL_BUDGET
+    seq = config.sequential(cfg, args.profile) or {**CALIBRATE_DEFAULTS, "budget": SEQUENTIAL_BUDGET}
+    for key in ("shape", "init", "budget", "check"):
+        if getattr(args, key) is None:
+            setattr(args, key, seq[key])
+
+
 def cmd_calibrate(cfg, args):
-    from doe import calibrate
+    from doe import calibrate, study_progress
     from doe.density import profile_density
+    calibrate_defaults(cfg, args)
     check_shape_and_seeds(cfg, args, seeds=False)
     q = args.batch if args.batch is not None else args.jobs or os.cpu_count() or 1
     for key, value, least in (("--batch", q, 1), ("--init", args.init, 2), ("--budget", args.budget, args.init),
@@ -388,11 +424,13 @@ def cmd_calibrate(cfg, args):
     top = layout.results_dir(args.profile)
     root = top / layout.CALIBRATE
     density = profile_density(cfg, args.profile, args.shape, top)
+    workers = args.jobs or os.cpu_count() or 1
     rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, make_runner(cfg, args), density,
-                              log=lambda m: print(m, flush=True))
+                              log=lambda m: print(m, flush=True),
+                              progress=lambda: study_progress.line(cfg, args.profile, top, workers))
     try:
         with owned(root, "./study calibrate"):
-            sds, source = calibrate.seed_sd(cfg, top, root)
+            sds, source = calibrate.seed_sd(cfg, args.profile, top, root)
             print(f"[calibrate] {args.shape}-sphere, {args.init} initial points, batches of {q}, budget {args.budget} "
                   f"points (each run on both rigs); seed sd from {source}", flush=True)
             records, versus, checked = calibrate.calibrate(cfg, args.profile, args.shape, args.budget, q, args.init,
@@ -505,7 +543,8 @@ def build_parser():
         s.set_defaults(func=func)
         return s
 
-    command("check-config", "validate the whole config", cmd_check_config)
+    s = command("check-config", "validate the whole config", cmd_check_config)
+    s.add_argument("--chain", action="store_true", help="print only the steps ./run_all.sh runs for the profile")
 
     s = sub.add_parser("clumps", help="clump templates: volume, mass, inertia, size vs Table 1")
     s.add_argument("--json", action="store_true")
@@ -574,14 +613,16 @@ def build_parser():
 
     s = command("calibrate", "sequential calibration: Gaussian-process rounds aimed at the calibrated set",
                 cmd_calibrate)
-    s.add_argument("--shape", type=int, default=2, help="kernel shape (default 2)")
-    s.add_argument("--budget", type=int, default=SEQUENTIAL_BUDGET, help="most design points, each run on both rigs "
-                   f"(default {SEQUENTIAL_BUDGET})")
+    s.add_argument("--shape", type=int, help="kernel shape (default: the profile's sequential.shape, else 2)")
+    s.add_argument("--budget", type=int, help="most design points, each run on both rigs (default: the profile's "
+                   f"sequential.budget, else {SEQUENTIAL_BUDGET})")
     s.add_argument("--batch", type=int, help="points per round (default: --jobs, else the cores; with --scheduler, "
                    "give the cluster's worker count)")
-    s.add_argument("--init", type=int, default=8, help="points of the initial Latin hypercube (default 8)")
-    s.add_argument("--check", type=int, default=0, help="after the last round, run this many points drawn from the "
-                   "calibrated set on both rigs (fresh seeds) and count those matching the lab (default 0)")
+    s.add_argument("--init", type=int, help="points of the initial Latin hypercube (default: the profile's "
+                   "sequential.init, else 8)")
+    s.add_argument("--check", type=int, help="after the last round, run this many points drawn from the "
+                   "calibrated set on both rigs (fresh seeds) and count those matching the lab (default: the "
+                   "profile's sequential.check, else 0)")
     backend_options(s)
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")

@@ -50,6 +50,7 @@ def check(cfg):
                 raise ConfigError(f"profiles.{name}.shapes", s, f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
         for rig in SCALED_RIGS:
             check_rig(cfg, f"profiles.{name}.{rig}", rig_values(cfg, rig, name))
+        check_sequential(cfg, name, prof)
     for rpm_key, table in (("lab.pile_aor_deg", cfg["lab"]["pile_aor_deg"]),
                            ("paper_dem.pile_aor_deg", cfg["paper_dem"]["pile_aor_deg"])):
         n = len(cfg["rigs"]["auger"]["pile_masses_kg"])
@@ -94,6 +95,26 @@ def check_rig(cfg, key, r):
     if "anchor_side_mm" in r and r["anchor_side_mm"] * 2 ** 0.5 >= r["cylinder_diameter_mm"]:
         raise ConfigError(name("anchor_side_mm"), r["anchor_side_mm"],
                           f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")
+
+
+def check_sequential(cfg, name, prof):
+    """A profile calibrating sequentially has its `sequential` table, a clump template for its shape
+    and a budget of at least its initial points."""
+    seq, key = prof.get("sequential"), f"profiles.{name}.sequential"
+    if prof["calibration"] == "sequential" and seq is None:
+        raise ConfigError(key, None, 'a table {shape, init, budget, check} (calibration = "sequential" needs it)')
+    if seq is None:
+        return
+    if str(seq["shape"]) not in cfg["clumps"]:
+        raise ConfigError(f"{key}.shape", seq["shape"], f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
+    if seq["budget"] < seq["init"]:
+        raise ConfigError(f"{key}.budget", seq["budget"], f"an integer >= {key}.init ({seq['init']})")
+
+
+def sequential(cfg, profile):
+    """The profile's sequential calibration settings {shape, init, budget, check[, seed_sd_deg,
+    seed_sd_source]}, or None for a profile without them."""
+    return cfg["profiles"][profile].get("sequential")
 
 
 def replicates(cfg, profile):

@@ -18,6 +18,20 @@ COST_ESTIMATE = "cost_estimate.json"   # ./study design's estimate, the paper-sc
 REFERENCE_DIR = ROOT / "reference"   # tracked paper-size reference runs, <rig>_<point>_s<shape>/ (reference/README.md)
 
 
+def run_dir(top, row):
+    """The run folder of a runs.csv row {run_id[, run_dir]}: its run_dir (relative to the results folder
+    `top`: runs/<id> for the design's runs, calibrate/runs/<id> for ./study calibrate's), else runs/<run_id>."""
+    rel = row.get("run_dir")
+    return Path(top) / (rel if isinstance(rel, str) and rel else f"{RUNS}/{row['run_id']}")
+
+
+def tables_dir(cfg, profile):
+    """The folder whose batch/ tables hold the runs a profile's analysis counts: results/<profile>/calibrate
+    for a profile calibrating sequentially ([profiles.P] calibration), results/<profile> for the Latin hypercube."""
+    top = results_dir(profile)
+    return top / CALIBRATE if cfg["profiles"][profile]["calibration"] == "sequential" else top
+
+
 def results_dir(profile):
     """results/<profile>, or $STUDY_RESULTS/<profile> (tests and users who keep results elsewhere)."""
     return Path(os.environ.get("STUDY_RESULTS") or ROOT / "results") / profile

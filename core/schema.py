@@ -163,10 +163,16 @@ RIGS = {
 }
 
 REPLICATES = Num(0, 50, integer=True)
+CALIBRATIONS = ("sequential", "lhs")     # the chain ./run_all.sh runs for a profile (cli.chain)
+SEQUENTIAL = Table({"shape": SHAPE, "init": Num(2, 1000, integer=True), "budget": Num(2, 10000, integer=True),
+                    "check": Num(0, 1000, integer=True),
+                    "seed_sd_deg": Table({"bucket_aor_deg": POS, "anchor_aor_deg": POS}), "seed_sd_source": SRC},
+                   optional=("seed_sd_deg", "seed_sd_source"))
 PROFILE = Table({"description": SRC, "shapes": Vec(Num(1, None, integer=True)),
                  "doe_points": Num(2, 1000, integer=True), "particle_density": Str(("table3", "adjusted")),
+                 "calibration": Str(CALIBRATIONS), "sequential": SEQUENTIAL,
                  "replicates": REPLICATES, **{rig: partial(RIGS[rig]) for rig in SCALED_RIGS}},
-                optional=(*SCALED_RIGS, "replicates"))
+                optional=(*SCALED_RIGS, "replicates", "sequential"))
 
 METAMODEL = Table({"r2": Num(0.0, 1.0), "rmse": NONNEG, "terms": Vec(Str())})
 BOUNDS = Table({k: Vec(FRACTION, 2) for k in ("cc_stat", "cc_roll", "ca_stat", "ca_roll")})

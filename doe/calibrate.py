@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from core import jsonio, layout, names
+from core import config, jsonio, layout, names
 from core.names import FACTORS, TESTS
 from core.versions import versions
 from doe import sequential
@@ -42,20 +42,24 @@ def targets(cfg):
     return {RESPONSE[t]: (lab[f"{t}_aor_deg"], lab[f"{t}_aor_sd_deg"]) for t in TESTS}
 
 
-def seed_sd(cfg, top, root):
+def seed_sd(cfg, profile, top, root):
     """({response: seed-to-seed sd [deg]}, where from) for the calibration in `root`: the one fixed
-    in root/seed_sd.json at its first start; else the replicates of ./study analyze under `top`
-    (analysis/calibration.json) when they exist, else the lab sd (a conservative stand-in), then
-    fixed in seed_sd.json."""
+    in root/seed_sd.json at its first start; else the profile's sequential.seed_sd_deg (the rigs'
+    pooled replicate sd, committed with their reference data); else the replicates of ./study
+    analyze under `top` (analysis/calibration.json) when they exist, else the lab sd (a
+    conservative stand-in); then fixed in seed_sd.json."""
     fixed = Path(root) / SEED_SD_JSON
     if fixed.is_file():
         doc = jsonio.read_json(fixed)
         return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
+    given = (config.sequential(cfg, profile) or {}).get("seed_sd_deg")
     path = Path(top) / layout.ANALYSIS / "calibration.json"
     noise = jsonio.read_json(path)["noise"] if path.is_file() else {}
     sds = {r: (noise.get(r) or {}).get("sd") for r in RESPONSE.values()}
     source = f"replicates ({path})"
-    if any(sd is None for sd in sds.values()):
+    if given:
+        sds, source = dict(given), config.sequential(cfg, profile).get("seed_sd_source", "the profile's seed_sd_deg")
+    elif any(sd is None for sd in sds.values()):
         sds, source = {r: t[1] for r, t in targets(cfg).items()}, "lab sd (no replicates analysed yet)"
     Path(root).mkdir(parents=True, exist_ok=True)
     jsonio.write_json(fixed, {"sd": sds, "source": source})
@@ -91,13 +95,25 @@ def versus_lhs(records, lhs, targets_, sds, bounds, seed):
     return {"lhs_points": len(X), "lhs_set": lhs_set, "points_to_lhs_tightness": min(reached, default=None)}
 
 
+def run_name(test, shape, tag, i):
+    """Run i of a calibration table: <test>_s<shape>_<tag>_<ii>, tag r<rr> (round rr) or check_r<rr>."""
+    return f"{test}_s{shape}_{tag}_{i:02d}"
+
+
+def check_tag(last_round):
+    """Tag of the set check's runs after round `last_round` (check_r<rr>: a longer calibration's check is new)."""
+    return f"check_r{last_round:02d}"
+
+
 class Rounds:
     """evaluate(points) for doe.sequential.run_rounds: each call is the next round, run on both rigs;
     check(points) runs the set check (set_check) after the last round."""
 
-    def __init__(self, cfg, profile, shape, root, runner, density=None, log=print):
+    def __init__(self, cfg, profile, shape, root, runner, density=None, log=print, progress=None):
+        """progress(): a line on the whole study's progress, logged after each round (None: none)."""
         self.cfg, self.profile, self.shape, self.root = cfg, profile, shape, Path(root)
         self.runner, self.density, self.log, self.round = runner, density, log, 0
+        self.progress = progress
 
     def __call__(self, points):
         out = self._run(points, f"r{self.round:02d}", f"round {self.round}")
@@ -109,14 +125,14 @@ class Rounds:
         check is new; point i at seed doe.seed + 1 + i, a seed of no design run (a seed effect shared by
         the rounds' runs does not carry into the check)."""
         seeds = [self.cfg["doe"]["seed"] + 1 + i for i in range(len(points))]
-        return self._run(points, f"check_r{self.round - 1:02d}", "set check", seeds)
+        return self._run(points, check_tag(self.round - 1), "set check", seeds)
 
     def _run(self, points, tag, label, seeds=None):
         points = points[list(FACTORS)].round(DECIMALS)
         seeds = seeds or [self.cfg["doe"]["seed"]] * len(points)
         tables = set()
         for test in TESTS:
-            rows = [run_row(f"{test}_s{self.shape}_{tag}_{i:02d}", self.shape, self.profile, seed, rec, self.density)
+            rows = [run_row(run_name(test, self.shape, tag, i), self.shape, self.profile, seed, rec, self.density)
                     for i, (seed, rec) in enumerate(zip(seeds, points.to_dict("records")))]
             tables.add(write_table(self.root / layout.BATCH / f"{test}_s{self.shape}_{tag}.table", rows))
         jobs = [j for j in runners.load_jobs(self.root) if j.table in tables]
@@ -126,6 +142,8 @@ class Rounds:
         failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
         if failed:
             raise RunFailed(f"calibrate {label}: {len(failed)} runs failed, e.g. {failed[0].run_dir / names.LOG}")
+        if self.progress:
+            self.log(self.progress())
         out = {}
         for test in TESTS:
             done = [j for j in jobs if j.test == test]
@@ -177,6 +195,7 @@ def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=N
     jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
         {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "shape": shape, "budget": budget,
          "batch": q, "n_init": n_init, "seed_sd": sds,
-         "runs": last["points"] * len(TESTS), "points": last["points"], "converged": last["converged"],
+         "round": last["round"], "runs": last["points"] * len(TESTS), "points": last["points"],
+         "converged": last["converged"],
          "best": last["best"], "set": last["set"], "versus_lhs": versus, "set_check": checked}))
     return records, versus, checked

@@ -9,12 +9,18 @@ from runs.runners import is_done, state
 BOOKKEEPING = ("run_token",)     # result.json values that are not results
 
 
-def collect(cfg, jobs):
+def point_of(name):
+    """The design point of run `name` <test>_s<shape>_<point>: p07, c1 (a replicate), r01_00 (round 1 of
+    ./study calibrate), check_r03_00 (its set check)."""
+    return name.split("_", 2)[2]
+
+
+def collect(cfg, jobs, top):
     """(DataFrame of finished runs, [names of runs missing or not matching their row]).
 
     A row holds the run id, test, shape, design point, the four factors, every
-    scalar of result.json (per-position anchor angles as aor_pos1..4) and the
-    CPU hours of the run.
+    scalar of result.json (per-position anchor angles as aor_pos1..4), the
+    CPU hours of the run and its folder relative to the results folder `top` (run_dir).
     """
     rows, missing = [], []
     for j in jobs:
@@ -25,7 +31,8 @@ def collect(cfg, jobs):
             continue
         res = read_json(j.run_dir / names.RESULT)
         row = {"run_id": j.name, "test": j.test, "shape": int(j.row["shape"]),
-               "point": j.name.rsplit("_", 1)[-1], "seed": int(j.row["seed"]), **{f: j.row[f] for f in FACTORS}}
+               "point": point_of(j.name), "seed": int(j.row["seed"]), **{f: j.row[f] for f in FACTORS},
+               "run_dir": j.run_dir.relative_to(top).as_posix()}
         for k, v in res.items():
             if isinstance(v, (int, float, str, bool)) and k not in BOOKKEEPING:
                 row[k] = v

@@ -1,26 +1,57 @@
-"""`./study validate`, the runs: verification at the optimum (bucket, anchor; at the design seed
-and, with [doe] replicates = R, R - 1 more seeds) and the auger at the config's speeds ([lab].mass_flow_kg_s keys), into results/<profile>/validation/<name>/
-(skipped when finished with the same physics), `jobs` at a time; postproc.validation summarises them.
+"""`./study validate`, the runs: the auger at the config's speeds ([lab].mass_flow_kg_s keys) at the
+validation point, and verification runs (bucket, anchor) where no run at that point exists yet, into
+results/<profile>/validation/<name>/ (skipped when finished with the same physics), `jobs` at a time;
+postproc.validation summarises them.
+
+The validation point: for a Latin hypercube profile, the desirability optimum of ./study analyze,
+verified at the design seed and, with [doe] replicates = R, R - 1 more seeds; for a sequential
+profile, chosen from the calibrated set of ./study calibrate (sequential_point), whose set check
+runs at that point are its verification.
 """
+from math import hypot
 from pathlib import Path
 
 from core import config, layout
-from core.names import TESTS
+from core.names import FACTORS, TESTS
 from core.params import child_input, steel_from_acrylic
+from doe.calibrate import RESPONSE, check_tag, run_name, targets
 from doe.density import profile_density
 from postproc.validation import speeds
 from runs.launch import run_many
 
+SEQUENTIAL_RULE = ("the point of the set check (points drawn from the calibrated set, run at fresh seeds) whose "
+                   "measured angles lie nearest both lab targets: the smallest largest |measured - lab| / "
+                   "sqrt(lab sd^2 + seed sd^2); its set-check runs are its verification")
+EMPTY_RULE = ("the calibrated set is EMPTY (nothing matched both lab targets when the budget was spent): the run "
+              "point of the rounds nearest both lab targets (calibrate.json best), verified by its own runs")
 
-def run_specs(cfg, profile, optimum, shape, seed, root):
-    """{run name: (rig, explicit parameters)} of the validation runs."""
+
+def sequential_point(cfg, cal):
+    """(point {factor: value}, rule text, {test: run folder relative to the results folder} of its
+    verification runs, or None when they must be run) of the calibration `cal` (calibrate.json)."""
+    checked = (cal.get("set_check") or {}).get("points") or []
+    if not checked:
+        return {f: float(cal["best"][f]) for f in FACTORS}, EMPTY_RULE, None
+
+    def worst(p):
+        return max(abs(p[r] - lab) / hypot(lab_sd, cal["seed_sd"][r]) for r, (lab, lab_sd) in targets(cfg).items())
+    i = min(range(len(checked)), key=lambda k: worst(checked[k]))
+    runs = {test: f"{layout.CALIBRATE}/{layout.RUNS}/{run_name(test, cal['shape'], check_tag(cal['round']), i)}"
+            for test in RESPONSE}
+    return {f: float(checked[i][f]) for f in FACTORS}, SEQUENTIAL_RULE, runs
+
+
+def run_specs(cfg, profile, optimum, shape, seed, root, verify=True):
+    """{run name: (rig, explicit parameters)} of the validation runs (verify: with verification runs;
+    their replicate seeds for a Latin hypercube profile only)."""
     rho = profile_density(cfg, profile, shape, root)
     base = {"profile": profile, "shape": int(shape), "seed": int(seed), **optimum,
             **({} if rho is None else {"density_kg_m3": rho})}
     specs = {}
-    for test in TESTS:                       # verify_<test> at the design seed, then the replicates' seeds
+    reps = config.replicates(cfg, profile) if cfg["profiles"][profile]["calibration"] == "lhs" else 1
+    for test in TESTS if verify else ():     # verify_<test> at the design seed, then the replicates' seeds
         specs[f"verify_{test}"] = (test, base)
-        for k in range(1, config.replicates(cfg, profile)):
+        for k in range(1, reps):
             specs[f"verify_{test}_seed{seed + k}"] = (test, {**base, "seed": int(seed + k)})
     steel = steel_from_acrylic(cfg, optimum["ca_stat"], optimum["ca_roll"])
     for rpm in speeds(cfg):

@@ -51,14 +51,14 @@ def run_errors(cfg, root, runs):
     for r in runs.to_dict("records"):
         out = {k: r[k] for k in ("run_id", "test", "shape", "point", *FACTORS)}
         if r["test"] == "bucket":
-            prof = pd.read_csv(Path(root) / layout.RUNS / r["run_id"] / names.PROFILE_CSV)
+            prof = pd.read_csv(layout.run_dir(root, r) / names.PROFILE_CSV)
             cell = float(prof.x_mm.iloc[1] - prof.x_mm.iloc[0])
             length = float(prof.x_mm.iloc[-1] + cell / 2)
             _, h_ref = lab.profile_for_rig(x_lab, h_lab, lab_len, length, cell)
             out["mse"] = mse.bucket_mse(prof.h_sim_mm.to_numpy(), h_ref)
             out["mean_abs_error"] = float(np.mean(np.abs(prof.h_sim_mm.to_numpy() - h_ref)))
         else:
-            res = result_schema.load("anchor", Path(root) / layout.RUNS / r["run_id"] / names.RESULT)
+            res = result_schema.load("anchor", layout.run_dir(root, r) / names.RESULT)
             angles = np.asarray(res["aor_positions_deg"])
             out["mse"] = mse.anchor_mse(angles, cfg["lab"]["anchor_aor_deg"])
             out["mean_abs_error"] = float(np.mean(np.abs(angles - cfg["lab"]["anchor_aor_deg"])))

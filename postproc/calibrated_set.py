@@ -12,7 +12,8 @@ import pandas as pd
 PINNED, LOOSE = 0.25, 0.75  # interval / bound range below which a factor is pinned / loosely pinned
 
 
-def _verdict(frac):
+def verdict(frac):
+    """'pinned', 'loosely pinned' or 'not identified' for an interval spanning `frac` of the bound range."""
     return "pinned" if frac < PINNED else "loosely pinned" if frac < LOOSE else "not identified"
 
 
@@ -26,9 +27,9 @@ def _factor_table(accepted, bounds, empty_verdict):
             continue
         lo, hi = np.percentile(accepted[f], [2.5, 97.5])
         frac = (hi - lo) / (bhi - blo)
-        verdict = _verdict(frac)
-        rows.append((f, lo, hi, frac, verdict,
-                     f"{f} is {verdict}: 95% of the matching sets lie in [{lo:.3g}, {hi:.3g}], "
+        said = verdict(frac)
+        rows.append((f, lo, hi, frac, said,
+                     f"{f} is {said}: 95% of the matching sets lie in [{lo:.3g}, {hi:.3g}], "
                      f"{100 * frac:.0f}% of its range [{blo:.3g}, {bhi:.3g}]."))
     return pd.DataFrame(rows, columns=["factor", "lo", "hi", "frac", "verdict", "text"])
 

@@ -23,8 +23,9 @@ SOBOL_N = 1024                # base sample of the Sobol indices (n (d + 2) surr
 
 
 def is_replicate(points):
-    """Rows of the replicates at the design centre (points c1, c2, ...; design points are p01, ...)."""
-    return pd.Series(points).astype(str).str.startswith("c").to_numpy()
+    """Rows of the replicates at the design centre (points c1, c2, ...; design points are p01, ...,
+    ./study calibrate's r01_00, ..., check_r03_00, ...)."""
+    return pd.Series(points).astype(str).str.fullmatch(r"c\d+").to_numpy()
 
 
 def response_data(errors, shape):

@@ -13,10 +13,13 @@ responses_without_terms, metamodels {bucket|anchor: {terms, r2, rmse, cv_rmse}},
 verification {bucket_aor_deg, bucket_rel_err_pct, anchor_aor_deg, anchor_rel_err_pct},
 validation {mass_flow_kg_s {rpm}, mass_flow_rel_err_pct {rpm}, pile_aor_deg {rpm: {pile kg}},
 pile_rel_err_pct {rpm: {pile kg}}, mass_flow_ratio_450_250}, validation_run (bool), sequential
-{points, converged, lhs_points, points_to_lhs_tightness, set_check {checked, matched} or null} (./study
-calibrate; null without it), scale {rig: {setting: [paper, used]}}, cpu_h {doe, validation,
-n_validation}, total_cpu_h, versions {runs, report}, figures [PNG names]. Values absent from the
-inputs are null.
+{points, runs, converged, lhs_points, points_to_lhs_tightness, set_check {checked, matched, interval_95}
+or null} (./study calibrate; null without it), scale {rig: {setting: [paper, used]}}, cpu_h {doe,
+validation, n_validation}, total_cpu_h, cost {cpu_s, wall_s, runs, note}, versions {runs, report},
+figures [PNG names]. A profile calibrating sequentially: calibrated_set is ./study calibrate's final
+(checked) set {factor: {lo, hi, verdict}} ({} when empty), with calibrated_set_source,
+validation_point (validation/point.json) and paper_method {optimum, in_calibrated_set, what}.
+Values absent from the inputs are null.
 """
 from datetime import datetime
 
@@ -25,9 +28,9 @@ from core.jsonio import write_json
 from core.names import SCALED_RIGS, TESTS
 from core.versions import versions
 from postproc.html import CSS, esc
-from postproc.report_data import Study, cpu_hours, provenance
+from postproc.report_data import Study, cost, cpu_hours, provenance
 from postproc.report_figures import draw_figures, figures_section
-from postproc import report_calibration
+from postproc import report_calibration, report_headline
 from postproc.report_sections import SECTIONS, header, scale_statement, section
 
 
@@ -69,13 +72,30 @@ def _validation_summary(study):
 
 def _sequential_summary(cal):
     """summary.json's sequential: ./study calibrate's points, stop, tightness against the LHS and set check
-    (None without it)."""
+    with the 95 % interval on matched / checked (None without it)."""
     if cal is None:
         return None
     vs, check = cal.get("versus_lhs") or {}, cal.get("set_check")
-    return {"points": cal["points"], "converged": cal["converged"], "lhs_points": vs.get("lhs_points"),
-            "points_to_lhs_tightness": vs.get("points_to_lhs_tightness"),
-            "set_check": {k: check[k] for k in ("checked", "matched")} if check else None}
+    ci = report_headline.check_interval(check)
+    return {"points": cal["points"], "runs": cal["runs"], "converged": cal["converged"],
+            "lhs_points": vs.get("lhs_points"), "points_to_lhs_tightness": vs.get("points_to_lhs_tightness"),
+            "set_check": {**{k: check[k] for k in ("checked", "matched")},
+                          "interval_95": list(ci[2:]) if ci else None} if check else None}
+
+
+def _sequential_keys(study):
+    """summary.json keys of a sequential profile: calibrated_set (./study calibrate's checked set, {} when
+    empty), the validation point and the paper's method on the same runs; {} for a Latin hypercube."""
+    cal, opt = study.files["calibrate"], study.files["optimum"]
+    if study.cfg["profiles"][study.profile]["calibration"] != "sequential" or cal is None:
+        return {}
+    cs = report_headline.sequential_set(study.cfg, cal)
+    return {"calibrated_set": {f: {k: c[k] for k in ("lo", "hi", "verdict")} for f, c in (cs or {}).items()},
+            "calibrated_set_source": "calibrate/calibrate.json (the final round's set, the one the set check ran)",
+            "validation_point": study.files["point"],
+            "paper_method": {"optimum": opt["optimum"], "in_calibrated_set": report_headline.in_interval(cs, opt["optimum"]),
+                             "what": "stepwise MSE meta-models and desirability optimum fitted on the sequential "
+                                     "points, not on the paper's space-filling design"} if opt else None}
 
 def summary(study, info, drawn):
     """The summary.json dict (schema in the module docstring; info: build_report)."""
@@ -97,8 +117,8 @@ def summary(study, info, drawn):
             "sequential": _sequential_summary(study.files["calibrate"]),
             "scale": {rig: config.scale_notes(study.cfg, rig, study.profile) for rig in SCALED_RIGS},
             "cpu_h": info["cpu_h"], "total_cpu_h": info["cpu_h"]["doe"] + info["cpu_h"]["validation"],
-            "versions": info["versions"],
-            "figures": [name for name, _, _ in drawn if name]}
+            "cost": info["cost"], "versions": info["versions"],
+            "figures": [name for name, _, _ in drawn if name], **_sequential_keys(study)}
 
 def build_report(cfg, root):
     """Write root/report/index.html (PNG figures beside it) and root/report/summary.json for the
@@ -107,12 +127,14 @@ def build_report(cfg, root):
     out = study.root / layout.REPORT
     out.mkdir(parents=True, exist_ok=True)
     prov = provenance(study)
-    info = {"provenance": prov, "cpu_h": cpu_hours(study), "generated": datetime.now().isoformat(timespec="seconds"),
+    cpu = cpu_hours(study)
+    info = {"provenance": prov, "cpu_h": cpu, "cost": cost(study, cpu),
+            "generated": datetime.now().isoformat(timespec="seconds"),
             "versions": {"runs": prov["versions"], "report": versions()}}
     drawn = draw_figures(study, out)
     notes = {rig: config.scale_notes(cfg, rig, study.profile) for rig in SCALED_RIGS}
-    answer = section("The answer", lambda st: report_calibration.headline(st, scale_statement(cfg, study.profile, notes)),
-                     study)
+    answer = section("The answer", lambda st: report_headline.headline(st, scale_statement(cfg, study.profile, notes),
+                                                                      info["cost"]), study)
     body = (header(study, info) + answer
             + "".join(section(t, fn, study) for t, fn in SECTIONS + report_calibration.SECTIONS))
     page = (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{esc(cfg['study']['name'])}"

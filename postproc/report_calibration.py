@@ -1,9 +1,8 @@
-"""Report sections of the calibration beside the paper's method: the headline answer, the noise
-floor and the surrogates, the calibrated set, the Sobol indices, the rig check and the scale bridge,
+"""Report sections of the calibration beside the paper's method: the noise floor and the surrogates, the calibrated set, the Sobol indices, the rig check and the scale bridge,
 the sequential calibration and the cost of a calibration both ways (inputs: analysis/calibration.json
 and its CSVs, validation/validation.json, rig_check/rig_check.json, the reference runs in reference/,
 calibrate/calibrate.json and rounds.csv, cost_estimate.json)."""
-from core.names import FACTORS, TESTS
+from core.names import FACTORS
 from postproc.html import bullets, fmt, para, pm, table
 from postproc.report_data import Missing
 
@@ -29,38 +28,6 @@ def nearest_sentence(calibration):
     return (f"No parameter set matches both lab angles within 2 combined sd. The closest sampled set ({at}) "
             f"predicts {off}; z = (predicted - lab) / combined sd. More design points near it, or "
             "./study calibrate (rounds aimed at the lab targets), can fill the set.")
-
-
-def headline(study, scale_sentence):
-    """The answer first: calibrated parameters with intervals, verification and validation against
-    the lab, the noise floor and what the reduced scale means."""
-    cal, opt, v = study.files["calibration"], study.files["optimum"], study.files["validation"]
-    items = []
-    if cal and opt:
-        items.append(f"Calibrated parameters ({opt['best_shape']}-sphere kernel; desirability optimum, "
-                     f"[2.5 %, 97.5 %] of the calibrated set, verdict): {calibrated_text(cal, opt['optimum'])}. "
-                     + nearest_sentence(cal))
-        noise = ", ".join(f"{RESPONSE_LABEL[r]} sd {fmt(n['sd'], '.3g')} (n = {n['n']})" for r, n in cal["noise"].items())
-        miss = ", ".join(f"{RESPONSE_LABEL[r]} {fmt(s['discrepancy_sd'], '.2g')}" for r, s in cal["surrogates"].items()
-                         if r.endswith("_aor_deg"))
-        items.append(f"Noise floor (replicates at the design centre): {noise}. The angle surrogates' discrepancy "
-                     f"(what they miss beyond their sd on runs they were not fitted to, by cross-validation): {miss}.")
-    if v:
-        for test in TESTS:
-            e = v["verification"][test]
-            items.append(f"Verification, {test}: {pm(e.get('mean_deg', e['aor_deg']), e.get('sd_deg'))}° over "
-                         f"{e.get('n', 1)} seeds, lab {pm(e['lab_deg'], e['lab_sd_deg'])}°, paper DEM "
-                         f"{fmt(e['paper_dem_deg'])}°.")
-        for rpm, a in sorted(v["auger"].items(), key=lambda kv: float(kv[0])):
-            items.append(f"Validation, auger at {rpm} rpm: {fmt(a['mass_flow_kg_s'], '.3g')} kg/s, lab "
-                         f"{pm(a['lab_kg_s'], a['lab_sd_kg_s'])} kg/s ({fmt(a['rel_err_pct'], '.3g')} %), paper DEM "
-                         f"{fmt(a['paper_dem_kg_s'])} kg/s.")
-    if cal and cal.get("bridge"):
-        items.append(f"Scale bridge (this design's {cal['bridge_shape']}-sphere surrogates at the paper-size reference runs): "
-                     + bridge_sentence(bridge_rows(cal["bridge"], "predicted_deg")))
-    if not items:
-        raise Missing("analysis/calibration.json and validation/validation.json not found")
-    return bullets(items) + para(scale_sentence, note=True)
 
 
 def noise_section(study):

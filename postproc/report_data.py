@@ -18,7 +18,9 @@ FILES = {"runs": "runs.csv", "cost": "cost.csv", "design": "design.csv", "errors
          "calibrated_set": "analysis/calibrated_set.csv", "surrogates": "analysis/surrogates.csv",
          "sobol": "analysis/sobol.csv", "pareto": "analysis/pareto.csv", "rig_check": "rig_check/rig_check.json",
          "assumptions": "auger_assumptions/assumptions.csv", "crosscheck": "crosscheck/crosscheck.json",
-         "cost_estimate": "cost_estimate.json", "calibrate": "calibrate/calibrate.json", "rounds": "calibrate/rounds.csv"}
+         "cost_estimate": "cost_estimate.json", "calibrate": "calibrate/calibrate.json", "rounds": "calibrate/rounds.csv",
+         "point": "validation/point.json"}
+WALL_LOG = "logs/wall.log"    # ./run_all.sh: '<invocation> <epoch s> <event>' at its start and after each step
 
 class Missing(Exception):
     """Input files of a report part are absent; the message names them."""
@@ -70,21 +72,46 @@ def provenance(study):
     """{run_id, versions} of the first finished run (the YADE process's versions, result.json),
     and the config hashes of all runs (params.json)."""
     first, hashes = None, set()
-    for run_id in study.files["runs"]["run_id"]:
-        run = study.root / layout.RUNS / run_id
+    for row in study.files["runs"].to_dict("records"):
+        run = layout.run_dir(study.root, row)
         if (run / names.PARAMS).is_file() and (run / names.RESULT).is_file():
             hashes.add(read_json(run / names.PARAMS)["config_hash"])
-            first = first or {"run_id": run_id, "versions": read_json(run / names.RESULT).get("versions", {})}
+            first = first or {"run_id": row["run_id"], "versions": read_json(run / names.RESULT).get("versions", {})}
     return {**(first or {"run_id": None, "versions": {}}), "config_hashes": sorted(hashes)}
 
 def cpu_hours(study):
-    """{doe: CPU h of runs.csv, validation: CPU h of the validation runs' result.json, n_validation}."""
-    v = study.files["validation"]
+    """{doe: CPU h of runs.csv, validation: CPU h of the validation runs' result.json that are not rows
+    of runs.csv (a sequential profile's verification is its set check's runs), n_validation}."""
+    v, runs = study.files["validation"], study.files["runs"]
+    counted = {layout.run_dir(study.root, r) for r in runs.to_dict("records")}
     entries = [*v["verification"].values(), *v["auger"].values()] if v else []
-    results = [study.root / e["run_dir"] / names.RESULT for e in entries]
+    results = [study.root / e["run_dir"] / names.RESULT for e in entries if study.root / e["run_dir"] not in counted]
     found = [read_json(p)["cpu_s"] / 3600.0 for p in results if p.is_file()]
-    return {"doe": float(study.files["runs"]["cpu_h"].sum()), "validation": float(sum(found)),
-            "n_validation": len(found)}
+    return {"doe": float(runs["cpu_h"].sum()), "validation": float(sum(found)), "n_validation": len(found)}
+
+
+def wall_seconds(root):
+    """Wall time [s] of the ./run_all.sh invocations logged in root/logs/wall.log: per invocation its last
+    logged step minus its start (so up to the start of the step running now), summed; None without the log."""
+    path = Path(root) / WALL_LOG
+    if not path.is_file():
+        return None
+    spans = {}
+    for line in path.read_text().splitlines():
+        run, epoch, *_ = line.split()
+        lo, hi = spans.get(run, (float(epoch), float(epoch)))
+        spans[run] = (min(lo, float(epoch)), max(hi, float(epoch)))
+    return float(sum(hi - lo for lo, hi in spans.values()))
+
+
+def cost(study, cpu):
+    """summary.json's cost: {cpu_s (the runs the report counts, as recorded; failed attempts are not
+    recorded), wall_s (wall_seconds), runs, note}; cpu: cpu_hours(study)."""
+    return {"cpu_s": 3600.0 * (cpu["doe"] + cpu["validation"]), "wall_s": wall_seconds(study.root),
+            "runs": len(study.files["runs"]) + cpu["n_validation"],
+            "note": "cpu_s sums result.json cpu_s of runs.csv and the validation runs (runs reused from an earlier "
+                    "invocation as they were recorded; failed attempts excluded); wall_s sums the ./run_all.sh "
+                    "invocations that made them (logs/wall.log), each up to its last finished step"}
 
 def particles(path):
     """(centres [m] (n, 3), radii [m]) of a VTK point cloud with point_data 'radius'."""

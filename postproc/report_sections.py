@@ -7,6 +7,7 @@ from core.names import SCALED_RIGS, TESTS
 from postproc import analysis, figures, massflow
 from postproc.html import bullets, esc, fmt, para, pm, table
 from postproc.report_data import Missing, attempt
+from postproc.report_headline import cost_text
 
 MSE = {"bucket": ("mse_mm2", "mm²"), "anchor": ("mse_deg2", "deg²")}
 
@@ -45,6 +46,7 @@ def header(study, info):
              ("CPU time, all runs", f"{fmt(cpu['doe'] + cpu['validation'])} h ({len(study.files['runs'])} DOE runs "
                                     f"{fmt(cpu['doe'])} h; {cpu['n_validation']} validation runs "
                                     f"{fmt(cpu['validation'])} h)"),
+             ("Cost of this run", cost_text(info["cost"])),
              ("Report date", info["generated"])]
     scale = [(rig, key, fmt(a), fmt(b)) for rig, n in notes.items() for key, (a, b) in n.items()]
     names = list(dict.fromkeys([*versions["runs"], *versions["report"]]))
@@ -190,11 +192,18 @@ def verification_section(study):
             + table(["Test", "Ours AOR (deg)", "Lab mean ± sd (deg)", "Paper DEM (deg)", "Our rel. error (%)",
                      "Paper rel. error (%)", "Our MSE"], rows, f"Verification: shape {v['shape']} at {at}"))
 
+def twins_text(twins):
+    """The committed LIGGGHTS twins of one speed as 'mean ± sd (n seeds)', or 'none committed'."""
+    if twins is None:
+        return "none committed"
+    return f"{pm(twins['mass_flow_kg_s'], twins['sd_kg_s'])} ({twins['n']} seed{'s' * (twins['n'] != 1)})"
+
+
 def validation_section(study):
     """Auger mass flow, Table-4 pile angles and the 450/250 rpm ratio."""
     v, lab = study.need("validation"), study.cfg["lab"]
     aug = dict(sorted(v["auger"].items(), key=lambda kv: float(kv[0])))
-    flow = [(rpm, a["mass_flow_kg_s"], (a["liggghts"] or {}).get("mass_flow_kg_s", "not run"),
+    flow = [(rpm, a["mass_flow_kg_s"], twins_text(a["liggghts_committed"]),
              pm(a["lab_kg_s"], a["lab_sd_kg_s"]), a["paper_dem_kg_s"], a["rel_err_pct"],
              a["mass_flow_r2"], lab["mass_flow_r2"][rpm], "{:.2f}-{:.2f}".format(*a["fit_window_s"]),
              "yes" if a["steady"] else "NO (time cap)", a["capacity_estimate_kg_s"], a["volumetric_efficiency"],
@@ -211,7 +220,7 @@ def validation_section(study):
                  f"{', '.join(f'{float(m):g}' for m in first['lab_pile_aor_deg'])} kg): their angles and profiles "
                  "are shown, not compared." if unmatched else "")
     return (para(f"Mass flow of {size}; steady state: {first['steady_rule']}, on the 4 Hz series.")
-            + table(["Auger speed (rpm)", "Ours (kg/s)", "Same run in LIGGGHTS (kg/s)", "Lab mean ± sd (kg/s)",
+            + table(["Auger speed (rpm)", "Ours (kg/s)", "LIGGGHTS at Table 2, committed (kg/s)", "Lab mean ± sd (kg/s)",
                      "Paper DEM (kg/s)",
                      "Our rel. error (%)", "Our fit R²", "Lab fit R²", "Fit window (s)", "Steady",
                      "Analytic capacity estimate (kg/s)", "Volumetric efficiency (-)", "CPU (h)"],

@@ -20,11 +20,15 @@ def rel_err_pct(ours, ref):
     return None if ours is None or ref is None else 100.0 * (ours - ref) / ref
 
 
-def replicates(root, test, rig=None):
-    """[result.json] of verify_<test> and its replicate seeds (verify_<test>_seed<k>), schema-checked."""
-    folders = [Path(root) / layout.VALIDATION / f"verify_{test}",
-               *sorted(Path(root, layout.VALIDATION).glob(f"verify_{test}_seed*"))]
-    return [result_schema.load(rig or test, f / names.RESULT) for f in folders]
+def verify_folders(root, test):
+    """[run folder relative to `root`] of verify_<test> and its replicate seeds (verify_<test>_seed<k>)."""
+    found = sorted(Path(root, layout.VALIDATION).glob(f"verify_{test}_seed*"))
+    return [f"{layout.VALIDATION}/verify_{test}", *(f.relative_to(root).as_posix() for f in found)]
+
+
+def replicates(root, folders, test):
+    """[result.json] of the run `folders` (relative to `root`) of `test`, schema-checked."""
+    return [result_schema.load(test, Path(root) / f / names.RESULT) for f in folders]
 
 
 def spread(results, key="aor_deg"):
@@ -34,15 +38,20 @@ def spread(results, key="aor_deg"):
             "n": len(values), "replicates_deg": values}
 
 
-def liggghts(root, rpm):
-    """{mass_flow_kg_s, mass_flow_r2, fit_window_s, steady, n_clumps_max, volumetric_efficiency, cpu_s}
-    of the LIGGGHTS twin of the auger run at `rpm` (validation/liggghts_<rpm>), None if it did not run."""
-    path = Path(root) / layout.VALIDATION / f"liggghts_{rpm}" / names.RESULT
-    if not path.is_file():
+def committed_twins(profile, shape, rpm):
+    """The LIGGGHTS twins of the full-size auger at `rpm` committed by ./study crosscheck (Table 2's
+    parameters: reference/crosscheck/<profile>_s<shape>/liggghts_<rpm>_seed<k>/): {mass_flow_kg_s
+    (mean), sd_kg_s (None for one), n, seeds, source}, None without any. They check the model against
+    another code, not the calibration, so the default run does not make them."""
+    found = sorted((layout.REFERENCE_DIR / "crosscheck" / f"{profile}_s{shape}").glob(f"liggghts_{rpm}_seed*"))
+    flows = {f.name.rsplit("seed", 1)[1]: read_json(f / names.RESULT)["mass_flow_kg_s"] for f in found
+             if f.name.rsplit("seed", 1)[1].isdigit() and (f / names.RESULT).is_file()}
+    if not flows:
         return None
-    r = read_json(path)
-    return {k: r[k] for k in ("mass_flow_kg_s", "mass_flow_r2", "fit_window_s", "steady", "n_clumps_max",
-                              "volumetric_efficiency", "cpu_s")}
+    v = list(flows.values())
+    return {"mass_flow_kg_s": float(np.mean(v)), "sd_kg_s": float(np.std(v, ddof=1)) if len(v) > 1 else None,
+            "n": len(v), "seeds": sorted(int(k) for k in flows),
+            "source": f"reference/crosscheck/{profile}_s{shape}/liggghts_{rpm}_seed*: ./study crosscheck at Table 2"}
 
 
 def pile_facts(piles):
@@ -53,27 +62,29 @@ def pile_facts(piles):
                 "n_kernels": p["n_kernels"], "mass_kg": p.get("mass_kg")} for m, p in piles.items()}
 
 
-def summarise(cfg, root, shape, optimum):
-    """validation.json content from the finished validation runs."""
+def summarise(cfg, root, shape, optimum, verify=None):
+    """validation.json content from the finished validation runs; verify: {test: [run folders relative
+    to root]} of the verification (default: validation/verify_<test> and its seeds)."""
     root = Path(root)
     lab, paper = cfg["lab"], cfg["paper_dem"]
+    verify = verify or {t: verify_folders(root, t) for t in ("bucket", "anchor")}
 
     def result(name, rig):
         return result_schema.load(rig, root / layout.VALIDATION / name / names.RESULT)
 
-    bs, as_ = replicates(root, "bucket"), replicates(root, "anchor")
+    bs, as_ = replicates(root, verify["bucket"], "bucket"), replicates(root, verify["anchor"], "anchor")
     b, a = bs[0], as_[0]
     verification = {
         "bucket": {"aor_deg": b["aor_deg"], "mse_mm2": b["mse_mm2"], "lab_deg": lab["bucket_aor_deg"],
                    "lab_sd_deg": lab["bucket_aor_sd_deg"], "paper_dem_deg": paper["bucket_aor_deg"],
                    "rel_err_pct": rel_err_pct(b["aor_deg"], lab["bucket_aor_deg"]),
-                   "paper_rel_err_pct": paper["bucket_rel_err_pct"], "run_dir": "validation/verify_bucket",
+                   "paper_rel_err_pct": paper["bucket_rel_err_pct"], "run_dir": verify["bucket"][0],
                    **spread(bs)},
         "anchor": {"aor_deg": a["aor_deg"], "aor_positions_deg": a["aor_positions_deg"], "mse_deg2": a["mse_deg2"],
                    "lab_deg": lab["anchor_aor_deg"], "lab_sd_deg": lab["anchor_aor_sd_deg"],
                    "paper_dem_deg": paper["anchor_aor_deg"],
                    "rel_err_pct": rel_err_pct(a["aor_deg"], lab["anchor_aor_deg"]),
-                   "paper_rel_err_pct": paper["anchor_rel_err_pct"], "run_dir": "validation/verify_anchor",
+                   "paper_rel_err_pct": paper["anchor_rel_err_pct"], "run_dir": verify["anchor"][0],
                    **spread(as_)}}
     lab_masses = [f"{m:.6g}" for m in cfg["rigs"]["auger"]["pile_masses_kg"]]
     auger = {}
@@ -94,7 +105,7 @@ def summarise(cfg, root, shape, optimum):
             "pile_aor_deg": ours, "pile_masses_kg": sorted(float(m) for m in ours), "piles": pile_facts(r["piles"]),
             "lab_pile_aor_deg": lab_pile, "paper_pile_aor_deg": dict(zip(lab_masses, paper["pile_aor_deg"][rpm])),
             "pile_rel_err_pct": {m: rel_err_pct(ours.get(m), lab_pile[m]) for m in lab_masses},
-            "run_dir": f"validation/auger_{rpm}", "liggghts": liggghts(root, rpm)}
+            "run_dir": f"validation/auger_{rpm}", "liggghts_committed": committed_twins(root.name, shape, rpm)}
     slow, fast = rpms[0], rpms[-1]
     low, high = auger[slow]["mass_flow_kg_s"], auger[fast]["mass_flow_kg_s"]
     ratio = {"ours": high / low if low else None,

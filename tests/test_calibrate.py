@@ -47,16 +47,18 @@ def test_calibrate_runs_rounds_and_resumes_after_a_kill(tmp_path):
 def test_seed_sd_is_fixed_at_the_first_start(tmp_path):
     cfg = config.load()
     top, root = tmp_path / "top", tmp_path / "top" / "calibrate"
-    sds, source = calibrate.seed_sd(cfg, top, root)
+    sds, source = calibrate.seed_sd(cfg, "paper", top, root)
     assert source.startswith("lab sd") and sds == {"bucket_aor_deg": cfg["lab"]["bucket_aor_sd_deg"],
                                                    "anchor_aor_deg": cfg["lab"]["anchor_aor_sd_deg"]}
     (top / "analysis").mkdir()
     jsonio.write_json(top / "analysis" / "calibration.json",
                       {"noise": {"bucket_aor_deg": {"sd": 0.7}, "anchor_aor_deg": {"sd": 4.0}}})
-    again, source = calibrate.seed_sd(cfg, top, root)                 # a resume after ./study analyze
+    again, source = calibrate.seed_sd(cfg, "paper", top, root)        # a resume after ./study analyze
     assert again == sds and "fixed at the first start" in source
-    fresh, source = calibrate.seed_sd(cfg, top, tmp_path / "other")   # a new calibration takes the replicates
+    fresh, source = calibrate.seed_sd(cfg, "paper", top, tmp_path / "other")   # a new calibration: the replicates
     assert fresh == {"bucket_aor_deg": 0.7, "anchor_aor_deg": 4.0} and source.startswith("replicates")
+    pooled, source = calibrate.seed_sd(cfg, "quick", top, tmp_path / "quick")  # the rigs' committed pooled sd first
+    assert pooled == cfg["profiles"]["quick"]["sequential"]["seed_sd_deg"] and "pooled replicate sd" in source
 
 
 def test_lhs_runs_pairs_the_angles_of_each_design_point(tmp_path):

@@ -1,7 +1,9 @@
-"""./run_all.sh --profile smoke end to end: a complete report whose numbers come from the runs."""
+"""./run_all.sh --profile smoke end to end, both chains: the default sequential one (calibrate rounds, the set
+check at fresh seeds, validation at a point of the checked set, report) and the paper's Latin hypercube
+(smoke with calibration = "lhs"): a complete report whose numbers come from the runs."""
 import json
 import os
-import shutil
+import re
 import subprocess
 
 import pandas as pd
@@ -10,10 +12,56 @@ from conftest import ROOT
 from postproc.rig_check import reference_runs
 
 
-def test_run_all_smoke_produces_a_complete_report(tmp_path):
+def run_all(env, timeout=3000):
+    return subprocess.run([str(ROOT / "run_all.sh"), "--profile", "smoke"], cwd=ROOT, env=env, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def test_run_all_smoke_calibrates_sequentially_and_checks_its_set(tmp_path):
     env = dict(os.environ, STUDY_RESULTS=str(tmp_path))
-    p = subprocess.run([str(ROOT / "run_all.sh"), "--profile", "smoke"], cwd=ROOT, env=env, capture_output=True,
-                       text=True, timeout=3000)
+    p = run_all(env)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    root = tmp_path / "smoke"
+    assert "== design" not in p.stdout and "== calibrate" in p.stdout          # the sequential chain
+    assert "[study] " in p.stdout and "at the budget" in p.stdout               # one line across the whole run
+    summary = json.loads((root / "report" / "summary.json").read_text())
+    cal = json.loads((root / "calibrate" / "calibrate.json").read_text())
+    html = (root / "report" / "index.html").read_text()
+    check = summary["sequential"]["set_check"]
+    assert check["checked"] == cal["set_check"]["checked"] and check["matched"] == cal["set_check"]["matched"]
+    runs = pd.read_csv(root / "runs.csv")                                        # the rounds' and the check's runs
+    assert len(runs) == 2 * (cal["points"] + check["checked"]) and runs["run_dir"].str.startswith("calibrate/runs/").all()
+    if check["checked"]:                                                         # a set: its lo/hi, its check
+        assert set(summary["calibrated_set"]) == set(cal["set"]["lo"])
+        for f, c in summary["calibrated_set"].items():
+            assert c["lo"] == cal["set"]["lo"][f] and c["hi"] == cal["set"]["hi"][f]
+        lo, hi = check["interval_95"]
+        assert 0.0 <= lo <= check["matched"] / check["checked"] <= hi <= 1.0
+        assert f"{check['matched']} of {check['checked']} points drawn from the calibrated set" in html
+        point = summary["validation_point"]
+        assert point["point"] in [{f: q[f] for f in point["point"]} for q in cal["set_check"]["points"]]
+        verify = json.loads((root / "validation" / "validation.json").read_text())["verification"]
+        assert verify["bucket"]["run_dir"].startswith("calibrate/runs/bucket_s2_check_r")   # its set-check runs
+    else:                                                                        # empty: the nearest point, said so
+        assert summary["calibrated_set"] == {} and "EMPTY" in html
+        assert summary["validation_point"]["point"] == {f: float(v) for f, v in cal["best"].items()}
+    auger = json.loads((root / "validation" / "auger_450" / "result.json").read_text())
+    assert summary["validation"]["mass_flow_kg_s"]["450"] == auger["mass_flow_kg_s"]
+    cpu = runs["cpu_h"].sum() * 3600 + sum(json.loads((root / "validation" / f"auger_{r}" / "result.json").read_text())
+                                           ["cpu_s"] for r in ("250", "450"))
+    assert abs(summary["cost"]["cpu_s"] - cpu) < 1e-6 * cpu and summary["cost"]["wall_s"] > 0
+    assert summary["paper_method"]["in_calibrated_set"] in (True, False)         # the paper's method, beside
+    assert "Cost of this run" in html and "The paper's method on the same runs" in html
+    again = run_all(env, timeout=900)
+    assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
+    assert "0 to run" in again.stdout and not re.search(r"[1-9]\d* to run", again.stdout)          # nothing re-run
+    assert json.loads((root / "report" / "summary.json").read_text())["cost"]["wall_s"] > summary["cost"]["wall_s"]
+
+
+def test_run_all_smoke_lhs_chain_produces_a_complete_report(tmp_path, config_copy):
+    path = config_copy(('calibration = "sequential"      # the chain', 'calibration = "lhs"      # the chain'))
+    env = dict(os.environ, STUDY_RESULTS=str(tmp_path), STUDY_CONFIG=str(path))
+    p = run_all(env)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     root = tmp_path / "smoke"
     summary = json.loads((root / "report" / "summary.json").read_text())
@@ -51,8 +99,7 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     assert summary["validation"]["mass_flow_kg_s"]["450"] == auger["mass_flow_kg_s"]
     runs = pd.read_csv(root / "runs.csv")
     assert len(runs) == 24 and runs["aor_deg"].notna().all()          # 2 tests x 2 shapes x (3 points + 3 replicates)
-    again = subprocess.run([str(ROOT / "run_all.sh"), "--profile", "smoke"], cwd=ROOT, env=env,
-                           capture_output=True, text=True, timeout=600)
+    again = run_all(env, timeout=600)
     assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
     assert "24 already done, 0 to run" in again.stdout
     assert "[validate] 8 runs, 8 done already, 0 to run" in again.stdout        # 3 + 3 verification seeds, 2 augers
@@ -60,8 +107,4 @@ def test_run_all_smoke_produces_a_complete_report(tmp_path):
     piles = validation["auger"]["450"]["piles"]                                  # how each pile was measured
     assert {m: p["n_kernels"] for m, p in piles.items()} == {m: p["n_kernels"] for m, p in auger["piles"].items()}
     assert {p["measured"] for p in piles.values()} == {"as poured"}              # smoke: keep_pile = "yes"
-    twin = root / "validation" / "liggghts_450" / "result.json"
-    if shutil.which("liggghts"):                                                 # the code-to-code twin, reused
-        assert validation["auger"]["450"]["liggghts"]["mass_flow_kg_s"] == json.loads(twin.read_text())["mass_flow_kg_s"]
-    else:
-        assert validation["auger"]["450"]["liggghts"] is None and not twin.exists()
+    assert not list((root / "validation").glob("liggghts_*"))                    # the twins are ./study crosscheck's

@@ -1,0 +1,59 @@
+"""One progress line across a whole ./run_all.sh: runs finished of those the chain plans, and the time
+left. For a sequential profile the number of rounds is not known before the set converges, so the
+total is counted at the budget (and the line says so); a Latin hypercube's total is its tables' rows.
+
+Time left [s] = the CPU seconds of the runs still to do / workers, each run costed at the mean
+cpu_s of the finished runs of its rig (the overall mean for a rig with none finished yet).
+"""
+from pathlib import Path
+
+import numpy as np
+
+from core import config, layout, names
+from core.jsonio import read_json
+from core.names import TESTS
+from postproc.validation import speeds
+
+
+def planned(cfg, profile):
+    """({rig: runs planned}, at_budget) of the profile's chain: a sequential profile's rounds at the
+    budget and its set check on both rigs, or the Latin hypercube and its verification seeds; the
+    auger at each validation speed."""
+    seq = config.sequential(cfg, profile) if cfg["profiles"][profile]["calibration"] == "sequential" else None
+    if seq:
+        per_test = seq["budget"] + seq["check"]
+    else:
+        prof = cfg["profiles"][profile]
+        per_test = len(prof["shapes"]) * (prof["doe_points"] + config.replicates(cfg, profile)) \
+            + max(config.replicates(cfg, profile), 1)
+    return {**{t: per_test for t in TESTS}, "auger": len(speeds(cfg))}, seq is not None
+
+
+def finished(top):
+    """{rig: [cpu_s of each finished run]} under the results folder `top` (runs/, calibrate/runs/,
+    validation/; a run counts once its result.json exists)."""
+    out = {}
+    for folder in (top / layout.RUNS, top / layout.CALIBRATE / layout.RUNS, top / layout.VALIDATION):
+        for result in Path(folder).glob(f"*/{names.RESULT}"):
+            rig = next((r for r in names.RIGS if r in result.parent.name.split("_")), None)
+            if rig:
+                out.setdefault(rig, []).append(float(read_json(result).get("cpu_s", 0.0)))
+    return out
+
+
+def line(cfg, profile, top, workers):
+    """'[study] k of n runs done (...), about T min left on W workers' for the results folder `top`."""
+    plan, at_budget = planned(cfg, profile)
+    done = finished(Path(top))
+    every = [c for cs in done.values() for c in cs]
+    mean_all = float(np.mean(every)) if every else None
+    n_done = sum(min(len(done.get(r, [])), n) for r, n in plan.items())
+    left = {r: n - min(len(done.get(r, [])), n) for r, n in plan.items()}
+    total = sum(plan.values())
+    scope = "at the budget: the rounds stop earlier once the set converges" if at_budget else "all planned"
+    if mean_all is None:
+        eta = "time left unknown until the first run finishes"
+    else:
+        cpu = sum(k * (np.mean(done[r]) if done.get(r) else mean_all) for r, k in left.items())
+        eta = f"about {cpu / max(workers, 1) / 60:.0f} min left on {workers} worker{'s' * (workers != 1)}"
+    return f"[study] {n_done} of {total} runs done ({scope}), {eta}"
