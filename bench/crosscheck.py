@@ -72,6 +72,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.liggghts import GRANULAR_SI, type_properties
+from core.names import SURFACE_PAIR
 from geometry import auger as auger_mesh
 from geometry import export
 from geometry.meshes import rectangle
@@ -87,6 +88,7 @@ TIME = "/usr/bin/time"     # GNU time (Debian package time): the CPU time of the
 FLOW = re.compile(r"^FLOW (\d+) (\S+) (\d+)$", re.M)
 VERSION = re.compile(r"^LIGGGHTS \((.*)\)", re.M)
 MESHES = {"screw": 2, "tube": 2, "hopper": 2, "plate": 3}   # part -> atom type of its material
+AUGER_WALLS = ("smooth_steel", "steel_plate")                # wall materials of atom types 2, 3
 
 
 def run_auger(doc, workdir, timeout=None, root=None):
@@ -175,12 +177,13 @@ def roll_lever(template):
     return float(np.mean((ri + rj) ** 2 / (2 * ri * rj)))
 
 
-def materials(doc, template):
-    """property/global lines: type 1 corn, 2 smooth steel (pairs cs_*), 3 steel plate (cp_*)."""
+def materials(doc, template, walls=AUGER_WALLS):
+    """property/global lines: type 1 corn, then one type per wall material of `walls` (default the
+    auger's: 2 smooth steel, pairs cs_*; 3 steel plate, cp_*)."""
     p, mats = doc["params"], doc["setup"]["materials"]
-    names = ("corn", "smooth_steel", "steel_plate")
+    names = ("corn", *walls)
     young = [elastic.young(mats[n]["shear_modulus_pa"], mats[n]["poisson"]) for n in names]
-    pair = {f: [p[f"{k}_{f}"] for k in ("cc", "cs", "cp")] for f in ("rest", "stat", "roll")}
+    pair = {f: [p[f"{k}_{f}"] for k in ("cc", *(SURFACE_PAIR[w] for w in walls))] for f in ("rest", "stat", "roll")}
     pair["roll"][0] *= roll_lever(template)
     return type_properties(young, [mats[n]["poisson"] for n in names], pair["rest"], pair["stat"], pair["roll"])
 

@@ -6,6 +6,7 @@ import os
 import sys
 from pathlib import Path
 
+from cli import export as export_commands
 from core import config, layout, names
 from core.jsonio import read_json, write_json
 from core.schema import ConfigError
@@ -589,6 +590,7 @@ def build_parser():
     s.add_argument("--profile", default="paper", choices=names.PROFILES,
                    help="rig scale of the bed (default paper; smaller ones only to try the command)")
     s.set_defaults(func=cmd_bench)
+    export_commands.add_commands(sub, command)
     return ap
 
 

@@ -1,7 +1,7 @@
 """Data flows one way down: each package imports only packages of lower layers (README, Layout).
 
     core (config, schema, names, parameters)  <  physics, geometry  <  postproc  <  runs
-    <  doe  <  bench  <  cli;  yade_scripts (the YADE child) may import core, physics, geometry
+    <  doe  <  bench  <  export (the calibrated material for other codes)  <  cli;  yade_scripts (the YADE child) may import core, physics, geometry
     and postproc, and nothing imports it (runs starts it by path)."""
 import ast
 import importlib
@@ -12,7 +12,7 @@ import pytest
 
 from conftest import ROOT
 
-LAYER = {"core": 0, "physics": 1, "geometry": 1, "postproc": 2, "runs": 3, "doe": 4, "bench": 5, "cli": 6}
+LAYER = {"core": 0, "physics": 1, "geometry": 1, "postproc": 2, "runs": 3, "doe": 4, "bench": 5, "export": 6, "cli": 7}
 CHILD = "yade_scripts"
 CHILD_MAY_IMPORT = {"core", "physics", "geometry", "postproc"}
 PACKAGES = (*LAYER, CHILD)

@@ -41,10 +41,12 @@ def run_folder():
 class Run:
     """One simulation: its parameters (params.json), its folder and its clocks."""
 
-    def __init__(self, out=None):
+    def __init__(self, out=None, doc=None):
+        """out: the run folder (default: the table row's); doc: its run document, default
+        <out>/params.json (an exported material, ./study export --format yade, passes its own)."""
         self.cpu0, self.wall0 = time.process_time(), time.time()
         self.out = Path(out).resolve() if out else run_folder()
-        doc = read_json(self.out / names.PARAMS)
+        doc = doc or read_json(self.out / names.PARAMS)
         self.rig, self.p, self.setup, self.lab = doc["rig"], doc["params"], doc["setup"], doc["lab"]
         self.token, self.timeout_s, self.scale = doc["run_token"], doc["timeout_s"], doc["scale"]
         self.rng = np.random.default_rng(self.p["seed"])
