@@ -1,6 +1,8 @@
 """`--format edem`: the calibrated material in EDEM's terms (Markdown tables): Hertz-Mindlin (no slip),
 per material Poisson's ratio, shear modulus and density, per pair restitution, static and rolling
 friction, the multi-sphere particle, and the rolling convention (physics.rolling_lever)."""
+import textwrap
+
 from core.names import PAIRS, SURFACES
 from export.material import numerics, source_lines
 from physics.rolling_lever import edem_factor
@@ -72,5 +74,5 @@ once: compare with the properties EDEM calculates for the template).
 
 ## Rolling convention
 
-{convention}
+{textwrap.fill(convention, 100)}
 """

@@ -18,8 +18,8 @@ def render(mat):
     types = ", ".join(f"{k + 2} {s}" for k, s in enumerate(SURFACES))
     primes = crosscheck.seeds(p["seed"])
     spin_note = ("as [numerics] wall_spin = \"own\" here" if spin == "own" else
-                 f"[numerics] wall_spin = \"{spin}\" here (YADE's law: against the spin relative to a turning wall) "
-                 "has no equivalent")
+                 f"while [numerics] wall_spin = \"{spin}\"\n#   here (YADE's law: against the spin relative to the "
+                 "wall) has no equivalent")
     return f"""\
 # The calibrated material, written by ./study export --format liggghts
 {source_lines(mat)}

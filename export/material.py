@@ -20,10 +20,10 @@ from physics import clumps, elastic
 
 def read_point(cfg, path):
     """The checked point.json at `path`: ConfigError naming the file or the bad field and its range."""
-    if not path.is_file():
-        raise ConfigError("point", str(path), "an existing file: run ./study validate first")
     try:
         doc = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError("point", str(path), "an existing file: run ./study validate first") from None
     except json.JSONDecodeError as e:
         raise ConfigError(str(path), "<file>", f"valid JSON ({e})") from None
     if not isinstance(doc, dict):
@@ -49,9 +49,12 @@ def check_factors(key, values, cfg):
     if not isinstance(values, dict):
         raise ConfigError(key, values, f"an object with {', '.join(names.FACTORS)}")
     for f in names.FACTORS:
-        if f not in values:
-            raise ConfigError(f"{key}.{f}", None, f"a number in the [doe] bounds {cfg['doe']['bounds'][f]}")
-        Num(*cfg["doe"]["bounds"][f])(f"{key}.{f}", values[f])
+        checker = Num(*cfg["doe"]["bounds"][f])
+        try:
+            checker(f"{key}.{f}", values.get(f))
+        except ConfigError as e:
+            raise ConfigError(e.key, "missing" if f not in values else e.value,
+                              f"{checker.describe()} ([doe] bounds.{f})") from None
 
 
 def build(cfg, profile, root, point):

@@ -9,6 +9,7 @@ from export.material import numerics
 from physics.elastic import young
 
 AXES = ("x", "y", "z", "r")
+UNITS = {"rolling_stiffness_factor": "-", "clump_discretization": "cells per diameter", "gravity_m_s2": "m/s2"}
 
 
 def pair_origin(code, suffix):
@@ -40,13 +41,14 @@ def rows(mat):
                 ("materials", f"{name}_poisson", m["poisson"], "-", f"[materials.{name}]"),
                 ("materials", f"{name}_young", young(m["shear_modulus_pa"], m["poisson"]), "Pa", "2 G (1 + nu)")]
     for k, sphere in enumerate(mat["template_m"]):
-        out += [("kernel", f"sphere{k + 1}_{a}", float(v) * 1e3, "mm", f"[clumps.{mat['shape']}]") for a, v in zip(AXES, sphere)]
+        out += [("kernel", f"sphere{k + 1}_{a}", float(v) * 1e3, "mm", f"[clumps.{mat['shape']}]")
+                for a, v in zip(AXES, sphere)]
     c = mat["clump"]
     out += [("kernel", "clump_mass", c["mass_kg"], "kg", "sphere union x density"),
             ("kernel", "clump_volume", c["volume_m3"], "m3", "sphere union")]
     out += [("kernel", f"clump_inertia_{k + 1}", v, "kg m2", "principal, about the centre of mass")
             for k, v in enumerate(c["principal_inertia_kg_m2"])]
-    out += [("numerics", k, v, "", "[numerics]") for k, v in numerics(mat).items()]
+    out += [("numerics", k, v, UNITS.get(k, ""), "[numerics]") for k, v in numerics(mat).items()]
     out += [("numerics", "dt", mat["dt_s"], "s", "dt_rayleigh_fraction x Rayleigh time of the smallest sphere"),
             ("numerics", "dt_rayleigh_fraction", p["dt_rayleigh_fraction"], "-", "[numerics]"),
             ("numerics", "krot", mat["krot_n_m_per_rad"], "N m/rad", "rolling_stiffness_factor x I_min / dt^2")]

@@ -50,7 +50,7 @@ def add_wall(points, triangles, surface):
 
 
 def add_clump(pos, ori=None):
-    \"\"\"One kernel ({mat['shape']}-sphere template) at centre `pos` [m], orientation `ori` (a Quaternion); its id.\"\"\"
+    \"\"\"One kernel ({mat['shape']}-sphere template) at centre `pos` [m], orientation `ori` (Quaternion); its id.\"\"\"
     return RUN.add_clump(pos, ori)
 
 
