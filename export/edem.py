@@ -45,7 +45,7 @@ def render(mat):
     pairs = [(f"corn - {others[c]}", f"{p[f'{c}_rest']:.6g}", f"{p[f'{c}_stat']:.6g}", f"{p[f'{c}_roll']:.6g}",
               f"{p[f'{c}_roll'] * factor:.6g}") for c in PAIRS]
     spheres = [(k + 1, *(f"{v * 1e3:.4g}" for v in s)) for k, s in enumerate(mat["template_m"])]
-    c = mat["clump"]
+    c, k = mat["clump"], mat["kernel"]
     return f"""\
 # The calibrated material in EDEM's terms, written by ./study export --format edem
 
@@ -71,6 +71,8 @@ standard rolling friction (the convention below). Time step used: {mat['dt_s']:.
 Mass {c['mass_kg']:.6g} kg, volume {c['volume_m3']:.6g} m3, principal moments of inertia
 {', '.join(f'{v:.4g}' for v in c['principal_inertia_kg_m2'])} kg m2 (the sphere union, overlaps counted
 once: compare with the properties EDEM calculates for the template).
+The lab's kernel (T1): mass {k['mass_g'][0]:g} g, particle density {k['particle_density_kg_m3'][0]:g} kg/m3,
+loose fill bulk density {k['loose_fill_bulk_density_kg_m3']:g} kg/m3.
 
 ## Rolling convention
 

@@ -59,7 +59,8 @@ def check_factors(key, values, cfg):
 
 def build(cfg, profile, root, point):
     """The material of `profile` (results folder `root`) at the checked `point` (read_point):
-    {source, shape, point, set, doc (the run document: params, setup), template_m, clump, dt_s, krot_n_m_per_rad}."""
+    {source, shape, point, set, doc (the run document: params, setup), kernel (the lab's [kernel], T1),
+    template_m, clump, dt_s, krot_n_m_per_rad}."""
     specs = run_specs(cfg, profile, point["point"], point["shape"], cfg["doe"]["seed"], root)
     rig, explicit = next(spec for spec in specs.values() if spec[0] == "auger")
     run = child_input(cfg, rig, explicit, "export")
@@ -75,6 +76,7 @@ def build(cfg, profile, root, point):
     source = {"profile": profile, "config_hash": cfg["_hash"], "point_config_hash": point["config_hash"],
               "project": versions.git_commit(), "rule": point["rule"]}
     return {"source": source, "shape": point["shape"], "point": point["point"], "set": point["set"], "doc": doc,
+            "kernel": {k: v for k, v in cfg["kernel"].items() if k != "source"},
             "template_m": template, "dt_s": dt, "krot_n_m_per_rad": krot,
             "clump": {"mass_kg": mp["mass_kg"], "volume_m3": mp["volume_m3"],
                       "principal_inertia_kg_m2": mp["principal_inertia_kg_m2"].tolist()}}

@@ -9,6 +9,8 @@ from export.material import numerics
 from physics.elastic import young
 
 AXES = ("x", "y", "z", "r")
+SUFFIX_UNITS = {"_mm": "mm", "_g": "g", "_kg_m3": "kg/m3", "_pct_db": "% dry basis"}   # of [kernel] keys
+STATS = ("mean", "min", "max")                                                         # of its T1 triples
 UNITS = {"rolling_stiffness_factor": "-", "clump_discretization": "cells per diameter", "gravity_m_s2": "m/s2"}
 
 
@@ -43,6 +45,10 @@ def rows(mat):
     for k, sphere in enumerate(mat["template_m"]):
         out += [("kernel", f"sphere{k + 1}_{a}", float(v) * 1e3, "mm", f"[clumps.{mat['shape']}]")
                 for a, v in zip(AXES, sphere)]
+    for key, v in mat["kernel"].items():
+        unit = next(u for s, u in SUFFIX_UNITS.items() if key.endswith(s))
+        out += ([("lab kernel", f"{key}.{s}", x, unit, "[kernel] (T1)") for s, x in zip(STATS, v)]
+                if isinstance(v, list) else [("lab kernel", key, v, unit, "[kernel]")])
     c = mat["clump"]
     out += [("kernel", "clump_mass", c["mass_kg"], "kg", "sphere union x density"),
             ("kernel", "clump_volume", c["volume_m3"], "m3", "sphere union")]

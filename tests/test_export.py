@@ -84,6 +84,8 @@ def test_json_and_csv_hold_every_value_with_units(tmp_path):
     mass = clumps.mass_properties(clumps.template(CFG, 2), rho)["mass_kg"]
     assert rows[("kernel", "clump_mass")]["value"] == pytest.approx(mass, rel=0.01)
     assert rows[("kernel", "sphere2_r")]["value"] == pytest.approx(CFG["clumps"]["2"]["spheres_mm"][1][3])
+    assert rows[("lab kernel", "mass_g.mean")]["value"] == CFG["kernel"]["mass_g"][0]
+    assert rows[("lab kernel", "height_mm.max")]["unit"] == "mm"
     t_r = elastic.rayleigh_time(2.54e-3, rho, corn["shear_modulus_pa"], corn["poisson"])
     assert rows[("numerics", "dt")]["value"] == pytest.approx(CFG["numerics"]["dt_rayleigh_fraction"] * t_r)
     table = list(csv.DictReader(io.StringIO(exported(tmp_path, "csv"))))
