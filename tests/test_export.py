@@ -101,6 +101,14 @@ def test_no_set_is_said(tmp_path):
     assert "# calibrated set: none\n" in exported(tmp_path, "yade", fixed=None)
 
 
+def test_a_point_of_another_config_is_said(tmp_path):
+    path = write_point(tmp_path)
+    path.write_text(path.read_text().replace(CFG["_hash"], "0123456789ab"))
+    p, out = export(tmp_path, "csv")
+    assert p.returncode == 0 and "chosen with config 0123456789ab" in p.stderr
+    assert "source,point_config_hash,0123456789ab" in out.read_text()
+
+
 def test_adjusted_density_is_the_profiles(tmp_path, config_copy):
     cfg = config_copy(('particle_density = "table3"', 'particle_density = "adjusted"'))
     (tmp_path / "smoke" / "density").mkdir(parents=True)
