@@ -1,6 +1,6 @@
 """The README stays a front page and the docs/ pages hold together: every relative link (and its
-#anchor) in README.md, docs/*.md and the config's comments points at something that exists, every page
-says in its first line under the title what it covers, and tables stay short."""
+#anchor) in README.md, docs/*.md, reference/README.md and the config's comments points at something
+that exists, every page says in its first line under the title what it covers, and tables stay short."""
 import re
 
 import pytest
@@ -9,6 +9,7 @@ from conftest import ROOT
 
 README = ROOT / "README.md"
 PAGES = sorted((ROOT / "docs").glob("*.md"))
+LINKED = [README, *PAGES, ROOT / "reference" / "README.md"]
 LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
 ANCHOR = re.compile(r'<a id="([^"]+)"></a>')
 
@@ -54,7 +55,7 @@ def test_readme_links_every_docs_page():
     assert PAGES and [p.name for p in PAGES if p.resolve() not in linked] == []
 
 
-@pytest.mark.parametrize("path", [README, *PAGES], ids=lambda p: p.name)
+@pytest.mark.parametrize("path", LINKED, ids=lambda p: str(p.relative_to(ROOT)))
 def test_relative_links_resolve(path):
     bad = []
     for n, line in prose_lines(path):
