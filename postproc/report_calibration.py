@@ -161,7 +161,7 @@ def _interval(lo, hi):
 
 def sequential_section(study):
     """./study calibrate's rounds beside the profile's Latin hypercube, and the cost both ways."""
-    cost, cal, rounds = study.files["cost_estimate"], study.files["calibrate"], study.files["rounds"]
+    cost, cal = study.files["cost_estimate"], study.files["calibrate"]
     if cost is None and cal is None:
         raise Missing("calibrate/calibrate.json (./study calibrate) and cost_estimate.json (./study design) not found")
     out = para(paper_cost_text(cost["paper_calibration"])) if cost else ""
@@ -169,6 +169,7 @@ def sequential_section(study):
         return out + para(f"No sequential calibration in this results folder: ./study calibrate --profile "
                           f"{study.profile} runs one (rounds of Gaussian-process proposals aimed at the calibrated set).",
                           note=True)
+    rounds = study.need("rounds")
     rows = [(int(r["round"]), int(r["points"]), 100 * r["acceptance"],
              *(_interval(r[f"{f}_lo"], r[f"{f}_hi"]) for f in FACTORS),
              "yes" if r["converged"] else "") for _, r in rounds.iterrows()]

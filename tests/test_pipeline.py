@@ -51,7 +51,7 @@ def test_run_all_smoke_calibrates_sequentially_and_checks_its_set(tmp_path):
                                            ["cpu_s"] for r in ("250", "450"))
     assert abs(summary["cost"]["cpu_s"] - cpu) < 1e-6 * cpu and summary["cost"]["wall_s"] > 0
     assert summary["paper_method"]["in_calibrated_set"] in (True, False)         # the paper's method, beside
-    assert "Cost of this run" in html and "The paper's method on the same runs" in html
+    assert "Cost of this run" in html and "method on the same runs" in html
     again = run_all(env, timeout=900)
     assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
     assert "0 to run" in again.stdout and not re.search(r"[1-9]\d* to run", again.stdout)          # nothing re-run

@@ -9,6 +9,7 @@ import meshio
 import numpy as np
 import pandas as pd
 import pytest
+from scipy.stats import beta
 
 from postproc.html import fmt
 from postproc.report import build_report
@@ -87,7 +88,8 @@ def make_results(root, cfg, validation=False):
          "auger": {rpm: {"rpm": float(rpm), "mass_flow_kg_s": flow, "mass_flow_r2": 0.999,
                          "fit_window_s": [0.5, 1.5], "steady": rpm == "250", "t_end_s": 1.5, "cpu_s": 1800.0,
                          "steady_rule": "steady when the rate over the last 0.5 s ...", "full_size": True,
-                         "liggghts": {"mass_flow_kg_s": 1.9} if rpm == "250" else None,
+                         "liggghts_committed": {"mass_flow_kg_s": 1.9, "sd_kg_s": 0.01, "n": 2, "seeds": [1, 2],
+                                                "source": "reference/crosscheck"} if rpm == "250" else None,
                          "lab_kg_s": lab["mass_flow_kg_s"][rpm],
                          "lab_sd_kg_s": lab["mass_flow_sd_kg_s"][rpm], "paper_dem_kg_s": paper["mass_flow_kg_s"][rpm],
                          "rel_err_pct": 100 * (flow / lab["mass_flow_kg_s"][rpm] - 1),
@@ -164,7 +166,7 @@ def test_report_with_validation_matches_validation_json(tmp_path, cfg):
     flow = table_starting(page, "Steady-state mass flow")
     assert flow[0][4] == "Paper DEM (kg/s)" and flow[1][4] == fmt(cfg["paper_dem"]["mass_flow_kg_s"]["250"])
     assert [row[8:10] for row in flow[1:]] == [["0.50-1.50", "yes"], ["0.50-1.50", "NO (time cap)"]]
-    assert [row[2] for row in flow[1:]] == [fmt(1.9), "not run"]              # the LIGGGHTS twin
+    assert [row[2] for row in flow[1:]] == [f"{fmt(1.9)} ± {fmt(0.01)} (2 seeds)", "none committed"]  # LIGGGHTS twins
     assert "Mass flow of the full-size auger" in page and "steady when the rate over the last 0.5 s" in page
     assert table_starting(page, "Verification")[0][3] == "Paper DEM (deg)"
     assert "validation not run" not in page
@@ -255,7 +257,8 @@ def test_scale_bridge_says_whether_the_calibration_reads_at_paper_scale(tmp_path
 
 
 def test_an_empty_calibrated_set_names_the_closest_sampled_set(tmp_path, cfg):
-    from postproc.report_calibration import calibrated_section, headline
+    from postproc.report_calibration import calibrated_section
+    from postproc.report_headline import headline
     root = tmp_path / "smoke"
     make_results(root, cfg)
     empty = {"lo": float("nan"), "hi": float("nan"), "verdict": "empty: no parameter set matches both targets",
@@ -273,7 +276,7 @@ def test_an_empty_calibrated_set_names_the_closest_sampled_set(tmp_path, cfg):
     assert "cross-validation shows). No parameter set matches both lab angles" in section and "OUTSIDE" not in section
     assert "cc_stat 0.1, cc_roll 0, ca_stat 0.12, ca_roll 0.08" in section
     assert "bucket angle (deg) 27.4 (z +2.3); anchor angle (deg) 31 (z +0.2)" in section
-    top = html.unescape(headline(study, ""))
+    top = html.unescape(headline(study, "", {"cpu_s": 1.0, "wall_s": None, "runs": 1}))
     assert "./study calibrate" in top
     assert "cross-validation): bucket angle (deg) 0.9, anchor angle (deg) 5." in top and "210" not in top
     cal.update(calibrated_set_size=5, calibrated_set_acceptance=0.01)      # a set: no such sentence
@@ -326,9 +329,12 @@ def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path
     made = jsonio.read_json(root / "calibrate" / "calibrate.json")
     assert made["config_hash"] == cfg["_hash"] and "numpy" in made["versions"]
     summary = json.loads((root / "report" / "summary.json").read_text())
-    assert summary["sequential"] == {"points": records[-1]["points"], "converged": records[-1]["converged"],
-                                     "lhs_points": 27, "points_to_lhs_tightness": n,
-                                     "set_check": {"checked": 3, "matched": checked["matched"]}}
+    k = checked["matched"]
+    ci = [beta.ppf(0.025, k, 4 - k) if k else 0.0, beta.ppf(0.975, k + 1, 3 - k) if k < 3 else 1.0]  # Clopper-Pearson
+    assert summary["sequential"] == {"points": records[-1]["points"], "runs": 2 * records[-1]["points"],
+                                     "converged": records[-1]["converged"], "lhs_points": 27,
+                                     "points_to_lhs_tightness": n,
+                                     "set_check": {"checked": 3, "matched": k, "interval_95": pytest.approx(ci)}}
     empty = {"lo": {f: None for f in FACTORS}, "hi": {f: None for f in FACTORS},
              "frac": {f: None for f in FACTORS}, "acceptance": 0.0}      # an LHS whose surrogates match nowhere
     made["versus_lhs"].update(lhs_set=empty, points_to_lhs_tightness=None)
@@ -336,3 +342,37 @@ def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path
     page = html.unescape(build_report(cfg, root).read_text())
     assert "not compared: the 27-point Latin hypercube's set is empty" in page
     assert table_starting(page, "Calibrated set per round")[-1][2] == fmt(0.0)
+
+
+def test_a_sequential_profile_heads_with_its_checked_set_the_check_and_the_cost(tmp_path, cfg):
+    root = tmp_path / "smoke"                                      # smoke calibrates sequentially
+    v = make_results(root, cfg, validation=True)
+    lo, hi = dict(zip(FACTORS, (0.15, 0.0, 0.1, 0.0))), dict(zip(FACTORS, (0.25, 0.02, 0.5, 0.1)))
+    b = cfg["doe"]["bounds"]
+    checked = [{**dict(zip(FACTORS, (0.2, 0.01, 0.3, 0.05))), "bucket_aor_deg": 21.0, "anchor_aor_deg": 30.0,
+                "match": k < 6} for k in range(8)]
+    (root / "calibrate").mkdir()
+    jsonio.write_json(root / "calibrate/calibrate.json", {
+        "shape": 2, "points": 13, "runs": 26, "round": 5, "converged": True, "n_init": 8, "batch": 2,
+        "seed_sd": {"bucket_aor_deg": 2.09, "anchor_aor_deg": 4.71}, "best": checked[0],
+        "set": {"lo": lo, "hi": hi, "frac": {f: (hi[f] - lo[f]) / (b[f][1] - b[f][0]) for f in FACTORS},
+                "acceptance": 0.02},
+        "set_check": {"checked": 8, "matched": 6, "points": checked}})
+    jsonio.write_json(root / "validation/point.json", {"shape": 2, "point": v["optimum"], "rule": "nearest both",
+                                                        "set": {"lo": lo, "hi": hi}})
+    (root / "logs").mkdir()
+    (root / "logs/wall.log").write_text("a 100 start\na 160 calibrate\nb 200 start\nb 230 validate\n")
+    page = html.unescape(build_report(cfg, root).read_text())
+    summary = json.loads((root / "report/summary.json").read_text())
+    assert summary["calibrated_set"]["cc_stat"] == {"lo": 0.15, "hi": 0.25, "verdict": "pinned"}       # 22 % of range
+    assert summary["calibrated_set"]["ca_stat"]["verdict"] == "not identified"                         # 89 %
+    check = summary["sequential"]["set_check"]
+    assert (check["checked"], check["matched"]) == (8, 6)
+    assert check["interval_95"] == pytest.approx([0.3491, 0.9681], abs=1e-4)     # Clopper-Pearson, 6 of 8
+    assert "6 of 8 points drawn from the calibrated set reproduce both lab angles at fresh seeds" in page
+    assert "95 % interval on k/M: 0.35-0.97" in page
+    assert summary["paper_method"]["in_calibrated_set"] is True                  # the optimum lies in every interval
+    runs = pd.read_csv(root / "runs.csv")
+    assert summary["cost"]["cpu_s"] == pytest.approx(3600 * runs["cpu_h"].sum() + 4 * 360.0)   # 2 verify, 2 augers
+    assert summary["cost"]["wall_s"] == 90.0 and summary["cost"]["runs"] == len(runs) + 4
+    assert "Cost of this run" in page and "0.03 h wall" in page                 # 90 s
