@@ -1,0 +1,189 @@
+"""The pipeline's commands: check-config, design, run, collect, analyze, validate, report (the steps
+./run_all.sh chains, CHAINS by the profile's calibration; calibrate is cli.calibration's)."""
+import os
+import sys
+
+from core import config, layout, names
+from core.jsonio import read_json, write_json
+from core.schema import ConfigError
+from cli.common import backend_options, jobs_option, load_jobs, make_runner, need, owned
+
+CHAINS = {"lhs": ("design", "run", "collect", "analyze", "validate", "report"),
+          "sequential": ("calibrate", "collect", "analyze", "validate", "report")}   # ./run_all.sh's steps
+
+
+def cmd_check_config(cfg, args):
+    prof = cfg["profiles"][args.profile]
+    if args.chain:
+        print(" ".join(CHAINS[prof["calibration"]]))
+        return 0
+    print(f"config OK: {cfg['_path']} (sha256 {cfg['_hash']})")
+    print(f"profile {args.profile}: {prof['description']}; shapes {prof['shapes']}, {prof['doe_points']} design points")
+    for rig in names.SCALED_RIGS:
+        notes = config.scale_notes(cfg, rig, args.profile)
+        if notes:
+            print(f"  {rig} scaled: " + ", ".join(f"{k} {a} -> {b}" for k, (a, b) in notes.items()))
+    return 0
+
+def cmd_design(cfg, args):
+    from doe import cost, design
+    root = layout.results_dir(args.profile)
+    dsg, tables = design.write(cfg, args.profile, root)
+    print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
+    fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
+    reps = config.replicates(cfg, args.profile)
+    runs = sum(len(rows) for rows in tables.values())
+    print(f"tables: {len(tables)}, {runs} runs ({len(dsg)} points + {reps} replicates at the centre per test and "
+          f"shape){fills} -> {root / layout.BATCH}")
+    per_run, total = cost.design_core_hours(cfg, args.profile)
+    print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core; "
+          "per run: its share of a shared fill included):")
+    for (test, shape), h in per_run.items():
+        print(f"  {test:6s} {shape:>2}-sphere: {h:6.3f} core-h per run x {len(dsg) + reps} "
+              f"({len(dsg)} points + {reps} replicates)")
+    cores = os.cpu_count() or 1
+    print(f"  total {total:.2f} core-h: {total / cores:.2f} h on this machine ({cores} cores), "
+          f"{total / 64:.2f} h on 64 cores")
+    verify = reps * sum(max(h for (t, _), h in per_run.items() if t == test) for test in {t for t, _ in per_run})
+    print(f"  then ./study validate: {reps} verification runs per test at the optimum, at most {verify:.2f} core-h, "
+          "and the auger (not estimated here: README, Validation, gives its measured CPU time per speed)")
+    paper = cost.paper_calibration(cfg, 2, workers=(cores, 16, 64))
+    write_json(root / layout.COST_ESTIMATE, {"profile": args.profile, "config_hash": cfg["_hash"], "total_core_h": total,
+                                             "per_run_core_h": {f"{t}_s{s}": h for (t, s), h in per_run.items()},
+                                             "paper_calibration": paper})
+    for label, key in (("estimated", "estimated"), ("scaled by the reference runs", "scaled_by_reference_runs")):
+        if paper[key]:
+            lhs, seq = paper[key]["lhs_core_h"], paper[key]["sequential_core_h"]
+            print(f"a paper-scale 2-sphere calibration (both tests), {label}: Latin hypercube of "
+                  f"{paper['lhs_points']} points {lhs:.1f} core-h; ./study calibrate (default budget "
+                  f"{paper['sequential_budget']} points, fewer when it converges) at most {seq:.1f} core-h; wall time "
+                  "on N workers: " + ", ".join(f"N={n}: {lhs / n:.1f} h vs {seq / n:.1f} h" for n in paper["workers"]))
+    if paper["reference_ratios"]:
+        print("  paper-size reference runs (reference/, CPU time as measured, on a machine that may have been "
+              "shared): measured / estimated " + ", ".join(f"{t} {r:.2f}x" for t, r in paper["reference_ratios"].items()))
+    print(f"  -> {root / layout.COST_ESTIMATE}")
+    return 0
+
+def cmd_run(cfg, args):
+    from doe import design
+    from runs import runners
+    root = layout.results_dir(args.profile)
+    jobs = load_jobs(root)
+    if not jobs:
+        raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
+    runners.check_rows(cfg, jobs)                      # values in range first, then the match with design.csv
+    design.check_tables(cfg, args.profile, root, jobs)
+    runner = make_runner(cfg, args)
+    with owned(root, "./study run"):
+        runners.reuse_finished(cfg, jobs, root / layout.CALIBRATE / layout.RUNS)
+        failed = runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
+    if failed:
+        print(f"[run] {len(failed)} runs FAILED after {cfg['runner']['retries']} retries (logs kept):", file=sys.stderr)
+        for j in failed:
+            print(f"  {j.name}: {j.run_dir / names.LOG}", file=sys.stderr)
+        return 1
+    print("[run] all runs done")
+    return 0
+
+def cmd_collect(cfg, args):
+    from doe import collect
+    root = layout.results_dir(args.profile)
+    jobs = load_jobs(layout.tables_dir(cfg, args.profile))
+    runs, missing = collect.collect(cfg, jobs, root)
+    if missing and not args.allow_missing:
+        runs_n = sum(not j.is_fill for j in jobs)
+        print(f"collect: {len(missing)} of {runs_n} runs are not finished: " + ", ".join(missing[:10])
+              + (" ..." if len(missing) > 10 else "") + "\n  run ./study run first (or --allow-missing)",
+              file=sys.stderr)
+        return 1
+    tmp = root / "runs.csv.tmp"
+    runs.to_csv(tmp, index=False)
+    tmp.replace(root / layout.RUNS_CSV)
+    costs = collect.cost_table(runs, collect.fill_cpu_hours(cfg, jobs))
+    costs.to_csv(root / "cost.csv", index=False)
+    print(f"collect: {len(runs)} runs -> {root / 'runs.csv'}")
+    print(costs.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+    return 0
+
+def cmd_analyze(cfg, args):
+    from postproc import analysis
+    root = layout.results_dir(args.profile)
+    need(root / layout.RUNS_CSV, args.profile, "collect")
+    summary, shapes, models = analysis.analyze(cfg, root)
+    print(shapes[["shape", "bucket_p20", "anchor_p20", "cpu_h_per_sim", "score", "best"]].to_string(index=False))
+    for test in ("bucket", "anchor"):
+        m = models[summary["best_shape"]][test]
+        cv = "n/a" if m.cv_rmse != m.cv_rmse else f"{m.cv_rmse:.3g}"
+        print(f"{test} meta-model ({summary['best_shape']}-sphere): terms {m.terms or ['(intercept only)']}, "
+              f"R2 {m.r2:.3f}, RMSE {m.rmse:.3g}, CV RMSE {cv}")
+    opt = ", ".join(f"{k} {v:.4g}" for k, v in summary["optimum"].items())
+    d = summary["desirability"]
+    how = summary["method"] if d is None else f"desirability {d:.3f}"
+    print(f"optimum ({how}): {opt} -> {root / 'analysis'}")
+    return 0
+
+def validation_point(cfg, args, root):
+    """(shape, point {factor: value}, rule, calibrated set {lo, hi} or None, verification folders or None)
+    the validation runs at: the sequential calibration's chosen point, or the Latin hypercube's optimum."""
+    from doe import validate
+    if cfg["profiles"][args.profile]["calibration"] == "sequential":
+        need(root / layout.CALIBRATE / "calibrate.json", args.profile, "calibrate")
+        cal = read_json(root / layout.CALIBRATE / "calibrate.json")
+        point, rule, verify = validate.sequential_point(cfg, cal)
+        empty = any(v is None for v in cal["set"]["lo"].values())
+        return cal["shape"], point, rule, None if empty else {k: cal["set"][k] for k in ("lo", "hi")}, verify
+    need(root / layout.ANALYSIS / "optimum.json", args.profile, "analyze")
+    opt = read_json(root / layout.ANALYSIS / "optimum.json")
+    return opt["best_shape"], opt["optimum"], f"the desirability optimum of ./study analyze ({opt['method']})", None, None
+
+def cmd_validate(cfg, args):
+    from doe import study_progress, validate
+    from postproc import validation
+    root = layout.results_dir(args.profile)
+    shape, point, rule, cal_set, verify = validation_point(cfg, args, root)
+    specs = validate.run_specs(cfg, args.profile, point, shape, cfg["doe"]["seed"], root, verify=verify is None)
+    jobs, log = args.jobs or os.cpu_count() or 1, (lambda m: print(m, flush=True))
+    log(f"[validate] {shape}-sphere at " + ", ".join(f"{k} {v:.4g}" for k, v in point.items()) + f": {rule}")
+    log(study_progress.line(cfg, args.profile, root, jobs))
+    with owned(root, "./study validate"):
+        codes = validate.run_all(cfg, root, specs, jobs, log)
+    failed = [n for n, c in codes.items() if c != 0]
+    if failed:
+        print(f"[validate] FAILED: {', '.join(failed)} (logs in {root / 'validation'})", file=sys.stderr)
+        return 1
+    verify_dirs = {t: [f] for t, f in verify.items()} if verify else None
+    summary = validation.summarise(cfg, root, shape, point, verify_dirs)
+    write_json(root / layout.VALIDATION / "point.json", {"shape": shape, "point": point, "rule": rule, "set": cal_set,
+                                                         "config_hash": cfg["_hash"]})
+    write_json(root / layout.VALIDATION / "validation.json", {**summary, "rule": rule})
+    v = summary["verification"]
+    print(f"verification ({shape}-sphere): bucket {v['bucket']['aor_deg']:.1f} deg "
+          f"(lab {v['bucket']['lab_deg']}, paper DEM {v['bucket']['paper_dem_deg']}), anchor "
+          f"{v['anchor']['aor_deg']:.1f} deg (lab {v['anchor']['lab_deg']}, paper DEM {v['anchor']['paper_dem_deg']})")
+    for rpm, a in summary["auger"].items():
+        print(f"auger {rpm} rpm: {a['mass_flow_kg_s']:.3f} kg/s (R2 {a['mass_flow_r2']:.4f}; lab {a['lab_kg_s']}, "
+              f"paper DEM {a['paper_dem_kg_s']}; capacity estimate {a['capacity_estimate_kg_s']:.3f} kg/s), "
+              f"pile AOR {a['pile_aor_deg']}")
+    return 0
+
+def cmd_report(cfg, args):
+    from postproc.report import build_report
+    root = layout.results_dir(args.profile)
+    need(root / layout.RUNS_CSV, args.profile, "collect")
+    print(f"report: {build_report(cfg, root)}")
+    return 0
+
+
+def add_commands(sub, command):
+    s = command("check-config", "validate the whole config", cmd_check_config)
+    s.add_argument("--chain", action="store_true", help="print only the steps ./run_all.sh runs for the profile")
+    command("design", "seeded Latin hypercube -> design.csv and yade-batch tables", cmd_design)
+    backend_options(command("run", "run the design (skips finished runs)", cmd_run,
+                            interrupted="the runs in flight are stopped and not counted; ./study run continues "
+                                        "from here"))
+    s = command("collect", "finished runs -> runs.csv, cost.csv", cmd_collect)
+    s.add_argument("--allow-missing", action="store_true", help="write runs.csv even if runs are missing")
+    command("analyze", "MSE, shape comparison, stepwise meta-models, desirability optimum", cmd_analyze)
+    jobs_option(command("validate", "the auger at 250/450 rpm at the validation point (and its verification)",
+                        cmd_validate))
+    command("report", "headless HTML report with figures and paper-vs-ours tables", cmd_report)
