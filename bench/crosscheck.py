@@ -24,7 +24,7 @@ As in the YADE rig:
   region up to a target, because it keeps YADE's rule (a cap per refill, not per region); the
   default cap is far more than the slab holds, so the slab refills full and the hopper stays
   flooded (LIGGGHTS warns "Less insertions than requested" at each refill: expected);
-* the discharged mass every FEED_S, read at sample_hz and fitted by postproc.massflow (resample,
+* the discharged mass every FEED_S, read at sample_hz and fitted by measure.massflow (resample,
   steady_rate with steady_window_s and steady_tol), the capacity estimate at the lab bulk density.
 
 What differs, and why:
@@ -77,7 +77,7 @@ from geometry import auger as auger_mesh
 from geometry import export
 from geometry.meshes import rectangle
 from physics import clumps, elastic
-from postproc import massflow
+from measure import massflow
 from runs import launch, procs
 
 FEED_S, SLAB_M = auger_mesh.FEED_S, auger_mesh.SLAB_M   # the YADE rig's refill interval and slab
@@ -283,7 +283,7 @@ def parse_flow(text):
 
 
 def measure(doc, t, m, kernels):
-    """Mass flow as the YADE rig reports it (postproc.massflow.flow_result) and the most kernels in
+    """Mass flow as the YADE rig reports it (measure.massflow.flow_result) and the most kernels in
     the scene; t [s], m [kg] cumulative discharged mass, kernels in the scene at t."""
     return {**massflow.flow_result(t, m, doc["params"], doc["lab"]["bulk_density_kg_m3"]),
             "n_clumps_max": int(kernels.max())}

@@ -4,13 +4,13 @@ validation that validates), at Table 2 on the profile's auger, each at every val
 Each variant changes one thing from the config (`baseline`); the runs go under
 results/<profile>/auger_assumptions/<variant>_<rpm>/ through the same launcher as the
 validation; `baseline` is the config itself (the validation's auger, mass flow only). The fit window is a
-post-processing choice, measured on every run's 4 Hz series at once (postproc.massflow.refits)
+post-processing choice, measured on every run's 4 Hz series at once (measure.massflow.refits)
 beside the run's own fit.
 """
 from core.config import rig_values
 from core.schema import ConfigError
 from core.params import child_input, mass_flow_only
-from postproc import massflow
+from measure import massflow
 from postproc.validation import speeds
 
 

@@ -26,7 +26,8 @@ import pandas as pd
 from core import jsonio, lab, layout, names, result_schema
 from core.config import data_path
 from core.names import FACTORS, TESTS
-from postproc import calibration, desirability, mse, stepwise
+from measure import mse
+from postproc import calibration, desirability, stepwise
 from postproc.rig_check import reference_runs
 
 RESPONSE = {"bucket": "mse_mm2", "anchor": "mse_deg2"}

@@ -22,7 +22,7 @@ MSE_LABEL = {"bucket": "bucket AOR MSE, eq. 1 (mm²)", "anchor": "anchor AOR MSE
 ERROR_LABEL = {"bucket": "mean height error (mm)", "anchor": "mean angle error (deg)"}
 PROFILE_ROWS = (("pred_mse_mm2", "bucket MSE (mm²)"), ("pred_mse_deg2", "anchor MSE (deg²)"),
                 ("D", "desirability D (-)"))
-SIDES = ("+x", "+y", "−x", "−y")    # anchor positions 1-4 (postproc.angles.SIDES)
+SIDES = ("+x", "+y", "−x", "−y")    # anchor positions 1-4 (measure.angles.SIDES)
 
 
 def save(fig, path):

@@ -8,7 +8,8 @@ import pandas as pd
 
 from core import layout, names
 from core.jsonio import read_json
-from postproc import analysis, angles
+from measure import angles
+from postproc import analysis
 from postproc.html import fmt
 
 FILES = {"runs": "runs.csv", "cost": "cost.csv", "design": "design.csv", "errors": "analysis/mse.csv",
@@ -120,7 +121,7 @@ def particles(path):
 
 def pile_curves(study, entry):
     """{label: (radius_mm, height_mm)} per pile snapshot of one auger run; the plate top is the
-    lowest sphere bottom, the axis the mass-weighted centroid (postproc.angles.pile_angle).
+    lowest sphere bottom, the axis the mass-weighted centroid (measure.angles.pile_angle).
     Pile masses are matched as numbers."""
     ours, lab = ({float(k): a for k, a in entry[key].items()} for key in ("pile_aor_deg", "lab_pile_aor_deg"))
     curves = {}

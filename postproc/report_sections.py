@@ -4,7 +4,8 @@ import numpy as np
 from core import config
 from core.jsonio import read_json
 from core.names import SCALED_RIGS, TESTS
-from postproc import analysis, figures, massflow
+from measure import massflow
+from postproc import analysis, figures
 from postproc.html import bullets, esc, fmt, para, pm, table
 from postproc.report_data import Missing, attempt
 from postproc.report_headline import cost_text

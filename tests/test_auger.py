@@ -6,7 +6,7 @@ import pytest
 
 from conftest import run_rig
 from geometry import auger, export
-from postproc import massflow
+from measure import massflow
 from core import config
 
 

@@ -5,7 +5,7 @@ import pytest
 from core import config
 from core.schema import ConfigError
 from doe import auger_assumptions as aa
-from postproc import massflow
+from measure import massflow
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,9 @@
 """Data flows one way down: each package imports only packages of lower layers (README, Layout).
 
-    core (config, schema, names, parameters)  <  physics, geometry  <  postproc  <  runs
-    <  doe  <  bench  <  export (the calibrated material for other codes)  <  cli;  yade_scripts (the YADE child) may import core, physics, geometry
-    and postproc, and nothing imports it (runs starts it by path)."""
+    core (config, schema, names, parameters)  <  physics, geometry, measure (surface profile, angles, mass
+    flow, MSE)  <  postproc (analysis and report)  <  runs  <  doe  <  bench  <  export (the calibrated
+    material for other codes)  <  cli;  yade_scripts (the YADE child) may import core, physics, geometry
+    and measure, and nothing imports it (runs starts it by path)."""
 import ast
 import importlib
 import pkgutil
@@ -12,9 +13,9 @@ import pytest
 
 from conftest import ROOT
 
-LAYER = {"core": 0, "physics": 1, "geometry": 1, "postproc": 2, "runs": 3, "doe": 4, "bench": 5, "export": 6, "cli": 7}
+LAYER = {"core": 0, "physics": 1, "geometry": 1, "measure": 1, "postproc": 2, "runs": 3, "doe": 4, "bench": 5, "export": 6, "cli": 7}
 CHILD = "yade_scripts"
-CHILD_MAY_IMPORT = {"core", "physics", "geometry", "postproc"}
+CHILD_MAY_IMPORT = {"core", "physics", "geometry", "measure"}
 PACKAGES = (*LAYER, CHILD)
 
 

@@ -5,7 +5,7 @@ import time
 import numpy as np
 import pytest
 
-from postproc import angles, mse, surface
+from measure import angles, mse, surface
 from core import config, lab
 
 R = 4e-3                                          # sphere radius [m]

@@ -8,8 +8,8 @@ the fill; the grain held on it forms a heap. The rest
 of the bed can no longer touch the heap and is removed, the heap settles
 (KE/mass < ke_stop, or time_cap_s), and its angle is read at the 4 sides
 (+x, +y, -x, -y) from side-view silhouettes between the tube and the plate
-edge (postproc.angles.heap_angles), the images the lab measured from.
-eq. 2 against the lab mean (postproc.mse.anchor_mse).
+edge (measure.angles.heap_angles), the images the lab measured from.
+eq. 2 against the lab mean (measure.mse.anchor_mse).
 
 Run: ./study run-one anchor --shape 2 --profile quick --out DIR
 """
@@ -18,7 +18,7 @@ from yade import O, TranslationEngine
 
 from geometry import export, rigs
 from physics import fill
-from postproc import angles, mse, surface
+from measure import angles, mse, surface
 from yade_scripts import bed, scene
 
 FILL_CELL_M = 5e-3           # [m] ring width of the fill-height reading (the bucket's cell)

@@ -13,11 +13,11 @@ fill is not modelled (hopper_height_mm is an assumption).
 
 Measured: mass past the outlet against time, read at sample_hz like the lab
 scale; steady mass flow = slope of a line over the steady part
-(postproc.massflow.steady_rate: the rule of steady_window_s and steady_tol) with
+(measure.massflow.steady_rate: the rule of steady_window_s and steady_tol) with
 its R2; the run ends once the flow is steady and every pile is taken, or at
 time_cap_s. Piles (keep_pile): "yes" takes the pile on the plate when the
 discharged mass reaches each of pile_masses_kg, as it is poured (the lab's
-images; snapshot + angle, postproc.angles.pile_angle; kernels in flight, i.e.
+images; snapshot + angle, measure.angles.pile_angle; kernels in flight, i.e.
 faster than 0.3 m/s or touching nothing, are left out); "settled" does the same
 up to the last mass, then closes the pile (kernels counted later are removed
 past the outlet) and, once the flow is steady, stops the screw, removes all
@@ -35,7 +35,7 @@ from yade import O, RotationEngine
 
 from geometry import auger as auger_mesh
 from geometry import export
-from postproc import angles, massflow
+from measure import angles, massflow
 from yade_scripts import bed, scene
 
 FEED_S, SLAB_M = auger_mesh.FEED_S, auger_mesh.SLAB_M
@@ -144,7 +144,7 @@ class Auger(scene.Rig):
         self.take_pile(self.pile, settled_s=O.time - t0, at_rest_share=still / max(1, len(self.pile)))
 
     def steady(self):
-        """Has the 4 Hz mass series met the steady-state rule (postproc.massflow)?"""
+        """Has the 4 Hz mass series met the steady-state rule (measure.massflow)?"""
         t, m = massflow.resample(self.t_series, self.m_series, self.p["sample_hz"])
         return massflow.steady_since(t, m, self.p["steady_window_s"], self.p["steady_tol"]) is not None
 

@@ -6,9 +6,9 @@ x = length), loosely filled: kernels rain in from a dilute cloud, settle
 lifted at gate_speed_m_s; grain leaving the box is counted and removed once
 it is past the gate sill. When the flow has stopped (KE/mass < ke_stop, or
 time_cap_s), the corn height is read on cell_mm cells along the length in
-the middle band of the width (postproc.surface.top_surface), the angle is
-fitted over the sloping part (postproc.angles.bucket_angle) and compared with
-the lab profile by eq. 1 (postproc.mse.bucket_mse).
+the middle band of the width (measure.surface.top_surface), the angle is
+fitted over the sloping part (measure.angles.bucket_angle) and compared with
+the lab profile by eq. 1 (measure.mse.bucket_mse).
 
 Run: ./study run-one bucket --shape 2 --profile quick --set cc_stat=0.3 --out DIR
 (`./study bench` drives the same functions.)
@@ -18,7 +18,7 @@ from yade import O, TranslationEngine
 
 from geometry import export, rigs
 from physics import fill
-from postproc import angles, mse, surface
+from measure import angles, mse, surface
 from yade_scripts import bed, scene
 
 MIN_FLOW_S = 0.2             # [s] after the gate is clear, before the flow may count as stopped

@@ -37,7 +37,7 @@
 """
 import numpy as np
 
-from postproc import surface
+from measure import surface
 
 KERNEL_DIAMETER_M = 8e-3                          # §DEM corn particle definition
 PILE_TOE_M = 1.25 * KERNEL_DIAMETER_M              # [m] margins of a heap (crest >= 3 x this): its flank ends above the
