@@ -15,9 +15,8 @@ from scipy.stats import norm
 
 from doe.design import sample
 from postproc import surrogates
-from postproc.calibrated_set import calibrated_set
+from postproc.calibrated_set import K, calibrated_set
 
-K = 2.0              # target band half-width in combined sd, as calibrated_set's k
 RADIUS = 0.15        # batch rule: least distance of a proposed point to the others and to the runs (see propose)
 N_CANDIDATES = 4000  # uniform candidates scored per proposal
 ROUND = "round"      # state column: the round a point was run in (0 = the initial Latin hypercube)

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 PINNED, LOOSE = 0.25, 0.75  # interval / bound range below which a factor is pinned / loosely pinned
+K = 2.0                     # band half-width in combined sd: the one band factor of the study
 
 
 def verdict(frac):
@@ -34,7 +35,7 @@ def _factor_table(accepted, bounds, empty_verdict):
     return pd.DataFrame(rows, columns=["factor", "lo", "hi", "frac", "verdict", "text"])
 
 
-def calibrated_set(models, targets, seed_sd, bounds, n=20000, k=2.0, seed=0):
+def calibrated_set(models, targets, seed_sd, bounds, n=20000, k=K, seed=0):
     """Parameter sets matching every lab target within k combined sd.
 
     models: {response: surrogate} (e.g. "bucket", "anchor"), each with predict(X, return_std=True)
