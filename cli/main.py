@@ -73,10 +73,12 @@ def cmd_run_one(cfg, args):
     explicit["profile"] = args.profile
     if args.shape is not None:
         explicit["shape"] = args.shape
-    if explicit.get("fill_file"):                  # the run's folder is its working directory
-        explicit["fill_file"] = str(Path(str(explicit["fill_file"])).resolve())
-        if not Path(explicit["fill_file"]).is_file():
-            raise ConfigError("fill_file", explicit["fill_file"], "the fill.npz of a save_fill=1 run")
+    for key, what in (("fill_file", "the fill.npz of a save_fill=1 run"),
+                      ("stream_file", "the stream.npz of an auger run with keep_pile=stream")):
+        if explicit.get(key):                      # the run's folder is its working directory
+            explicit[key] = str(Path(str(explicit[key])).resolve())
+            if not Path(explicit[key]).is_file():
+                raise ConfigError(key, explicit[key], what)
     doc = child_input(cfg, args.rig, explicit, out.name)          # a bad parameter stops here, nothing written
     try:
         with procs.Children(out):
@@ -514,7 +516,7 @@ def build_parser():
     s.set_defaults(func=cmd_clumps)
 
     s = sub.add_parser("run-one", help="one YADE simulation into --out")
-    s.add_argument("rig", choices=("drop", "roll", "slide", "bucket", "anchor", "auger"))
+    s.add_argument("rig", choices=names.RIGS)
     s.add_argument("--shape", type=int)
     s.add_argument("--profile", default="quick", choices=names.PROFILES)
     s.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one parameter (repeatable)")

@@ -5,7 +5,8 @@ FACTORS = ("cc_stat", "cc_roll", "ca_stat", "ca_roll")     # the four friction f
 TESTS = ("bucket", "anchor")                               # the two calibration tests
 SCALED_RIGS = ("bucket", "anchor", "auger")                # rigs a profile may scale down
 CHECK_RIGS = ("drop", "roll", "slide")                     # single-kernel physics checks
-RIGS = CHECK_RIGS + SCALED_RIGS
+REPLAY_RIGS = ("pile",)                                    # rigs fed by a recorded auger stream (yade_scripts/pile.py)
+RIGS = CHECK_RIGS + SCALED_RIGS + REPLAY_RIGS
 FILL_RIGS = TESTS                                          # rigs that pour a fill (and can save or reload it)
 PROFILES = ("smoke", "quick", "paper")
 BED_SHAPE = 1                                              # the drop test's fixed bed: 1-sphere kernels
@@ -27,4 +28,6 @@ LOG = "log.txt"
 MARKER = ".study-run"         # marks a folder as a run folder of this project (safe to overwrite)
 PROFILE_CSV = "profile.csv"   # bucket height profile
 FILL_NPZ = "fill.npz"         # a save_fill run's settled bed
+STREAM_NPZ = "stream.npz"     # an auger run's recorded outlet stream (keep_pile = "stream")
+CHECKPOINT_NPZ = "checkpoint.npz"   # a pile run's latest checkpoint (it resumes from it)
 RUN_FILES = (RESULT, RESULT_NAN, PARAMS)   # removed before a (re-)run so no stale result survives

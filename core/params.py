@@ -103,6 +103,10 @@ def resolve(cfg, rig, explicit):
             v = float(v)
         checkers[k](k, v)
         params[k] = v
+    if rig == "auger" and params["keep_pile"] != "stream":
+        params.pop("record_s")      # unused: left out so that runs made before the key existed stay current
+    if rig == "pile" and not params["stream_file"]:
+        raise ConfigError("stream_file", "", "the stream.npz of an auger run with keep_pile=stream (--set stream_file=...)")
     if str(params["shape"]) not in cfg["clumps"]:
         raise ConfigError("shape", params["shape"], f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
     if rig == "roll" and len(cfg["clumps"][str(params["shape"])]["spheres_mm"]) > 2:

@@ -1,6 +1,6 @@
 """What each result.json must hold, checked before a result is counted.
 
-One schema per result: the six rigs, "fill" (a bucket or anchor run with save_fill = 1)
+One schema per result: the seven rigs, "fill" (a bucket or anchor run with save_fill = 1)
 and "density" (yade_scripts/density.py: the bucket's loose fill only); each is a dict
 {key: kind} plus the keys scene.Run.finish adds to every result (RUN). Kinds: NUM (a
 finite number; bool is not one), INT, STR, BOOL, DICT (any object), LIST(kind),
@@ -120,6 +120,16 @@ _RIGS = {
               "pile_snapshots": MAP(STR), "pile_masses_not_reached_kg": NUMLIST, "n_clumps_max": INT,
               "capacity_estimate_kg_s": NUM, "capacity_bulk_density_kg_m3": NUM,
               "volumetric_efficiency": OPTIONAL(NUM), "swept_volume_per_turn_m3": NUM, "facets": MAP(INT)},
+    "pile": {"mass_flow_kg_s": NUM, "mass_flow_r2": NUM, "fit_window_s": NUMLIST, "fit_method": STR,
+             "stream_flow_kg_s": NUM, "flow_ratio": NUM, "auger_flow_kg_s": NUM, "mass_series": LIST(NUMLIST),
+             "inserted_series": LIST(NUMLIST), "pile_aor_deg": MAP(NUM),
+             "piles": MAP(RECORD({"t_s": NUM, "aor_deg": NUM, "angles_deg": NUMLIST, "heap": BOOL,
+                                  "ring_aor_deg": NUM, "n_kernels": INT, "mass_kg": NUM, "file": STR,
+                                  "checkpoint": STR})),
+             "pile_masses_not_reached_kg": NUMLIST, "measured": STR, "replay_rule": STR, "passes": INT,
+             "kernels_waited": INT, "kernels_dropped": INT, "inserted_kg": NUM, "on_plate_kg": NUM, "lost_kg": NUM,
+             "pour_time_s": NUM, "n_clumps": INT, "n_frozen_max": INT, "resumed_from_s": OPTIONAL(NUM),
+             "cpu_s_total": NUM, "stream_fingerprint": STR},
     "fill": {**FILL, "fill_file": STR},
     "density": {**FILL, "particle_density_kg_m3": NUM},
 }

@@ -34,6 +34,14 @@
   PILE_TOE_M, so its flank ends above the single layer of kernels lying flat around it; base radius =
   where the fitted flank meets the floor (the grain's extent for a flat pile). Heights read the highest point of
   each cell, so the fitted line sits up to half a cell outward (base radius).
+- pile_silhouette (the replayed auger pile, Table 4): the angle as a side camera sees it. Origin = the
+  apex (xy of the highest sphere top); per side direction (+x, +y, -x, -y: two cameras, each seeing
+  two flanks) the silhouette = the highest point over all spheres at each distance s from the apex
+  (surface.silhouette with no lateral band), cells from the apex to the grain's extent; one flank fit
+  per side with pile_angle's margins; angle = the mean of the sides. A side's flank counts as a
+  heap's when it was fitted as a flank and the fitted line drops by at least min_drop_kernels kernel
+  lengths over its fitted cells (a layer a few kernels thick spreads far but drops little); the pile is
+  a heap when every side's flank counts.
 """
 import numpy as np
 
@@ -210,6 +218,40 @@ def pile_angle(centers, radii, axis_xy=None, floor=0.0, cell=5e-3):
     extent = np.max(np.hypot(*(c[:, :2] - axis_xy).T) + r)
     edges = _edges(0.0, extent + cell, cell)
     h = surface.radial_surface(c, r, axis_xy, edges, floor)
-    fit = _flank_fit(_centres(edges), h, PILE_TOE_M if h.max() >= 3 * PILE_TOE_M else None)
+    fit = _flank_fit(_centres(edges), h, _pile_margin(h))
     base = -fit["intercept"] / fit["slope"] if fit["slope"] < 0 else extent     # flat: the grain's extent
     return dict(angle_deg=fit["angle_deg"], height_m=float(fit["h"].max()), base_radius_m=float(base), fit=fit)
+
+
+def _pile_margin(h):
+    """Top and toe margins [m] of a pile profile h [m]: PILE_TOE_M for a heap (crest >= 3 x it), else None
+    (_flank_fit's default)."""
+    return PILE_TOE_M if np.max(h) >= 3 * PILE_TOE_M else None
+
+
+def pile_silhouette(centers, radii, floor=0.0, kernel_len=KERNEL_DIAMETER_M, cell=5e-3, directions=SIDES,
+                    min_drop_kernels=2.0):
+    """Pile AOR [deg] from the side silhouettes (module doc) of spheres (centres [m], radii [m]) on a
+    plate at floor [m]; kernel_len: the kernel's length [m] (heap rule).
+
+    Returns dict(mean_deg, angles_deg, apex_xy, height_m, drop_kernels, span_kernels (fitted horizontal
+    extent), heap_sides, heap, methods, fits) with one entry per direction.
+    """
+    c, r = np.asarray(centers, float), np.asarray(radii, float)
+    top = int(np.argmax(c[:, 2] + r))
+    apex = c[top, :2]
+    fits, drops, spans = [], [], []
+    for d in directions:
+        s = (c[:, :2] - apex) @ np.asarray(d, float)
+        edges = _edges(0.0, max(float(np.max(s + r)), cell) + cell, cell)
+        h = surface.silhouette(c, r, apex, d, edges, floor)
+        fit = _flank_fit(_centres(edges), h, _pile_margin(h))
+        width = float(fit["used"].sum()) * cell
+        fits.append(fit)
+        spans.append(width / kernel_len)
+        drops.append(abs(fit["slope"]) * width / kernel_len)
+    heap = [f["method"] == "flank" and dk >= min_drop_kernels for f, dk in zip(fits, drops)]
+    angles = [f["angle_deg"] for f in fits]
+    return dict(mean_deg=float(np.mean(angles)), angles_deg=angles, apex_xy=apex.tolist(),
+                height_m=float(c[top, 2] + r[top] - floor), drop_kernels=drops, span_kernels=spans,
+                heap_sides=heap, heap=bool(all(heap)), methods=[f["method"] for f in fits], fits=fits)

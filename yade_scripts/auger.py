@@ -23,7 +23,11 @@ up to the last mass, then closes the pile (kernels counted later are removed
 past the outlet) and, once the flow is steady, stops the screw, removes all
 but the pile and measures it at rest (at most SETTLE_CAP_S); "no" removes
 kernels once counted (the mass flow alone does not need the pile), as "yes"
-does after the last mass. Printed beside: the
+does after the last mass; "stream" is "no" that also records the outlet stream
+(physics.stream: every kernel in its state when it first stands clear of the
+tube) and runs until the flow has been steady for record_s, then writes the
+steady part to stream.npz, the input of the pile rig (yade_scripts/pile.py).
+Printed beside: the
 analytic volumetric capacity (swept annulus x pitch x speed x T1 bulk density).
 
 Run: ./study run-one auger --shape 2 --profile quick --set rpm=450 --out DIR
@@ -33,16 +37,18 @@ import math
 import numpy as np
 from yade import O, RotationEngine
 
+from core import names
 from geometry import auger as auger_mesh
 from geometry import export
+from physics import stream
 from postproc import angles, massflow
 from yade_scripts import bed, scene
 
 FEED_S, SLAB_M = auger_mesh.FEED_S, auger_mesh.SLAB_M
-IN_FLIGHT_M_S = 0.3          # [m/s] kernels faster than this are falling, not part of the pile
 AT_REST_M_S = 0.05           # [m/s] a settled pile: kernels slower than this are at rest
 AT_REST_SHARE = 0.99         # a settled pile is at rest when this share of its kernels is
 SETTLE_CAP_S = 1.0           # [s] the longest a closed pile is left to settle
+PILE_MODES = ("yes", "settled")   # keep_pile values that take piles
 
 
 class Auger(scene.Rig):
@@ -71,6 +77,8 @@ class Auger(scene.Rig):
         self.slab_lo = np.array([0.0, -half_w, hopper_top - SLAB_M])
         self.slab_hi = np.array([p["intake_length_mm"] * 1e-3, half_w, hopper_top])
         self.per_refill = max(1, int(p["feed_rate_kg_s"] * FEED_S / run.clump_mass))
+        self.reach = float(np.max(np.linalg.norm(run.template[:, :3], axis=1) + run.template[:, 3]))
+        self.records = [] if p["keep_pile"] == "stream" else None       # [(t [s], bed.states)] of the stream
 
     def in_slab(self, pts, r):
         return bool(((pts - r[:, None] > self.slab_lo) & (pts + r[:, None] < self.slab_hi)).all())
@@ -89,14 +97,15 @@ class Auger(scene.Rig):
         self.targets = sorted(p["pile_masses_kg"])
         self.mode = p["keep_pile"]
         self.pile = set()                                           # counted kernels kept for the pile
-        self.open = self.mode != "no" and bool(self.targets)        # kernels counted now join the pile
+        self.open = self.mode in PILE_MODES and bool(self.targets)  # kernels counted now join the pile
+        recorded = set()
         self.piles, self.n_max = {}, 0
         while O.time < p["time_cap_s"]:
             kernels += self.refill(kernels)
             self.n_max = max(self.n_max, len(kernels))
             self.scene.advance(max(1, int(FEED_S / O.dt)))
             self.scene.check_time("conveying")
-            lost, landed = [], []
+            lost, landed, clear = [], [], []
             for i in kernels:
                 x, y, z = O.bodies[i].state.pos
                 if i not in counted and x > L:
@@ -104,10 +113,16 @@ class Auger(scene.Rig):
                     self.discharged += O.bodies[i].state.mass
                     if self.open:
                         self.pile.add(i)
+                if self.records is not None and i in counted and i not in recorded and (
+                        x > L + self.reach or z < -R - self.reach):
+                    clear.append(i)                                 # no member can touch the tube any more
+                    recorded.add(i)
                 if z < plate_z - 0.05:
                     lost.append(i)                                  # fell off the plate
-                elif i in counted and i not in self.pile and z < -R:
+                elif i in counted and i not in self.pile and z < -R and (self.records is None or i in recorded):
                     landed.append(i)                                # counted; not part of a pile
+            if clear:
+                self.records.append((O.time, bed.states(clear)))
             gone = set(lost + landed)
             bed.remove(gone)
             kernels = [i for i in kernels if i not in gone]
@@ -121,7 +136,7 @@ class Auger(scene.Rig):
                 self.take_pile(self.pile)
                 if len(self.piles) == len(self.targets):
                     self.open, self.pile = False, set()             # every pile taken: no longer needed
-            if not self.open and self.steady():
+            if not self.open and self.done():
                 break
         if self.mode == "settled" and not self.open and len(self.piles) < len(self.targets):
             self.settle([i for i in kernels if i not in self.pile])
@@ -143,16 +158,25 @@ class Auger(scene.Rig):
                 break
         self.take_pile(self.pile, settled_s=O.time - t0, at_rest_share=still / max(1, len(self.pile)))
 
-    def steady(self):
-        """Has the 4 Hz mass series met the steady-state rule (postproc.massflow)?"""
+    def steady_start(self):
+        """Start [s] of the steady part of the 4 Hz mass series (postproc.massflow), None before it is steady."""
         t, m = massflow.resample(self.t_series, self.m_series, self.p["sample_hz"])
-        return massflow.steady_since(t, m, self.p["steady_window_s"], self.p["steady_tol"]) is not None
+        return massflow.steady_since(t, m, self.p["steady_window_s"], self.p["steady_tol"])
+
+    def done(self):
+        """Steady (and, recording the stream, steady for record_s)?"""
+        start = self.steady_start()
+        return start is not None and (self.records is None or O.time - start >= self.p["record_s"] - 1e-9)
+
+    def stream_window(self):
+        """(start [s], steady) of the stream written: the steady part, else the last record_s."""
+        start = self.steady_start()
+        return (start, True) if start is not None else (max(O.time - self.p["record_s"], 0.0), False)
 
     def take_pile(self, members, **settled):
         """Snapshot and angle of the pile on the plate: those of the kernels `members` at rest and touching,
         not in flight; `settled` (settled_s [s], at_rest_share) is recorded for a pile measured after settling."""
-        pile = [i for i in members if O.bodies[i].state.pos[2] < -self.R
-                and O.bodies[i].state.vel.norm() < IN_FLIGHT_M_S and bed.touching(i)]
+        pile = bed.on_ground([i for i in members if O.bodies[i].state.pos[2] < -self.R])
         name = f"{self.targets[len(self.piles)]:.6g}"
         if not pile:                                        # everything discharged is still in the air
             self.piles[name] = {"t_s": O.time, "aor_deg": None, "n_kernels": 0, "file": None, **settled}
@@ -173,8 +197,26 @@ class Auger(scene.Rig):
                                    self.scene.lab["bulk_density_kg_m3"]),
             "pile_aor_deg": {k: v["aor_deg"] for k, v in piles.items()}, "piles": piles,
             "pile_snapshots": {k: v["file"] for k, v in piles.items() if v["file"]},
-            "pile_masses_not_reached_kg": self.targets[len(piles):] if self.mode != "no" else self.targets,
-            "n_clumps_max": self.n_max, "swept_volume_per_turn_m3": self.info["swept_volume_per_turn_m3"], "facets": self.info["facets"]}
+            "pile_masses_not_reached_kg": self.targets[len(piles):] if self.mode in PILE_MODES else self.targets,
+            "n_clumps_max": self.n_max, "swept_volume_per_turn_m3": self.info["swept_volume_per_turn_m3"], "facets": self.info["facets"],
+            **(self.write_stream() if self.records is not None else {})}
+
+    def write_stream(self):
+        """stream.npz (physics.stream) of the kernels recorded in the stream window (none written when
+        no kernel left the tube in it); its result keys."""
+        start, steady = self.stream_window()
+        kept = [(t, s) for t, s in self.records if t > start + 1e-9]
+        if not kept:
+            return {"stream_file": None, "stream_kernels": 0, "stream_steady": steady}
+        cat = {k: np.concatenate([s[k] for _, s in kept]) for k in ("members", "vel", "angvel", "ori", "mass")}
+        times = np.repeat([t - start for t, _ in kept], [len(s["mass"]) for _, s in kept])
+        duration = O.time - start
+        flow = massflow.flow_result(np.array(self.t_series), np.array(self.m_series), self.p,
+                                    self.scene.lab["bulk_density_kg_m3"])["mass_flow_kg_s"]
+        stream.save(self.scene.out / names.STREAM_NPZ, times, cat["members"], cat["vel"], cat["angvel"], cat["ori"],
+                    self.scene.template, self.p["shape"], cat["mass"].mean(), duration, self.plate_z, flow, self.p)
+        return {"stream_file": names.STREAM_NPZ, "stream_kernels": int(len(times)), "stream_duration_s": float(duration),
+                "stream_flow_kg_s": float(cat["mass"].sum() / duration), "stream_steady": steady}
 
     def save(self, result):
         """Rig VTK files, result.json (pile snapshots were written as they were taken)."""

@@ -3,13 +3,14 @@ strike off, remove, and read back the particles for measuring (numpy arrays for 
 import json
 
 import numpy as np
-from yade import O, Quaternion
+from yade import O, Quaternion, Vector3
 
 from core import names
 from core import params as P
 from physics import fill
 
 COLUMN_FACTOR = 3.0          # pouring column height / fill height (dilute enough for random addition)
+IN_FLIGHT_M_S = 0.3          # [m/s] kernels faster than this are falling, not part of a pile
 
 
 def pour(run, inside, lo, hi, n, existing=None, curve_order=False):
@@ -137,6 +138,33 @@ def touching(i):
     """Kernel `i` has at least one real contact (it is not in free flight)."""
     b = O.bodies[i]
     return any(it.isReal for m in (b.shape.members if b.isClump else [i]) for it in O.interactions.withBody(m))
+
+
+def on_ground(ids, speed=IN_FLIGHT_M_S):
+    """The kernels of `ids` not in flight: slower than `speed` [m/s] and touching something."""
+    return [i for i in ids if O.bodies[i].state.vel.norm() < speed and touching(i)]
+
+
+def states(ids):
+    """Kernel states of `ids` (all of one template) as arrays: members (n, k, 3) member sphere centres,
+    pos (n, 3) centre of mass [m], ori (n, 4) w x y z (minieigen indexes x y z w), vel (n, 3) [m/s], angvel (n, 3) [rad/s, world frame],
+    mass (n,) [kg]."""
+    c, _ = spheres(ids)
+    get = [O.bodies[i].state for i in ids]
+    return {"members": c.reshape(len(ids), -1, 3), "pos": np.array([tuple(s.pos) for s in get]).reshape(-1, 3),
+            "ori": np.array([(s.ori[3], s.ori[0], s.ori[1], s.ori[2]) for s in get]).reshape(-1, 4),
+            "vel": np.array([tuple(s.vel) for s in get]).reshape(-1, 3),
+            "angvel": np.array([tuple(s.angVel) for s in get]).reshape(-1, 3),
+            "mass": np.array([s.mass for s in get])}
+
+
+def add_moving(run, members, radii, vel, angvel):
+    """Append one kernel of member centres `members` (k, 3) and radii [m] moving at `vel` [m/s] and
+    turning at `angvel` [rad/s]; returns its id."""
+    i = run.add_kernel(zip(map(tuple, members), radii))
+    s = O.bodies[i].state
+    s.vel, s.angVel = Vector3(*map(float, vel)), Vector3(*map(float, angvel))
+    return i
 
 
 def kernel_of(body_id, kernels):
