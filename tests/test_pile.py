@@ -1,0 +1,184 @@
+"""Pile rig (Table 4) at smoke scale: the auger records its outlet stream; the pile rig replays a
+stream at its mass flow, a heap forms and its angle rises with corn-corn friction; resuming from a
+checkpoint and freezing the pile's core keep the angle within the seed-to-seed sd.
+
+The replay runs use a synthetic stream the test writes (1-sphere kernels falling from a lattice at
+0.3 kg/s) so that each YADE run takes seconds; high friction (cc 0.5 / 0.1 rolling, plate 0.5 and
+restitution 0.2) makes a 0.2 kg heap of 1-sphere kernels."""
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from conftest import run_rig, study
+from core import config, params as P
+from physics import stream
+from postproc import angles
+
+CFG = config.load()
+RATE = 0.3                   # [kg/s] of the synthetic stream
+HIGH = ("cc_stat=0.5", "cc_roll=0.1", "cp_stat=0.5", "cp_rest=0.2", "sample_hz=20", "steady_window_s=0.2")
+AT = "0.2"                   # [kg] the pile compared between runs
+
+
+def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0.1, speed=0.3, seed=0):
+    """Write a stream record of kernels of `shape` leaving a square lattice `height` [m] above the plate
+    (z = 0) downwards at `speed` [m/s], one layer per `tick` [s], at `rate_kg_s`; returns its rate."""
+    p = P.resolve(CFG, "pile", {"profile": "smoke", "shape": shape, "stream_file": str(path)})
+    tpl = np.array(CFG["clumps"][str(shape)]["spheres_mm"]) * 1e-3
+    mass = (4 / 3 * np.pi * tpl[:, 3] ** 3).sum() * p["density_kg_m3"]
+    per_tick = int(round(rate_kg_s * tick / mass))
+    side = int(np.ceil(np.sqrt(per_tick)))
+    pitch = 2 * (np.abs(tpl[:, :3]).max() + tpl[:, 3].max()) + 1e-3
+    lattice = np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2)[:per_tick] * pitch
+    rng = np.random.default_rng(seed)
+    t, members = [], []
+    for k in range(int(round(duration / tick))):
+        for x, y in lattice:
+            t.append(k * tick)
+            members.append(np.array([x, y, height]) + rng.uniform(-2e-4, 2e-4, 3) + tpl[:, :3])
+    n = len(t)
+    stream.save(path, t, members, np.tile([0.0, 0.0, -speed], (n, 1)), np.zeros((n, 3)), np.tile([1.0, 0, 0, 0], (n, 1)),
+                tpl, shape, mass, duration, 0.0, rate_kg_s, {"density_kg_m3": p["density_kg_m3"], "length_mm": 0.0})
+    return n * mass / duration
+
+
+# ---------------------------------------------------------------- numpy: the replay rule and the angle
+def test_each_pass_is_the_record_turned_and_jittered_never_a_copy(tmp_path):
+    synthetic_stream(tmp_path / "s.npz", RATE)
+    rec = stream.load(tmp_path / "s.npz")
+    a, b = stream.replay_pass(rec, 0, 1, 10.0, 5e-4), stream.replay_pass(rec, 1, 1, 10.0, 5e-4)
+    assert b["t_s"] == pytest.approx(a["t_s"] + rec["duration_s"])              # the record cycled
+    assert np.linalg.norm(a["members"] - b["members"], axis=2).min() > 0            # no kernel stacked on its twin
+    assert a["turn_rad"] != b["turn_rad"] and abs(a["turn_rad"]) <= np.radians(10.0)
+    shift = np.linalg.norm(a["members"] - rec["members"], axis=2)
+    assert shift.max() <= 0.5 * 0.1 * np.radians(10.0) + 5e-4 + 1e-9 and shift.min() > 0   # turned within its range
+    assert np.linalg.norm(a["vel"], axis=1) == pytest.approx(np.linalg.norm(rec["vel"], axis=1))   # speeds kept
+    again = stream.replay_pass(rec, 1, 1, 10.0, 5e-4)
+    assert np.array_equal(again["members"], b["members"])                           # (seed, pass) fixes it: resumable
+    assert stream.rate(rec) == pytest.approx(RATE, rel=0.05)
+
+
+def test_free_flight_and_overlap():
+    m, v = stream.ballistic(np.array([[0.0, 0, 0], [0.01, 0, 0]]), [0.004, 0.004], np.array([1.0, 0, 0]),
+                            np.array([0, 0, 10.0]), 0.1, 9.81)
+    assert m.mean(axis=0) == pytest.approx([0.005 + 0.1, 0.0, -0.5 * 9.81 * 0.01])        # centre of mass: a parabola
+    assert m[1] - m[0] == pytest.approx([0.01 * np.cos(1.0), 0.01 * np.sin(1.0), 0.0])     # turned by 10 rad/s x 0.1 s
+    assert v == pytest.approx([1.0, 0, -0.981])
+    r = np.array([0.004])
+    assert stream.overlapping(np.zeros((1, 3)), r, np.array([[0.0079, 0, 0]]), r)
+    assert not stream.overlapping(np.zeros((1, 3)), r, np.array([[0.0079 + 1e-4, 0, 0]]), r)   # within the 2 % slack
+
+
+def test_a_stream_of_other_kernels_is_named(tmp_path):
+    synthetic_stream(tmp_path / "s.npz", RATE)
+    rec = stream.load(tmp_path / "s.npz")
+    two = np.array(CFG["clumps"]["2"]["spheres_mm"]) * 1e-3
+    assert [k for k, *_ in stream.mismatch(rec, two, 1100.0)] == ["template", "density_kg_m3"]
+    with pytest.raises(ValueError, match="not a stream record"):
+        np.savez(tmp_path / "x.npz", t_s=[0.0])
+        stream.load(tmp_path / "x.npz")
+
+
+def cone(angle_deg, radius, d=0.008, seed=0):
+    """Sphere centres and radii filling a cone of `angle_deg` and base `radius` [m] on z = 0 (loose lattice)."""
+    rng = np.random.default_rng(seed)
+    g = np.arange(-radius, radius + d, d)
+    x, y, z = (a.ravel() for a in np.meshgrid(g, g, np.arange(d / 2, radius, d)))
+    keep = z + d / 2 <= (radius - np.hypot(x, y)) * np.tan(np.radians(angle_deg))
+    c = np.column_stack([x, y, z])[keep] + rng.uniform(-1e-4, 1e-4, (keep.sum(), 3))
+    return c, np.full(len(c), d / 2)
+
+
+def test_silhouette_angle_reads_a_cone_and_a_layer_is_no_heap():
+    c, r = cone(25.0, 0.15)
+    fit = angles.pile_silhouette(c + [0.3, -0.1, 0.0], r, kernel_len=0.0126)
+    assert fit["mean_deg"] == pytest.approx(25.0, abs=2.0) and fit["heap"]
+    assert fit["apex_xy"] == pytest.approx([0.3, -0.1], abs=0.01)
+    layer = angles.pile_silhouette(*cone(8.0, 0.25), kernel_len=0.0126)   # 35 mm high, 0.25 m across: spread
+    assert not layer["heap"] and min(layer["drop_kernels"]) < 2.0
+
+
+# ---------------------------------------------------------------- YADE: record and replay
+def test_auger_records_its_steady_outlet_stream(tmp_path):
+    """keep_pile = "stream": the kernels recorded clear of the tube over >= record_s of steady flow carry
+    the auger's mass flow."""
+    r = run_rig(tmp_path / "a", "auger", "rpm=450", "keep_pile=stream", "time_cap_s=3.0", shape=1)
+    rec = stream.load(tmp_path / "a" / r["stream_file"])
+    assert r["stream_steady"] and rec["duration_s"] >= 0.5 and r["stream_kernels"] == len(rec["t_s"]) > 100
+    assert stream.rate(rec) == pytest.approx(r["mass_flow_kg_s"], rel=0.03)
+    assert rec["auger_flow_kg_s"] == r["mass_flow_kg_s"] and rec["shape"] == 1
+    assert 0 < rec["t_s"].min() and rec["t_s"].max() <= rec["duration_s"] + 1e-9
+    length, radius = rec["params"]["length_mm"] * 1e-3, rec["params"]["tube_inner_diameter_mm"] * 0.5e-3
+    centre = rec["members"].mean(axis=1)
+    assert np.all((centre[:, 0] > length + 0.004) | (centre[:, 2] < -radius - 0.004))    # clear of the tube
+    assert np.linalg.norm(rec["ori"], axis=1) == pytest.approx(1.0)
+
+
+@pytest.fixture(scope="module")
+def pours(tmp_path_factory):
+    """The replay runs: seeds 1-3 at high friction (seed 1 poured on to 0.3 kg), low corn-corn friction,
+    seed 1 resumed from its 0.1 kg checkpoint, seed 1 with the frozen core."""
+    base = tmp_path_factory.mktemp("pile")
+    path = base / "stream.npz"
+    synthetic_stream(path, RATE)
+    common = (f"stream_file={path}", *HIGH)
+    runs = {"s1": run_rig(base / "s1", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", shape=1)}
+    for seed in (2, 3):
+        runs[f"s{seed}"] = run_rig(base / f"s{seed}", "pile", *common, f"seed={seed}", "pile_masses_kg=[0.1, 0.2]", shape=1)
+    runs["low"] = run_rig(base / "low", "pile", *common, "cc_stat=0.1", "pile_masses_kg=[0.1, 0.2]", shape=1)
+    (base / "resumed").mkdir()
+    shutil.copyfile(base / "s1" / runs["s1"]["piles"]["0.1"]["checkpoint"], base / "resumed" / "checkpoint.npz")
+    runs["resumed"] = run_rig(base / "resumed", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", shape=1)
+    runs["frozen"] = run_rig(base / "frozen", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", "freeze=1",
+                             "freeze_depth_kernels=3", shape=1)
+    runs["seed_sd_deg"] = float(np.std([runs[f"s{k}"]["piles"][AT]["aor_deg"] for k in (1, 2, 3)], ddof=1))
+    runs["base"] = base
+    print({k: (v["piles"][AT]["aor_deg"], v["cpu_s"]) for k, v in runs.items() if isinstance(v, dict)},
+          "seed sd", runs["seed_sd_deg"])
+    return runs
+
+
+def test_replay_pours_at_the_recorded_mass_flow(pours):
+    r = pours["s1"]
+    assert r["fit_method"] == "steady" and r["flow_ratio"] == pytest.approx(1.0, abs=0.05)
+    assert r["stream_flow_kg_s"] == pytest.approx(RATE, rel=0.05) and r["passes"] > 5 and r["kernels_dropped"] == 0
+    t, m = np.array(r["mass_series"]).T
+    assert np.all(np.diff(m) >= -1e-12) and r["on_plate_kg"] <= r["inserted_kg"]
+    assert r["pile_masses_not_reached_kg"] == [] and r["measured"] == "as poured"
+    assert set(r["piles"]) == {"0.1", "0.2", "0.3"}                                     # one pour, every mass
+
+
+def test_a_heap_forms_and_its_angle_rises_with_corn_corn_friction(pours):
+    high = [pours[f"s{k}"]["piles"][AT] for k in (1, 2, 3)]
+    low = pours["low"]["piles"][AT]
+    assert all(p["heap"] for p in high) and all(p["mass_kg"] > 0.15 for p in high)
+    mean_high = np.mean([p["aor_deg"] for p in high])
+    assert mean_high - low["aor_deg"] > max(5.0, 3 * pours["seed_sd_deg"])
+    assert 0.0 < pours["seed_sd_deg"]
+
+
+def test_a_run_resumed_from_its_checkpoint_keeps_the_angle(pours):
+    a, b = pours["s1"], pours["resumed"]
+    assert b["resumed_from_s"] == pytest.approx(a["piles"]["0.1"]["t_s"])
+    assert "0.1" in b["piles"] and b["piles"]["0.1"] == a["piles"]["0.1"]             # carried, not re-measured
+    assert abs(b["piles"][AT]["aor_deg"] - a["piles"][AT]["aor_deg"]) <= pours["seed_sd_deg"]
+    assert b["inserted_kg"] == pytest.approx(a["inserted_kg"], rel=0.02)
+    size = (pours["base"] / "s1" / "checkpoint.npz").stat().st_size
+    assert size < 200 * b["n_clumps"] + 10_000                                        # compact: < 200 bytes a kernel
+
+
+def test_a_frozen_core_keeps_the_angle(pours):
+    a, f = pours["s1"], pours["frozen"]
+    assert f["n_frozen_max"] > 0 and f["piles"]["0.3"]["n_frozen"] > 0
+    assert abs(f["piles"][AT]["aor_deg"] - a["piles"][AT]["aor_deg"]) <= pours["seed_sd_deg"]
+
+
+def test_a_pile_needs_a_stream_of_its_kernels(tmp_path):
+    p = study("run-one", "pile", "--profile", "smoke", "--out", tmp_path / "n")
+    assert p.returncode == 2 and "stream_file" in p.stderr and not (tmp_path / "n" / "params.json").exists()
+    synthetic_stream(tmp_path / "s.npz", RATE, shape=1)
+    p = study("run-one", "pile", "--profile", "smoke", "--shape", "2", "--set", f"stream_file={tmp_path / 's.npz'}",
+              "--out", tmp_path / "m")
+    assert p.returncode == 2 and "template" in p.stderr
