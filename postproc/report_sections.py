@@ -4,7 +4,7 @@ import numpy as np
 from core import config
 from core.jsonio import read_json
 from core.names import SCALED_RIGS, TESTS
-from postproc import analysis, figures, massflow
+from postproc import analysis, figures, massflow, table4
 from postproc.html import bullets, esc, fmt, para, pm, table
 from postproc.report_data import Missing, attempt
 
@@ -265,4 +265,5 @@ SECTIONS = (("Numbers the paper leaves open", open_numbers), ("Materials and par
             ("Design of experiments", design), ("Shape comparison", shapes_section),
             ("Meta-models of the best shape", metamodels_section), ("Optimum vs paper Table 2", optimum_section),
             ("Verification at the optimum", verification_section), ("Validation: grain auger", validation_section),
-            ("Auger: YADE beside LIGGGHTS", crosscheck_section), ("Auger rig assumptions", assumptions_section))
+            ("Auger: YADE beside LIGGGHTS", crosscheck_section), ("Auger rig assumptions", assumptions_section),
+            ("Table 4: piles from the replayed auger stream", table4.section))

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import run_rig, study
+from test_result_schema import GOOD, RUN
 from core import config, params as P
 from physics import stream
 from postproc import angles
@@ -20,6 +21,7 @@ CFG = config.load()
 RATE = 0.3                   # [kg/s] of the synthetic stream
 HIGH = ("cc_stat=0.5", "cc_roll=0.1", "cp_stat=0.5", "cp_rest=0.2", "sample_hz=20", "steady_window_s=0.2")
 AT = "0.2"                   # [kg] the pile compared between runs
+GOOD_PILE = {**GOOD["pile"], **RUN}
 
 
 def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0.1, speed=0.3, seed=0):
@@ -182,3 +184,25 @@ def test_a_pile_needs_a_stream_of_its_kernels(tmp_path):
     p = study("run-one", "pile", "--profile", "smoke", "--shape", "2", "--set", f"stream_file={tmp_path / 's.npz'}",
               "--out", tmp_path / "m")
     assert p.returncode == 2 and "template" in p.stderr
+
+
+def test_table4_layout_of_pile_runs(tmp_path):
+    """Runs under a folder laid out as Table 4: ours = the mean over seeds, its sd, errors against the lab."""
+    from core.jsonio import write_json
+    from postproc import table4
+    lab, paper = CFG["lab"]["pile_aor_deg"]["250"], CFG["paper_dem"]["pile_aor_deg"]["250"]
+    for seed, angle in ((1, 22.0), (2, 24.0)):
+        params = P.resolve(CFG, "pile", {"profile": "paper", "seed": seed, "stream_file": "s.npz"})
+        piles = {"10": {"aor_deg": angle, "heap": True}, "20": {"aor_deg": angle + 1, "heap": seed == 1}}
+        (tmp_path / f"r{seed}").mkdir()
+        write_json(tmp_path / f"r{seed}" / "params.json", {"rig": "pile", "params": params})
+        write_json(tmp_path / f"r{seed}" / "result.json", {**GOOD_PILE, "stream_rpm": 250.0, "piles": {
+            m: {**GOOD_PILE["piles"]["0.1"], **v} for m, v in piles.items()}})
+    rows = table4.layout_rows(CFG, table4.pile_runs(tmp_path))
+    ten, twenty = rows[0], rows[1]
+    assert (ten["rpm"], ten["mass_kg"], ten["lab_deg"], ten["paper_dem_deg"]) == ("250", 10.0, lab[0], paper[0])
+    assert ten["ours_deg"] == 23.0 and ten["seed_sd_deg"] == pytest.approx(np.sqrt(2)) and ten["n_runs"] == 2
+    assert ten["rel_err_pct"] == pytest.approx(100 * (23.0 - lab[0]) / lab[0]) and ten["heap"]
+    assert twenty["ours_deg"] == 24.0 and not twenty["heap"]
+    assert rows[2]["ours_deg"] is None and rows[2]["n_runs"] == 0                       # 30 kg: not poured yet
+    assert {r["rpm"] for r in rows} == {"250", "450"} and len(rows) == 8

@@ -192,18 +192,19 @@ class Auger(scene.Rig):
     def measure(self):
         """Mass flow at sample_hz (steady part), pile angles, the analytic capacity beside them."""
         p, piles = self.p, self.piles
+        flow = massflow.flow_result(np.array(self.t_series), np.array(self.m_series), p,
+                                    self.scene.lab["bulk_density_kg_m3"])
         return {
-            **massflow.flow_result(np.array(self.t_series), np.array(self.m_series), p,
-                                   self.scene.lab["bulk_density_kg_m3"]),
+            **flow,
             "pile_aor_deg": {k: v["aor_deg"] for k, v in piles.items()}, "piles": piles,
             "pile_snapshots": {k: v["file"] for k, v in piles.items() if v["file"]},
             "pile_masses_not_reached_kg": self.targets[len(piles):] if self.mode in PILE_MODES else self.targets,
             "n_clumps_max": self.n_max, "swept_volume_per_turn_m3": self.info["swept_volume_per_turn_m3"], "facets": self.info["facets"],
-            **(self.write_stream() if self.records is not None else {})}
+            **(self.write_stream(flow["mass_flow_kg_s"]) if self.records is not None else {})}
 
-    def write_stream(self):
+    def write_stream(self, flow):
         """stream.npz (physics.stream) of the kernels recorded in the stream window (none written when
-        no kernel left the tube in it); its result keys."""
+        no kernel left the tube in it), with the auger's fitted `flow` [kg/s]; its result keys."""
         start, steady = self.stream_window()
         kept = [(t, s) for t, s in self.records if t > start + 1e-9]
         if not kept:
@@ -211,8 +212,6 @@ class Auger(scene.Rig):
         cat = {k: np.concatenate([s[k] for _, s in kept]) for k in ("members", "vel", "angvel", "ori", "mass")}
         times = np.repeat([t - start for t, _ in kept], [len(s["mass"]) for _, s in kept])
         duration = O.time - start
-        flow = massflow.flow_result(np.array(self.t_series), np.array(self.m_series), self.p,
-                                    self.scene.lab["bulk_density_kg_m3"])["mass_flow_kg_s"]
         stream.save(self.scene.out / names.STREAM_NPZ, times, cat["members"], cat["vel"], cat["angvel"], cat["ori"],
                     self.scene.template, self.p["shape"], cat["mass"].mean(), duration, self.plate_z, flow, self.p)
         return {"stream_file": names.STREAM_NPZ, "stream_kernels": int(len(times)), "stream_duration_s": float(duration),

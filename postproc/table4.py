@@ -1,0 +1,71 @@
+"""Paper Table 4 laid out from pile runs (yade_scripts/pile.py): per parameter set, auger speed and
+pile mass, the lab angle ([lab] pile_aor_deg), the paper's DEM ([paper_dem] pile_aor_deg), ours
+(mean over the runs' seeds, each the silhouette angle as poured), the seed sd (2 runs or more), the
+relative errors against the lab, and whether every run's pile was a heap (postproc.angles).
+
+Runs: every folder under `folder` (default reference/table4/, where finished and checkpointed pile
+runs are committed) holding a params.json of rig "pile" and a sound result.json. A run's speed is
+its stream's (the auger run that recorded it); its parameter set, the corn-corn and corn-plate
+friction it was run with.
+"""
+from pathlib import Path
+
+import numpy as np
+
+from core import layout, names, result_schema
+from core.jsonio import read_json
+from postproc.html import para, table
+from postproc.report_data import Missing
+
+TABLE4_DIR = layout.REFERENCE_DIR / "table4"
+SET_KEYS = ("cc_stat", "cc_roll", "cp_stat", "cp_roll")     # what sets a pile apart besides its speed and seed
+
+
+def pile_runs(folder=TABLE4_DIR):
+    """[(params, result)] of the finished pile runs in the folders under `folder` (sorted by path)."""
+    out = []
+    for path in sorted(Path(folder).glob(f"**/{names.RESULT}")):
+        doc = read_json(path.with_name(names.PARAMS)) if path.with_name(names.PARAMS).is_file() else None
+        if doc and doc.get("rig") == "pile":
+            out.append((doc["params"], result_schema.load("pile", path)))
+    return out
+
+
+def layout_rows(cfg, runs):
+    """Table 4 rows (dicts) of `runs` [(params, result)] at the lab's masses (rigs.auger.pile_masses_kg)."""
+    lab, paper = cfg["lab"]["pile_aor_deg"], cfg["paper_dem"]["pile_aor_deg"]
+    masses = cfg["rigs"]["auger"]["pile_masses_kg"]
+    sets = sorted({tuple(p[k] for k in SET_KEYS) for p, _ in runs})
+    rows = []
+    for values in sets:
+        label = ", ".join(f"{k} {v:g}" for k, v in zip(SET_KEYS, values))
+        for rpm in sorted(lab, key=float):
+            group = [r for p, r in runs if tuple(p[k] for k in SET_KEYS) == values
+                     and r.get("stream_rpm") is not None and float(r["stream_rpm"]) == float(rpm)]
+            for i, m in enumerate(masses):
+                piles = [r["piles"][f"{m:.6g}"] for r in group if f"{m:.6g}" in r["piles"]]
+                ours = [p["aor_deg"] for p in piles]
+                mean = float(np.mean(ours)) if ours else None
+                rows.append({"set": label, "rpm": rpm, "mass_kg": m, "lab_deg": lab[rpm][i], "paper_dem_deg": paper[rpm][i],
+                             "ours_deg": mean, "seed_sd_deg": float(np.std(ours, ddof=1)) if len(ours) > 1 else None,
+                             "n_runs": len(ours), "heap": all(p["heap"] for p in piles) if piles else None,
+                             "rel_err_pct": None if mean is None else 100 * (mean - lab[rpm][i]) / lab[rpm][i],
+                             "paper_rel_err_pct": 100 * (paper[rpm][i] - lab[rpm][i]) / lab[rpm][i]})
+    return rows
+
+
+def section(study, folder=TABLE4_DIR):
+    """The report section: Table 4 from the pile runs under `folder`; Missing when there are none."""
+    runs = pile_runs(folder)
+    if not runs:
+        raise Missing(f"no pile runs under {folder}")
+    rows = layout_rows(study.cfg, runs)
+    cols = ("set", "rpm", "mass_kg", "lab_deg", "paper_dem_deg", "ours_deg", "seed_sd_deg", "n_runs", "rel_err_pct",
+            "paper_rel_err_pct")
+    body = [tuple(r[c] for c in cols) + ({True: "yes", False: "NO", None: "n/a"}[r["heap"]],) for r in rows]
+    return (para(f"{len(runs)} pile runs under {folder}: the recorded auger stream replayed onto the steel plate "
+                 "(yade_scripts/pile.py), each pile measured as poured at its mass; the angle is the mean of the "
+                 "four side silhouettes (postproc.angles.pile_silhouette).")
+            + table(["Parameter set", "Auger speed (rpm)", "Pile mass (kg)", "Test", "Paper DEM", "Ours", "Seed sd",
+                     "Runs", "Our rel. error (%)", "Paper DEM rel. error (%)", "Heap"], body,
+                    "Angle of repose (deg) of corn discharged from the auger onto the steel plate, as paper Table 4"))
