@@ -128,13 +128,13 @@ class Pile(scene.Rig):
             s["t"] = s["t0"] + O.time
             self.scene.check_time("pouring")
             self.count()
-            while len(s["piles"]) < len(targets) and s["on_plate_kg"] >= targets[len(s["piles"])]:
-                self.take_pile(targets[len(s["piles"])])
-                wall_mark = time.time()
             s["ticks"] += 1
             if self.core is not None and s["ticks"] % FREEZE_EVERY == 0:
                 s["frozen"] |= self.core.freeze(self.kernels, s["landed"], s["frozen"])
                 s["frozen_max"] = max(s["frozen_max"], len(s["frozen"]))
+            while len(s["piles"]) < len(targets) and s["on_plate_kg"] >= targets[len(s["piles"])]:
+                self.take_pile(targets[len(s["piles"])])          # and a checkpoint: the tick's end state
+                wall_mark = time.time()
             if time.time() - wall_mark >= p["checkpoint_s"]:
                 pile_state.write(self, self.scene.out / names.CHECKPOINT_NPZ)
                 wall_mark = time.time()
