@@ -130,8 +130,9 @@ def pours(tmp_path_factory):
     for seed in (2, 3):
         runs[f"s{seed}"] = run_rig(base / f"s{seed}", "pile", *common, f"seed={seed}", "pile_masses_kg=[0.1, 0.2]", shape=1)
     runs["low"] = run_rig(base / "low", "pile", *common, "cc_stat=0.1", "pile_masses_kg=[0.1, 0.2]", shape=1)
-    (base / "resumed").mkdir()
+    shutil.copytree(base / "s1", base / "resumed")                 # a run folder killed after its 0.1 kg checkpoint
     shutil.copyfile(base / "s1" / runs["s1"]["piles"]["0.1"]["checkpoint"], base / "resumed" / "checkpoint.npz")
+    (base / "resumed" / "result.json").unlink()
     runs["resumed"] = run_rig(base / "resumed", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", shape=1)
     runs["frozen"] = run_rig(base / "frozen", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", "freeze=1",
                              "freeze_depth_kernels=3", shape=1)

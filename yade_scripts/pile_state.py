@@ -1,11 +1,11 @@
 """A pile run's state: its bookkeeping, compact checkpoints and resume, and the frozen core.
 
 Checkpoint (checkpoint.npz, atomic; a copy checkpoint_<mass>kg.npz at each measured mass): per kernel
-its member sphere centres (float64), centre of mass, orientation, velocity and angular velocity
-(float32), landed / in flight / frozen flags; the kernels waiting for room; the replay's position
-(pass, cursor) and the bookkeeping (time, masses, series, piles); the run's parameters and the
-stream's fingerprint. About 90 bytes per kernel: ~8 MB at 40 kg of 2-sphere kernels, before
-compression. No contact is stored: a resumed run rebuilds its contacts from the overlaps, so each
+its centre of mass (float64), its member sphere centres relative to it, orientation, velocity and
+angular velocity (float32), landed / in flight / frozen flags; the kernels waiting for room; the
+replay's position (pass, cursor) and the bookkeeping (time, masses, series, piles); the run's
+parameters and the stream's fingerprint. About 90 bytes per 2-sphere kernel: ~8 MB at 40 kg, before
+compression (measured at smoke scale: 90 bytes per 1-sphere kernel after it). No contact is stored: a resumed run rebuilds its contacts from the overlaps, so each
 contact's tangential (Mindlin) spring and rolling moment restart from zero. Kernels held by static
 friction on the flank lose the shear force that held them until their springs reload by a small slip
 (micro-metres at these stiffnesses), a slight, one-off relaxation of the pile; tests/test_pile.py
@@ -55,7 +55,8 @@ def write(rig, path, copy=None):
     book = {key: s[key] for key in SCALARS}
     book["cpu_before_s"] = s["cpu_before_s"] + time.process_time() - rig.scene.cpu0
     tmp = path.with_name(path.stem + ".tmp.npz")
-    np.savez_compressed(tmp, members=st["members"], pos=st["pos"], ori=st["ori"].astype(np.float32),
+    offsets = (st["members"] - st["pos"][:, None, :]).astype(np.float32)
+    np.savez_compressed(tmp, pos=st["pos"], offsets=offsets, ori=st["ori"].astype(np.float32),
                         vel=st["vel"].astype(np.float32), angvel=st["angvel"].astype(np.float32),
                         landed=np.array([i in s["landed"] for i in ids], bool),
                         flying=np.array([i in s["flying"] for i in ids], bool),
@@ -89,7 +90,7 @@ def resume(rig, path):
     s = rig.s
     book = json.loads(str(d["book"]))
     s.update(book, t0=book["t"])
-    for i, members in enumerate(d["members"]):
+    for i, members in enumerate(d["pos"][:, None, :] + d["offsets"]):
         kid = bed.add_moving(rig.scene, members, rig.radii, d["vel"][i], d["angvel"][i])
         rig.kernels.append(kid)
         for flag in ("landed", "flying", "frozen"):
