@@ -134,8 +134,11 @@ def pours(tmp_path_factory):
     shutil.copyfile(base / "s1" / runs["s1"]["piles"]["0.1"]["checkpoint"], base / "resumed" / "checkpoint.npz")
     (base / "resumed" / "result.json").unlink()
     runs["resumed"] = run_rig(base / "resumed", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", shape=1)
-    runs["frozen"] = run_rig(base / "frozen", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", "freeze=1",
-                             "freeze_depth_kernels=3", shape=1)
+    freeze = ("freeze=1", "freeze_depth_kernels=3")
+    runs["frozen"] = run_rig(base / "frozen", "pile", *common, *freeze, "pile_masses_kg=[0.1, 0.2, 0.3]", shape=1)
+    for seed in (2, 3):
+        runs[f"frozen{seed}"] = run_rig(base / f"frozen{seed}", "pile", *common, *freeze, f"seed={seed}",
+                                        "pile_masses_kg=[0.1, 0.2]", shape=1)
     runs["seed_sd_deg"] = float(np.std([runs[f"s{k}"]["piles"][AT]["aor_deg"] for k in (1, 2, 3)], ddof=1))
     runs["base"] = base
     print({k: (v["piles"][AT]["aor_deg"], v["cpu_s"]) for k, v in runs.items() if isinstance(v, dict)},
@@ -173,9 +176,13 @@ def test_a_run_resumed_from_its_checkpoint_keeps_the_angle(pours):
 
 
 def test_a_frozen_core_keeps_the_angle(pours):
-    a, f = pours["s1"], pours["frozen"]
-    assert f["n_frozen_max"] > 0 and f["piles"]["0.3"]["n_frozen"] > 0
-    assert abs(f["piles"][AT]["aor_deg"] - a["piles"][AT]["aor_deg"]) <= pours["seed_sd_deg"]
+    """Freezing changes each run's chaotic history as another seed would (two single runs differ by sqrt(2)
+    seed sd on average), so the seeds' means are compared: within one seed sd."""
+    frozen = [pours[k] for k in ("frozen", "frozen2", "frozen3")]
+    assert all(f["n_frozen_max"] > 0 for f in frozen) and frozen[0]["piles"]["0.3"]["n_frozen"] > 0
+    assert frozen[0]["piles"]["0.1"] == pours["s1"]["piles"]["0.1"]                  # nothing frozen yet: the same run
+    mean = lambda runs: np.mean([r["piles"][AT]["aor_deg"] for r in runs])
+    assert abs(mean(frozen) - mean([pours[f"s{k}"] for k in (1, 2, 3)])) <= pours["seed_sd_deg"]
 
 
 def test_a_pile_needs_a_stream_of_its_kernels(tmp_path):
