@@ -44,10 +44,12 @@ def cmd_run_one(cfg, args):
     explicit["profile"] = args.profile
     if args.shape is not None:
         explicit["shape"] = args.shape
-    if explicit.get("fill_file"):                  # the run's folder is its working directory
-        explicit["fill_file"] = str(Path(str(explicit["fill_file"])).resolve())
-        if not Path(explicit["fill_file"]).is_file():
-            raise ConfigError("fill_file", explicit["fill_file"], "the fill.npz of a save_fill=1 run")
+    for key, what in (("fill_file", "the fill.npz of a save_fill=1 run"),
+                      ("stream_file", "the stream.npz of an auger run with keep_pile=stream")):
+        if explicit.get(key):                      # the run's folder is its working directory
+            explicit[key] = str(Path(str(explicit[key])).resolve())
+            if not Path(explicit[key]).is_file():
+                raise ConfigError(key, explicit[key], what)
     doc = child_input(cfg, args.rig, explicit, out.name)          # a bad parameter stops here, nothing written
     with procs.Children(out):
         rc = run_one(doc, out, cfg["runner"]["run_timeout_s"])

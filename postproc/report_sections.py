@@ -5,7 +5,7 @@ from core import config
 from core.jsonio import read_json
 from core.names import SCALED_RIGS, TESTS
 from measure import massflow
-from postproc import analysis, figures
+from postproc import analysis, figures, table4
 from postproc.html import bullets, esc, fmt, para, pm, table
 from postproc.report_data import Missing, attempt
 from postproc.report_headline import cost_text
@@ -275,4 +275,5 @@ SECTIONS = (("Numbers the paper leaves open", open_numbers), ("Materials and par
             ("Design of experiments", design), ("Shape comparison", shapes_section),
             ("Meta-models of the best shape", metamodels_section), ("Optimum vs paper Table 2", optimum_section),
             ("Verification at the optimum", verification_section), ("Validation: grain auger", validation_section),
-            ("Auger: YADE beside LIGGGHTS", crosscheck_section), ("Auger rig assumptions", assumptions_section))
+            ("Auger: YADE beside LIGGGHTS", crosscheck_section), ("Auger rig assumptions", assumptions_section),
+            ("Table 4: piles from the replayed auger stream", table4.section))
