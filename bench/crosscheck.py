@@ -78,6 +78,7 @@ from geometry.meshes import rectangle
 from physics import clumps, elastic
 from postproc import massflow
 from runs import launch, procs
+from runs.watch import Limits
 
 FEED_S, SLAB_M = auger_mesh.FEED_S, auger_mesh.SLAB_M   # the YADE rig's refill interval and slab
 OUTLET_MARGIN = 1.1       # half side of the counting square / tube radius
@@ -123,7 +124,8 @@ def run_liggghts(exe, script, chunks, timeout, root=None):
     log, cpu_file, out = folder / "log.liggghts", folder / "cpu_s.txt", folder / "liggghts.out"
     cmd = [TIME, "-f", "%U %S", "-o", cpu_file.name, exe, "-in", script.name, "-log", log.name, "-echo", "none"]
     wall0 = time.monotonic()
-    rc = launch.start(cmd, folder, out, root or folder, env=dict(os.environ, OMP_NUM_THREADS="1"), timeout=timeout)
+    rc = launch.start(cmd, folder, out, root or folder, env=dict(os.environ, OMP_NUM_THREADS="1"),
+                      limits=Limits(timeout))     # LIGGGHTS writes no heartbeat
     wall_s = time.monotonic() - wall0
     status = f"killed after {timeout} s" if rc == procs.EXIT_TIMEOUT else f"rc {rc}"
     text = log.read_text(errors="replace") if log.is_file() else ""   # LIGGGHTS may write stray bytes

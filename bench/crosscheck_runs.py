@@ -17,6 +17,7 @@ from core.jsonio import read_json, write_json
 from core.params import child_input, mass_flow_only
 from core.schema import ConfigError
 from runs.launch import run_many
+from runs.watch import Limits
 
 DIFFER_SD = 2.0
 SHARED_ROLLING = names.DEFAULT_ROLLING   # the one rolling model both codes have (LIGGGHTS 3.8: rolling_friction cdt)
@@ -64,7 +65,7 @@ def run(cfg, root, docs, jobs, log=print):
     """YADE runs of `docs` (runs.launch.run_many), then the LIGGGHTS runs, `jobs` at a time:
     ({name: YADE result}, {name: LIGGGHTS result or None}, [failed YADE runs])."""
     root, timeout = Path(root), cfg["runner"]["run_timeout_s"]
-    codes = run_many({f"yade_{n}": d for n, d in docs.items()}, root, timeout, root, jobs, "crosscheck", log)
+    codes = run_many({f"yade_{n}": d for n, d in docs.items()}, root, Limits.of(cfg), root, jobs, "crosscheck", log)
     failed = sorted(n for n, c in codes.items() if c != 0)
     yade = {n: result_schema.load("auger", root / f"yade_{n}" / names.RESULT) for n in docs
             if codes[f"yade_{n}"] == 0}

@@ -16,6 +16,7 @@ from core.versions import versions
 from doe import cost
 from physics import clumps, elastic
 from runs.launch import RunFailed, run_one, start, yade_command
+from runs.watch import Limits
 
 SHAPE = 2
 
@@ -31,7 +32,7 @@ def bare_yade(bed_file, steps, timeout, out):
     """sphere-steps/s of the saved bed in a bare YADE scene (yade_scripts/bench_bare.py), run in `out`."""
     log = out / "bare.log"
     log.unlink(missing_ok=True)
-    rc = start(yade_command("bench_bare", bed_file, steps), out, log, out, timeout=timeout)
+    rc = start(yade_command("bench_bare", bed_file, steps), out, log, out, limits=Limits(timeout))   # no heartbeat
     text = log.read_text()
     line = [ln for ln in text.splitlines() if ln.startswith("JSON")]
     if rc or not line:
@@ -81,7 +82,7 @@ def measured_core_hours(cfg, rate):
 def bench_run(cfg, out, profile, timeout, **extra):
     """yade_scripts/bench.py on the 2-sphere bucket into `out`; returns its result.json."""
     doc = child_input(cfg, "bucket", {"profile": profile, "shape": SHAPE, **extra}, out.name, "bench")
-    rc = run_one(doc, out, timeout)
+    rc = run_one(doc, out, Limits(timeout, cfg["runner"]["stall_timeout_s"]))
     if rc != 0:
         raise RunFailed(f"bench run failed (exit {rc}); log: {out / names.LOG}")
     return read_json(out / names.RESULT)

@@ -68,6 +68,7 @@ def cmd_run_one(cfg, args):
     from core.params import child_input
     from runs import folder, procs
     from runs.launch import run_one
+    from runs.watch import Limits
     out = folder.check_out(args.out, args.force)
     explicit = parse_sets(args.set)
     explicit["profile"] = args.profile
@@ -80,7 +81,7 @@ def cmd_run_one(cfg, args):
     doc = child_input(cfg, args.rig, explicit, out.name)          # a bad parameter stops here, nothing written
     try:
         with procs.Children(out):
-            rc = run_one(doc, out, cfg["runner"]["run_timeout_s"])
+            rc = run_one(doc, out, Limits.of(cfg))
     except KeyboardInterrupt:
         print(f"run-one {args.rig}: interrupted, the YADE run was stopped", file=sys.stderr)
         return 130
@@ -165,9 +166,10 @@ def owned(root, command):
 def make_runner(cfg, args):
     """The runner of --backend (local yade-batch or Dask) with --jobs workers and, for Dask, --scheduler."""
     from runs import runners
+    from runs.watch import Limits
     if args.backend == "dask":
-        return runners.DaskRunner(args.jobs, cfg["runner"]["run_timeout_s"], args.scheduler)
-    return runners.LocalRunner(args.jobs)
+        return runners.DaskRunner(args.jobs, Limits.of(cfg), args.scheduler)
+    return runners.LocalRunner(args.jobs, Limits.of(cfg))
 
 
 def cmd_run(cfg, args):
@@ -317,11 +319,12 @@ def run_checked(cfg, root, jobs_n, label):
     """Run the tables under `root` (a side study: fill-bias, rig-check) under its lock; returns
     (jobs, failed jobs), or None when interrupted."""
     from runs import runners
+    from runs.watch import Limits
     jobs = runners.load_jobs(root)
     runners.check_rows(cfg, jobs)
     try:
         with owned(root, f"./study {label}"):
-            return jobs, runners.run_design(cfg, jobs, runners.LocalRunner(jobs_n), cfg["runner"]["retries"])
+            return jobs, runners.run_design(cfg, jobs, runners.LocalRunner(jobs_n, Limits.of(cfg)), cfg["runner"]["retries"])
     except KeyboardInterrupt:
         print(f"[{label}] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
         return None
@@ -425,9 +428,10 @@ def cmd_calibrate(cfg, args):
 def run_named(cfg, root, docs, jobs, label):
     """run_many of `docs` under `root`, locked as `./study <label>`; {name: exit code}, None when interrupted."""
     from runs.launch import run_many
+    from runs.watch import Limits
     try:
         with owned(root, f"./study {label}"):
-            return run_many(docs, root, cfg["runner"]["run_timeout_s"], root, jobs or os.cpu_count() or 1, label,
+            return run_many(docs, root, Limits.of(cfg), root, jobs or os.cpu_count() or 1, label,
                             log=lambda m: print(m, flush=True))
     except KeyboardInterrupt:
         print(f"[{label}] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
@@ -602,6 +606,9 @@ def main(argv=None):
     from runs.launch import RunFailed
     from runs.lock import LockHeld
     try:
+        layout.check_paths(getattr(args, "out", None))
+        if getattr(args, "jobs", None) is not None and args.jobs < 1:
+            raise ConfigError("--jobs", args.jobs, "an integer >= 1 (runs at a time)")
         cfg = config.load()
         return args.func(cfg, args)
     except ConfigError as e:
@@ -616,4 +623,8 @@ def main(argv=None):
         return EXIT_BAD_INPUT
     except RunFailed as e:
         print(f"study {args.cmd}: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:          # a full or read-only disk, an unreachable scheduler: one line, no traceback
+        where = "" if e.filename else f" (in {layout.results_dir(getattr(args, 'profile', ''))})"
+        print(f"study {args.cmd}: {e}{where}", file=sys.stderr)
         return 1

@@ -3,6 +3,7 @@ import os
 from pathlib import Path
 
 from core.config import ROOT
+from core.schema import ConfigError
 
 RUNS = "runs"                # one folder per design run: runs/<run_id>/
 BATCH = "batch"              # yade-batch tables (batch/fills: shared fills)
@@ -21,3 +22,14 @@ REFERENCE_DIR = ROOT / "reference"   # tracked paper-size reference runs, <rig>_
 def results_dir(profile):
     """results/<profile>, or $STUDY_RESULTS/<profile> (tests and users who keep results elsewhere)."""
     return Path(os.environ.get("STUDY_RESULTS") or ROOT / "results") / profile
+
+
+def check_paths(out=None):
+    """ConfigError naming the first path the YADE children cannot use: the project folder, the
+    results root and `out` (run-one's --out) must be printable ASCII, since YADE's table reader
+    decodes ASCII only (UnicodeDecodeError on a run folder named in a table). Spaces are allowed."""
+    results = Path(os.environ.get("STUDY_RESULTS") or ROOT / "results")
+    for key, path in (("project folder", ROOT), ("--results (or $STUDY_RESULTS)", results), ("--out", out)):
+        if path is not None and not (str(path).isascii() and str(path).isprintable()):
+            raise ConfigError(key, str(path), "a path of printable ASCII characters (YADE's table reader "
+                              "reads nothing else; spaces are fine)")

@@ -27,4 +27,5 @@ LOG = "log.txt"
 MARKER = ".study-run"         # marks a folder as a run folder of this project (safe to overwrite)
 PROFILE_CSV = "profile.csv"   # bucket height profile
 FILL_NPZ = "fill.npz"         # a save_fill run's settled bed
-RUN_FILES = (RESULT, RESULT_NAN, PARAMS)   # removed before a (re-)run so no stale result survives
+HEARTBEAT = "heartbeat"     # touched by the child every few seconds of wall time (runs.watch: the stall rule)
+RUN_FILES = (RESULT, RESULT_NAN, PARAMS, HEARTBEAT)   # removed before a (re-)run so no stale result survives

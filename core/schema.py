@@ -203,6 +203,7 @@ SPEC = Table({
                        "n_random": Num(100, 10**7, integer=True), "seed": Num(0, None, integer=True),
                        "cv_folds": Num(2, 100, integer=True), "shape_height_scale_mm": POS,
                        "shape_angle_scale_deg": POS, "shape_cost_tie": Num(0.0, 1.0)}),
-    "runner": Table({"source": SRC, "run_timeout_s": POS, "retries": Num(0, 10, integer=True)}),
+    "runner": Table({"source": SRC, "run_timeout_s": POS, "stall_timeout_s": Num(10.0, None),
+                     "retries": Num(0, 10, integer=True)}),
     "profiles": Table(each=PROFILE),
 })

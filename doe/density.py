@@ -15,13 +15,14 @@ from core.jsonio import read_json, write_json
 from core.params import child_input
 from core.schema import ConfigError
 from runs.launch import RunFailed, run_one
+from runs.watch import Limits
 
 
 def fill(cfg, profile, shape, density, out):
     """One loose bucket fill at `density` [kg/m3] into `out`; returns its result.json."""
     explicit = {"profile": profile, "shape": int(shape), "seed": int(cfg["doe"]["seed"]),
                 "density_kg_m3": float(density)}
-    rc = run_one(child_input(cfg, "bucket", explicit, Path(out).name, "density"), out, cfg["runner"]["run_timeout_s"])
+    rc = run_one(child_input(cfg, "bucket", explicit, Path(out).name, "density"), out, Limits.of(cfg))
     if rc != 0:
         raise RunFailed(f"density fill failed (exit {rc}); log: {Path(out) / names.LOG}")
     return read_json(Path(out) / names.RESULT)

@@ -10,6 +10,7 @@ from core.params import child_input, steel_from_acrylic
 from doe.density import profile_density
 from postproc.validation import speeds
 from runs.launch import run_many
+from runs.watch import Limits
 
 
 def run_specs(cfg, profile, optimum, shape, seed, root):
@@ -33,5 +34,5 @@ def run_all(cfg, root, specs, jobs=1, log=print):
     returns {name: exit code}."""
     docs = {name: child_input(cfg, rig, explicit, name) for name, (rig, explicit) in specs.items()}
     order = sorted(docs, key=lambda n: docs[n]["rig"] != "auger")
-    return run_many({n: docs[n] for n in order}, Path(root) / layout.VALIDATION, cfg["runner"]["run_timeout_s"],
+    return run_many({n: docs[n] for n in order}, Path(root) / layout.VALIDATION, Limits.of(cfg),
                     root, jobs, "validate", log)

@@ -2,6 +2,7 @@
 then `yade` (one run) or `yade-batch` (a table of runs) as a child process in its own
 process group, owned by this process (runs.procs)."""
 import os
+import shlex
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
@@ -9,6 +10,7 @@ from pathlib import Path
 from core import names
 from core.config import ROOT
 from runs import folder, procs
+from runs.watch import note as watch_note, say as watch_say
 from runs.progress import eta_text
 from runs.tables import write_table
 
@@ -26,9 +28,13 @@ def yade_command(script, *args):
 
 
 def yade_batch_command(table, script, jobs, logs):
-    """yade-batch over `table` with `jobs` parallel one-thread runs; per-run logs at `logs` ('@' = run name)."""
+    """yade-batch over `table` with `jobs` parallel one-thread runs; per-run logs at `logs` ('@' = run name).
+    yade-batch pastes the table and script paths unquoted into each job's shell command: the script
+    goes in quoted, the table must be a path without spaces (relative to the working directory)."""
+    if any(c.isspace() for c in str(table)):
+        raise ValueError(f"yade-batch table path with a space: {table}")
     return ["yade-batch", "-j", str(jobs), "--job-threads", "1", "--log", str(logs), "--disable-pynotify",
-            str(table), str(SCRIPTS / f"{script}.py")]
+            str(table), shlex.quote(str(SCRIPTS / f"{script}.py"))]
 
 
 def child_env(table=None, line=None):
@@ -40,53 +46,65 @@ def child_env(table=None, line=None):
     return env
 
 
-def start(cmd, cwd, log_path, root, env=None, timeout=None, run_dir=None, poll=None):
+def start(cmd, cwd, log_path, root, env=None, limits=None, run_dir=None, poll=None, watch=None):
     """Run `cmd` in its own process group with output appended to `log_path`, listed under the
     results folder `root` while it runs (runs.procs); `poll()` is called every POLL_S while it runs.
-    Returns the exit code (124: killed after `timeout` s). Whatever it started is ended when it
-    exits, times out or this process is interrupted."""
+    The runner's own clock (runs.watch): `watch(proc)`, called every POLL_S, returns (exit code,
+    reason) to end the child; by default Limits `limits` on the run writing into `run_dir` (exit
+    124 over run_timeout_s, 125 for a stale heartbeat), the reason printed and appended to the log.
+    Returns the exit code. Whatever it started is ended when it exits, is ended or this process
+    is interrupted."""
     proc = procs.start(cmd, cwd, log_path, env=env or child_env(), root=root, run_dir=run_dir)
+    started = time.time()
+    if watch is None and limits is not None:
+        def watch(_):
+            return limits.overdue(run_dir, started)
     try:
-        while poll is not None and proc.poll() is None:
-            poll()
+        while proc.poll() is None:
+            if poll is not None:
+                poll()
+            ended = watch(proc) if watch is not None else None
+            if ended:
+                procs.wait(proc, 0)
+                watch_note(log_path, ended[1])
+                watch_say(f"[runner] {run_dir or ' '.join(map(str, cmd[:1]))} ended: {ended[1]}")
+                return ended[0]
             time.sleep(POLL_S)
     except BaseException:
         procs.wait(proc, 0)
         raise
-    rc = procs.wait(proc, timeout)
-    if rc == procs.EXIT_TIMEOUT:
-        with open(log_path, "a") as log:
-            log.write(f"\nKILLED: exceeded runner.run_timeout_s = {timeout} s\n")
-    return rc
+    return procs.wait(proc)
 
 
-def run_yade(script, table, line, cwd, run_dir, root, timeout=None):
-    """yade_scripts/<script>.py on row `line` of `table` (its `out` = `run_dir`); returns the exit code."""
-    return start(yade_command(script), cwd, Path(run_dir) / names.LOG, root, child_env(table, line), timeout,
+def run_yade(script, table, line, cwd, run_dir, root, limits=None):
+    """yade_scripts/<script>.py on row `line` of `table` (its `out` = `run_dir`) under runs.watch.Limits
+    `limits`; returns the exit code."""
+    return start(yade_command(script), cwd, Path(run_dir) / names.LOG, root, child_env(table, line), limits,
                  run_dir=run_dir)
 
 
-def run_one(doc, out, timeout=None, root=None):
+def run_one(doc, out, limits=None, root=None):
     """Write `out`/params.json of the resolved run `doc` (core.params.child_input), then run its
-    script there; returns the exit code. Old results in `out` are removed before YADE starts;
-    `root`: the results folder whose registry lists the child (default `out`)."""
+    script there under runs.watch.Limits `limits`; returns the exit code. Old results in `out` are
+    removed before YADE starts; `root`: the results folder whose registry lists the child (default
+    `out`). The table names the folder as "." (YADE runs in it), so any path fits a table cell."""
     out = Path(out).resolve()
     folder.prepare(out, doc)
-    table = write_table(out / "run.table", [{"description": out.name, "out": str(out)}])
-    return run_yade(doc["script"], table, 2, out, out, root or out, timeout)
+    table = write_table(out / "run.table", [{"description": "run", "out": "."}])
+    return run_yade(doc["script"], table, 2, out, out, root or out, limits)
 
 
-def run_many(docs, base, timeout, root, jobs=1, label="run", log=print):
+def run_many(docs, base, limits, root, jobs=1, label="run", log=print):
     """Run the resolved runs `docs` ({name: child_input doc}) into `base`/<name>, `jobs` at a
-    time in the given order, skipping those finished with the same physics; returns {name: exit
-    code}. Progress: runs done / total, elapsed and ETA."""
+    time in the given order (each under runs.watch.Limits `limits`), skipping those finished with
+    the same physics; returns {name: exit code}. Progress: runs done / total, elapsed and ETA."""
     base, t0 = Path(base), time.monotonic()
     todo = [n for n, doc in docs.items() if not folder.current(base / n, doc["physics_hash"])]
     codes = {n: 0 for n in docs if n not in todo}
     log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} worker{'s' * (jobs != 1)}")
     pool = ThreadPoolExecutor(max_workers=jobs)
     try:
-        running = {pool.submit(run_one, docs[n], base / n, timeout, root): n for n in todo}
+        running = {pool.submit(run_one, docs[n], base / n, limits, root): n for n in todo}
         for k, future in enumerate(as_completed(running), 1):
             name, elapsed = running[future], time.monotonic() - t0
             codes[name] = future.result()

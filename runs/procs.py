@@ -26,6 +26,8 @@ import time
 from functools import partial
 from pathlib import Path
 
+from runs.proctable import boot_id as _boot, live_groups as _live_groups, processes as _processes, stat as _stat
+
 EXIT_TIMEOUT = 124            # exit code of a child killed for running out of time
 GRACE_S = 5.0                 # [s] from SIGTERM to SIGKILL
 REGISTRY = Path(".runner") / "children.json"
@@ -42,34 +44,6 @@ os.register_at_fork(after_in_child=_ours.clear)     # a forked copy of the runne
 
 
 # ------------------------------------------------------------ /proc
-def _stat(pid):
-    """(state, process group, start time [clock ticks after boot]) of `pid`, None if it is gone."""
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            text = f.read()
-    except OSError:
-        return None
-    fields = text[text.rindex(")") + 2:].split()     # after "pid (comm) ": state, ppid, pgrp, ... starttime
-    return fields[0], int(fields[2]), int(fields[19])
-
-
-def _processes():
-    """{pid: _stat(pid)} of every process."""
-    table = {int(n): _stat(n) for n in os.listdir("/proc") if n.isdigit()}
-    return {pid: s for pid, s in table.items() if s}
-
-
-def _boot():
-    """Identity of this boot of this machine (pids and start ticks mean nothing in another)."""
-    return Path("/proc/sys/kernel/random/boot_id").read_text().strip()
-
-
-def _live_groups(pgids, table=None):
-    """The groups among `pgids` with a running (non-zombie) member."""
-    table = _processes() if table is None else table
-    return {s[1] for s in table.values() if s[0] != "Z"} & set(pgids)
-
-
 def _group_live(entry, table):
     """The group of registry `entry` still has running members (a leader pid now held by another
     process means the group is gone: Linux does not reuse a pid while its group exists)."""
@@ -87,13 +61,14 @@ def _signal_groups(pgids, sig):
 
 
 def _end(pgids, grace_s=GRACE_S):
-    """SIGTERM to the groups `pgids`, SIGKILL after `grace_s` to those still running;
-    returns once all are gone (at most 2 s after the SIGKILL)."""
+    """SIGTERM (then SIGCONT, so that a stopped process gets it) to the groups `pgids`, SIGKILL after
+    `grace_s` to those still running; returns once all are gone (at most 2 s after the SIGKILL)."""
     pgids = _live_groups(pgids)
     for sig, patience in ((signal.SIGTERM, grace_s), (signal.SIGKILL, 2.0)):
         if not pgids:
             return
         _signal_groups(pgids, sig)
+        _signal_groups(pgids, signal.SIGCONT)
         deadline = time.monotonic() + patience
         while pgids and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -115,14 +90,28 @@ def _read(root):
 
 
 def _update(root, change):
-    """Replace the registry of `root` by change(entries), atomically (tmp + os.replace)."""
+    """Replace the registry of `root` by change(entries), atomically (tmp + os.replace). On a full
+    disk the copy is removed and the registry deleted (no entries left) or rewritten in place (a
+    shorter text needs no new blocks); OSError only when an entry could not be added."""
     path = Path(root) / REGISTRY
     with _lock:
         entries = change(_read(root))
+        text = json.dumps(entries, indent=1) + "\n"
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(entries, indent=1) + "\n")
-        os.replace(tmp, path)
+        try:
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        except OSError:
+            tmp.unlink(missing_ok=True)
+            if not entries:
+                path.unlink(missing_ok=True)
+                return
+            with open(path, "r+") as f:
+                if len(text) > os.fstat(f.fileno()).st_size:
+                    raise
+                f.write(text)
+                f.truncate()
 
 
 def register(root, proc, run_dir, token):
@@ -238,10 +227,14 @@ class Stopped(RuntimeError):
 
 def _on_signal(signum, frame):
     """Refuse new children, end ours, then the handler this one replaced (SIGINT:
-    KeyboardInterrupt), else SystemExit(128 + signal number)."""
+    KeyboardInterrupt), else SystemExit(128 + signal number). A registry that cannot be
+    rewritten (a disk error) does not stop it: the next runner drops entries of ended groups."""
     with _lock:
         _stopping.set()
-    end_children()
+    try:
+        end_children()
+    except OSError:
+        pass
     previous = _previous.get(signum)
     if callable(previous):
         previous(signum, frame)

@@ -8,11 +8,15 @@ Shared rules: the shared fills (batch/fills, doe.fill = "shared") run first.
 Before YADE starts, the parent resolves each table row and writes the run's
 params.json (runs.folder.prepare). A run that finished (runs.folder.finished)
 with the physics hash its row gives now is skipped; any other run is (re)run. A
-crashed, timed-out or NaN run is retried `retries` times with its log kept
-(log.attempt<k>.txt), then reported as failed: never counted. Ctrl-C loses
-only the runs in flight; the next `./study run` picks up where it stopped.
+crashed, timed-out, stalled or NaN run is retried `retries` times with its log
+kept (log.attempt<k>.txt), then reported as failed: never counted. Both runners
+keep their own clock on each run (runs.watch: runner.run_timeout_s and
+runner.stall_timeout_s, from outside the YADE child). Ctrl-C loses only the runs
+in flight; the next `./study run` picks up where it stopped.
 """
+import errno
 import os
+import socket
 import sys
 import time
 from dataclasses import dataclass, field
@@ -24,8 +28,11 @@ from core.params import NOT_COMPARED
 from core.schema import ConfigError
 from runs import folder, launch
 from runs.progress import eta_text
+from runs.watch import WHY, BatchWatch, Limits, say
 from core.params import child_input
 from runs.tables import read_table, write_table
+
+CONNECT_S = 10.0              # [s] a Dask scheduler has to answer
 
 
 @dataclass
@@ -136,9 +143,13 @@ def prepare(job, cfg, attempt):
     folder.prepare(job.run_dir, job.doc(cfg), attempt)
 
 
-def run_job(test, table, line, root, run_dir, timeout):
-    """Run one table row with YADE (used by Dask workers); returns (run name, exit code)."""
-    return Path(run_dir).name, launch.run_yade(test, table, line, root, run_dir, root, timeout)
+def run_job(test, table, line, root, run_dir, limits):
+    """Run one table row with YADE under runs.watch.Limits `limits` (used by Dask workers); returns
+    (run name, exit code). A run already finished (its task rescheduled after its worker died
+    just after) is not run again."""
+    if folder.finished(run_dir):
+        return Path(run_dir).name, 0
+    return Path(run_dir).name, launch.run_yade(test, table, line, root, run_dir, root, limits)
 
 
 class Progress:
@@ -166,44 +177,75 @@ def batches(jobs):
 
 
 class LocalRunner:
-    """yade-batch on this machine (one combined pending table per test and column set). yade-batch
-    has no per-job timeout: the YADE scripts stop themselves after runner.run_timeout_s (exit 124)."""
+    """yade-batch on this machine (one combined pending table per test and column set), watched by
+    runs.watch.BatchWatch under Limits `limits`: yade-batch has no per-job timeout of its own."""
 
-    def __init__(self, jobs=None):
-        self.jobs_n = jobs or os.cpu_count() or 1
+    def __init__(self, jobs=None, limits=None):
+        self.jobs_n, self.limits = jobs or os.cpu_count() or 1, limits
 
     def run(self, jobs, progress):
         for k, batch in enumerate(batches(jobs)):
             test, root = batch[0].test, batch[0].root
             table = write_table(root / layout.BATCH / f"pending_{test}_{k}.table", [j.row for j in batch])
             logs = Path(batch[0].row["out"]).parent / "@" / names.LOG     # out = <folder>/<description>
-            cmd = launch.yade_batch_command(table, test, self.jobs_n, logs)
+            cmd = launch.yade_batch_command(table.relative_to(root), test, self.jobs_n, logs)
             log = root / layout.BATCH / f"yade-batch_{test}_{k}.log"
             log.unlink(missing_ok=True)
-            launch.start(cmd, root, log, root, poll=lambda: progress(batch))
+            watch = BatchWatch(batch, table, log, self.limits or Limits())
+            launch.start(cmd, root, log, root, poll=lambda: progress(batch), watch=watch)
             progress(batch)
 
 
 class DaskRunner:
-    """Dask distributed: a LocalCluster, or an existing scheduler at `scheduler` (tcp://host:8786)."""
+    """Dask distributed: a LocalCluster, or an existing scheduler at `scheduler` (tcp://host:8786),
+    which must answer at once (OSError naming it otherwise). Each worker keeps runs.watch.Limits
+    `limits` on the run it started."""
 
-    def __init__(self, jobs=None, timeout=None, scheduler=None):
-        self.jobs_n, self.timeout, self.scheduler = jobs or os.cpu_count() or 1, timeout, scheduler
+    def __init__(self, jobs=None, limits=None, scheduler=None):
+        self.jobs_n, self.limits, self.scheduler = jobs or os.cpu_count() or 1, limits, scheduler
+        if scheduler:
+            reachable(scheduler)
 
     def run(self, jobs, progress):
         from distributed import Client, LocalCluster, as_completed
         cluster = None if self.scheduler else LocalCluster(n_workers=self.jobs_n, threads_per_worker=1,
                                                             processes=True, dashboard_address=None)
-        client = Client(self.scheduler or cluster)
+        try:
+            client = Client(self.scheduler or cluster, timeout=CONNECT_S)
+        except OSError as e:
+            raise OSError(errno.EHOSTUNREACH, f"Dask scheduler does not answer ({e})", self.scheduler) from None
         try:
             futures = [client.submit(run_job, j.test, str(j.table), j.line, str(j.root), str(j.run_dir),
-                                     self.timeout, key=f"{j.name}-{time.time_ns()}", pure=False) for j in jobs]
-            for _ in as_completed(futures):
+                                     self.limits, key=f"{j.name}-{time.time_ns()}", pure=False) for j in jobs]
+            for done in as_completed(futures):
+                if done.status == "finished" and done.result()[1] in WHY:
+                    name, rc = done.result()
+                    say(f"[runner] {name} ended by its worker (exit {rc}: {WHY[rc]}); it counts as failed "
+                        "(retried while retries are left)")
                 progress(jobs)
         finally:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+def reachable(address, timeout_s=CONNECT_S):
+    """ConfigError unless `address` is a Dask scheduler address (tcp://host:port); OSError naming it
+    unless something listens there within `timeout_s` [s]."""
+    from distributed.comm import parse_address
+    from distributed.comm.addressing import parse_host_port
+    try:
+        scheme, location = parse_address(address)
+        host, port = parse_host_port(location)
+    except (ValueError, TypeError):
+        raise ConfigError("--scheduler", address, "a Dask scheduler address, e.g. tcp://host:8786") from None
+    if scheme != "tcp":
+        raise ConfigError("--scheduler", address, "a tcp:// Dask scheduler address, e.g. tcp://host:8786")
+    try:
+        socket.create_connection((host, port), timeout_s).close()
+    except OSError as e:
+        raise OSError(e.errno or errno.EHOSTUNREACH, f"Dask scheduler does not answer ({e.strerror or e})",
+                      address) from None
 
 
 def run_design(cfg, jobs, runner, retries, out=sys.stdout):

@@ -45,7 +45,7 @@ class Drop(scene.Rig):
         self.z_max = -1.0
         while O.time < self.p["duration_cap_s"]:
             v_before = state.vel[2]                          # the first contact step is already damped
-            O.step()
+            self.scene.advance(1)
             touching = any(i.isReal for s in spheres for i in O.interactions.withBody(s))
             if touching and self.z_touch is None:
                 self.z_touch, self.v_in = state.pos[2], v_before

@@ -29,6 +29,7 @@ from yade_scripts import contact
 
 EXIT_TIMEOUT = 124
 EXIT_NAN = 3
+BEAT_S = 5.0                  # [s] of wall time between heartbeats (runs.watch ends a run whose beat is too old)
 
 
 def run_folder():
@@ -51,6 +52,16 @@ class Run:
         self.template = self.clump(self.p["shape"])
         self.derived, self.mat, self.surfaces = {}, {}, {}
         self.walls = None
+        self._next_beat = 0.0
+        self.beat()
+
+    def beat(self):
+        """Touch the run folder's heartbeat file when BEAT_S of wall time have passed since the last
+        touch (an mtime update needs no free disk space; a deleted run folder ends the run)."""
+        now = time.monotonic()
+        if now >= self._next_beat:
+            (self.out / names.HEARTBEAT).touch()
+            self._next_beat = now + BEAT_S
 
     def clump(self, shape):
         """(n, 4) sphere centres and radii [m] of clump template `shape` (one named in params.json)."""
@@ -149,15 +160,16 @@ class Run:
                             rolling_model=model, wall_spin=spin)
 
     # ------------------------------------------------------------ running
-    @staticmethod
-    def advance(steps):
-        """Run `steps` time steps in this thread (O.run(n, True) idles ~40 ms per call)."""
+    def advance(self, steps):
+        """Run `steps` time steps in this thread (O.run(n, True) idles ~40 ms per call), with heartbeats."""
         for _ in range(int(steps)):
             O.step()
+            self.beat()
 
     def check_time(self, phase=""):
         """Abort with exit code 124 when the run exceeds runner.run_timeout_s of wall time;
         print a progress line to the log at most every 30 s."""
+        self.beat()
         now = time.time()
         if now - getattr(self, "_shown", self.wall0) > 30.0:
             self._shown = now
@@ -207,7 +219,12 @@ class Rig:
 
 def main(rig_class, out=None):
     """Build, run, measure and save one rig from its run folder's params.json."""
-    rig = rig_class(Run(out))
+    run = Run(out)
+    rig = rig_class(run)
     rig.build()
+    run.beat()
     rig.run()
-    return rig.save(rig.measure())
+    run.beat()
+    result = rig.measure()
+    run.beat()
+    return rig.save(result)

@@ -1,0 +1,116 @@
+"""The runner's own clock on what it started (wall time, read from outside the YADE child).
+
+A run is ended when it has run longer than runner.run_timeout_s (exit 124), or when its
+heartbeat (<run folder>/heartbeat, touched by the child every yade_scripts.scene.BEAT_S of
+wall time from its scene loop) is older than runner.stall_timeout_s (exit 125): a stopped,
+hung or disk-starved child, or one whose run folder was deleted. Before the first beat the
+run's start counts as one (YADE's start-up included).
+
+yade-batch runs its jobs in its own process group through a thread each (runs.runners.LocalRunner):
+BatchWatch finds each job's YADE by the table row in its environment (YADE_BATCH), ends an
+overdue one (its processes killed; yade-batch marks it failed and goes on), and ends yade-batch
+itself when a job thread died (a traceback in its log) or no job has run for stall_timeout_s.
+"""
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from core import names
+from runs import proctable, procs
+from runs.tables import read_table
+
+EXIT_STALLED = 125            # exit code of a run ended for a heartbeat older than runner.stall_timeout_s
+WHY = {procs.EXIT_TIMEOUT: "over runner.run_timeout_s", EXIT_STALLED: "heartbeat older than runner.stall_timeout_s"}
+
+
+def say(line):
+    """One line to the user (stdout, at once): a run was ended."""
+    print(line, file=sys.stdout, flush=True)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Wall-time limits [s] of one run: `run_s` in all, `stall_s` since its last heartbeat; None: no
+    limit (stall_s None for a child that writes no heartbeat: LIGGGHTS, the bare-YADE bench)."""
+    run_s: float = None
+    stall_s: float = None
+
+    @classmethod
+    def of(cls, cfg, heartbeat=True):
+        """runner.run_timeout_s and (with `heartbeat`) runner.stall_timeout_s of the config."""
+        return cls(cfg["runner"]["run_timeout_s"], cfg["runner"]["stall_timeout_s"] if heartbeat else None)
+
+    def overdue(self, run_dir, started, now=None):
+        """(exit code, reason) when the run writing into `run_dir` since `started` [epoch s] must be
+        ended now, else None."""
+        now = time.time() if now is None else now
+        if self.run_s is not None and now - started > self.run_s:
+            return procs.EXIT_TIMEOUT, f"running for {now - started:.0f} s, over runner.run_timeout_s = {self.run_s:g}"
+        quiet = now - max(started, last_beat(run_dir)) if run_dir is not None else 0.0
+        if self.stall_s is not None and quiet > self.stall_s:
+            return EXIT_STALLED, f"no heartbeat for {quiet:.0f} s, over runner.stall_timeout_s = {self.stall_s:g}"
+        return None
+
+
+def last_beat(run_dir):
+    """Time [epoch s] of the last heartbeat in `run_dir`, 0 when there is none."""
+    try:
+        return (Path(run_dir) / names.HEARTBEAT).stat().st_mtime
+    except OSError:
+        return 0.0
+
+
+def note(log_path, reason):
+    """The reason a run was ended, appended to its log (skipped when the log cannot be written)."""
+    try:
+        with open(log_path, "a") as log:
+            log.write(f"\nKILLED by the runner: {reason}\n")
+    except OSError:
+        pass
+
+
+class BatchWatch:
+    """watch(proc) of one yade-batch child (runs.launch.start) running `jobs` (runs.runners.Job, in
+    the order of their rows in `table`); its own log is `log_path`."""
+
+    def __init__(self, jobs, table, log_path, limits):
+        self.jobs = {str(line): j for (line, _), j in zip(read_table(table), jobs)}
+        self.log_path, self.limits, self.ended, self.busy = Path(log_path), limits, set(), time.time()
+
+    def running(self, pgid):
+        """{pid: (table line, start time [clock ticks after boot])} of the YADE job processes in
+        yade-batch's process group (YADE_BATCH=<table>:<line> in their environment)."""
+        table = proctable.processes()
+        rows = {pid: ((proctable.environ(pid, "YADE_BATCH") or "").rpartition(":")[2], s[2])
+                for pid, s in table.items() if s[1] == pgid and pid != pgid and s[0] != "Z"}
+        return {pid: row for pid, row in rows.items() if row[0] in self.jobs}
+
+    def __call__(self, proc):
+        jobs = self.running(proc.pid)
+        now = time.time()
+        if jobs:
+            self.busy = now
+        for pid, (line, ticks) in jobs.items():
+            job = self.jobs[line]
+            ended = pid not in self.ended and self.limits.overdue(job.run_dir, proctable.started(ticks), now)
+            if ended:
+                self.ended.add(pid)
+                os.kill(pid, signal.SIGKILL)          # a stopped process too; yade-batch marks the job failed
+                note(job.run_dir / names.LOG, ended[1])
+                say(f"[runner] {job.name} ended: {ended[1]}; it counts as failed (retried while retries are left)")
+        if self.thread_died():
+            return 1, f"a yade-batch job thread died (traceback in {self.log_path}); its runs not finished are retried"
+        if self.limits.stall_s is not None and now - self.busy > self.limits.stall_s:
+            return 1, (f"yade-batch ran no job for {now - self.busy:.0f} s, over runner.stall_timeout_s = "
+                       f"{self.limits.stall_s:g} (a dead job thread, e.g. on a full disk); its runs not finished are retried")
+        return None
+
+    def thread_died(self):
+        """yade-batch's log shows a traceback: a job thread that raised leaves its job running for ever."""
+        try:
+            return "Traceback (most recent call last)" in self.log_path.read_text(errors="replace")
+        except OSError:
+            return False
