@@ -324,7 +324,8 @@ def run_checked(cfg, root, jobs_n, label):
     runners.check_rows(cfg, jobs)
     try:
         with owned(root, f"./study {label}"):
-            return jobs, runners.run_design(cfg, jobs, runners.LocalRunner(jobs_n, Limits.of(cfg)), cfg["runner"]["retries"])
+            runner = runners.LocalRunner(jobs_n, Limits.of(cfg))
+            return jobs, runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
     except KeyboardInterrupt:
         print(f"[{label}] interrupted: the runs in flight are stopped and not counted", file=sys.stderr)
         return None

@@ -89,8 +89,12 @@ class StudyLock:
                 self._take_over(text, holder or {})
                 continue
             text = json.dumps(mine, indent=1) + "\n"
-            with os.fdopen(fd, "w") as f:
-                f.write(text)
+            try:
+                with os.fdopen(fd, "w") as f:
+                    f.write(text)
+            except OSError as e:                      # a full disk: no empty lock file left behind
+                self.path.unlink(missing_ok=True)
+                raise OSError(e.errno, e.strerror, str(self.path)) from None
             self.text = text
             return
 

@@ -14,6 +14,15 @@ def stat(pid):
     return fields[0], int(fields[2]), int(fields[19])
 
 
+def parent(pid):
+    """The parent pid of `pid`, None if it is gone."""
+    try:
+        text = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return int(text[text.rindex(")") + 2:].split()[1])
+
+
 def processes():
     """{pid: stat(pid)} of every process."""
     table = {int(n): stat(n) for n in os.listdir("/proc") if n.isdigit()}

@@ -4,12 +4,12 @@ A run is ended when it has run longer than runner.run_timeout_s (exit 124), or w
 heartbeat (<run folder>/heartbeat, touched by the child every yade_scripts.scene.BEAT_S of
 wall time from its scene loop) is older than runner.stall_timeout_s (exit 125): a stopped,
 hung or disk-starved child, or one whose run folder was deleted. Before the first beat the
-run's start counts as one (YADE's start-up included).
+run's start counts as one, with at least STARTUP_S for YADE's start-up.
 
 yade-batch runs its jobs in its own process group through a thread each (runs.runners.LocalRunner):
 BatchWatch finds each job's YADE by the table row in its environment (YADE_BATCH), ends an
 overdue one (its processes killed; yade-batch marks it failed and goes on), and ends yade-batch
-itself when a job thread died (a traceback in its log) or no job has run for stall_timeout_s.
+itself when a job thread died (a traceback in its log) or no job has run for that long.
 """
 import os
 import signal
@@ -23,6 +23,7 @@ from runs import proctable, procs
 from runs.tables import read_table
 
 EXIT_STALLED = 125            # exit code of a run ended for a heartbeat older than runner.stall_timeout_s
+STARTUP_S = 120.0             # [s] at least, before a run's first heartbeat and for yade-batch between jobs
 WHY = {procs.EXIT_TIMEOUT: "over runner.run_timeout_s", EXIT_STALLED: "heartbeat older than runner.stall_timeout_s"}
 
 
@@ -33,10 +34,13 @@ def say(line):
 
 @dataclass(frozen=True)
 class Limits:
-    """Wall-time limits [s] of one run: `run_s` in all, `stall_s` since its last heartbeat; None: no
-    limit (stall_s None for a child that writes no heartbeat: LIGGGHTS, the bare-YADE bench)."""
+    """Wall-time limits [s] of one run: `run_s` in all, `stall_s` between heartbeats, and until the
+    first heartbeat max(stall_s, startup_s) (YADE's start-up takes tens of seconds on a loaded
+    machine); None: no limit (stall_s None for a child that writes no heartbeat: LIGGGHTS, the
+    bare-YADE bench)."""
     run_s: float = None
     stall_s: float = None
+    startup_s: float = STARTUP_S
 
     @classmethod
     def of(cls, cfg, heartbeat=True):
@@ -49,9 +53,14 @@ class Limits:
         now = time.time() if now is None else now
         if self.run_s is not None and now - started > self.run_s:
             return procs.EXIT_TIMEOUT, f"running for {now - started:.0f} s, over runner.run_timeout_s = {self.run_s:g}"
-        quiet = now - max(started, last_beat(run_dir)) if run_dir is not None else 0.0
-        if self.stall_s is not None and quiet > self.stall_s:
-            return EXIT_STALLED, f"no heartbeat for {quiet:.0f} s, over runner.stall_timeout_s = {self.stall_s:g}"
+        if self.stall_s is None or run_dir is None:
+            return None
+        beat = last_beat(run_dir)
+        if beat >= started and now - beat > self.stall_s:
+            return EXIT_STALLED, f"no heartbeat for {now - beat:.0f} s, over runner.stall_timeout_s = {self.stall_s:g}"
+        if beat < started and now - started > max(self.stall_s, self.startup_s):
+            return EXIT_STALLED, (f"no heartbeat since its start {now - started:.0f} s ago, over "
+                                  f"max(runner.stall_timeout_s, {self.startup_s:g} s for YADE's start-up)")
         return None
 
 
@@ -98,15 +107,28 @@ class BatchWatch:
             ended = pid not in self.ended and self.limits.overdue(job.run_dir, proctable.started(ticks), now)
             if ended:
                 self.ended.add(pid)
-                os.kill(pid, signal.SIGKILL)          # a stopped process too; yade-batch marks the job failed
+                self.kill(pid, proc.pid)
                 note(job.run_dir / names.LOG, ended[1])
                 say(f"[runner] {job.name} ended: {ended[1]}; it counts as failed (retried while retries are left)")
         if self.thread_died():
             return 1, f"a yade-batch job thread died (traceback in {self.log_path}); its runs not finished are retried"
-        if self.limits.stall_s is not None and now - self.busy > self.limits.stall_s:
-            return 1, (f"yade-batch ran no job for {now - self.busy:.0f} s, over runner.stall_timeout_s = "
-                       f"{self.limits.stall_s:g} (a dead job thread, e.g. on a full disk); its runs not finished are retried")
+        idle = None if self.limits.stall_s is None else max(self.limits.stall_s, self.limits.startup_s)
+        if idle is not None and now - self.busy > idle:
+            return 1, (f"yade-batch ran no job for {now - self.busy:.0f} s, over max(runner.stall_timeout_s, "
+                       f"{self.limits.startup_s:g} s) (a dead job thread, e.g. on a full disk); its runs not finished "
+                       "are retried")
         return None
+
+    @staticmethod
+    def kill(pid, batch_pid):
+        """SIGKILL a job's YADE `pid` (a stopped one too) and the shell yade-batch runs it in, first (it
+        would write "Killed" over the note at its own offset in the log); yade-batch marks the job failed."""
+        shell = proctable.parent(pid)
+        for p in ([shell] if shell not in (None, batch_pid) else []) + [pid]:
+            try:
+                os.kill(p, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
 
     def thread_died(self):
         """yade-batch's log shows a traceback: a job thread that raised leaves its job running for ever."""

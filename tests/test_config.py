@@ -99,3 +99,20 @@ def test_crosscheck_refuses_a_rolling_model_liggghts_lacks(tmp_path, config_copy
     assert p.returncode == 2, p.stdout + p.stderr
     assert "numerics.rolling_model" in p.stderr and '"cdt" for a code-to-code check' in p.stderr, p.stderr
     assert not results.exists()
+
+
+@pytest.mark.parametrize("value, allowed", [("5.0", "a number in [10, inf]"), ('"soon"', "a number in [10, inf]"),
+                                            ("nan", "a number in [10, inf]")])
+def test_a_bad_stall_timeout_is_named(config_copy, value, allowed):
+    path = config_copy(("stall_timeout_s = 300.0", f"stall_timeout_s = {value}"))
+    p = study("--config", path, "check-config")
+    assert p.returncode == 2 and "runner.stall_timeout_s" in p.stderr and allowed in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("args", [["run", "--jobs", "-1"], ["run", "--jobs", "0"], ["validate", "--jobs", "-1"],
+                                  ["validate", "--jobs", "0"], ["calibrate", "--jobs", "0"],
+                                  ["rig-check", "--jobs", "-2"], ["auger-assumptions", "--jobs", "0"]])
+def test_jobs_below_one_is_named_and_runs_nothing(tmp_path, args):
+    p = study(*args, "--profile", "smoke", env={"STUDY_RESULTS": str(tmp_path)})
+    assert p.returncode == 2 and f"--jobs = {args[-1]}: allowed an integer >= 1" in p.stderr, p.stderr
+    assert "Traceback" not in p.stderr and not any(tmp_path.iterdir())

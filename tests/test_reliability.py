@@ -4,6 +4,7 @@ hash of values only, run_all.sh resume and interruption, and random kills then a
 import json
 import os
 import random
+import resource
 import shutil
 import signal
 import subprocess
@@ -93,6 +94,20 @@ def wait_for(cond, timeout=600):
 def yade_running(root):
     return any("yade" in Path(f"/proc/{p}/cmdline").read_bytes().decode(errors="replace") for p in pids_under(root)
                if Path(f"/proc/{p}").exists())
+
+
+def yade_jobs(root):
+    """{pid: run folder} of the YADE processes yade-batch runs for `root` (a job's stdout is its run's log)."""
+    found = {}
+    for pid in pids_under(root):
+        try:
+            env, cmd = (Path(f"/proc/{pid}/{f}").read_bytes() for f in ("environ", "cmdline"))
+            log = Path(os.readlink(f"/proc/{pid}/fd/1"))
+        except OSError:
+            continue
+        if b"YADE_BATCH=" in env and b"yade-batch" not in cmd and log.name == "log.txt":
+            found[pid] = log.parent
+    return found
 
 
 def test_sigkill_of_the_runner_alone_leaves_nothing_running_and_the_next_run_completes(tmp_path, config_copy):
@@ -218,24 +233,103 @@ def test_run_all_reruns_a_moved_run_and_passes_an_interruption_on(finished, tmp_
     assert len(pd.read_csv(root / "runs.csv")) == N_RUNS
 
 
+def mount_tmpfs(where, size="8m"):
+    """A small tmpfs at `where`; the mount error text when mounting is not allowed here (not root), else None."""
+    where.mkdir(parents=True, exist_ok=True)
+    p = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)], capture_output=True,
+                       text=True)
+    return p.stderr.strip() or "mount failed" if p.returncode else None
+
+
+def unmount(where):
+    """Kill what still runs under `where` (a failed test's leftovers), then unmount it."""
+    for pid in pids_under(where):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    subprocess.run(["umount", "-l", str(where)], check=True)
+
+
+def fill(disk):
+    """Fill the file system of `disk` up: a filler file written until ENOSPC; returns its path."""
+    path = disk / "filler"
+    fd = os.open(path, os.O_CREAT | os.O_WRONLY)
+    try:
+        while True:
+            os.write(fd, b"\0" * 65536)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+    return path
+
+
+def stopped_child_ended(root, proc, timeout):
+    """SIGSTOP a YADE process of the runner `proc`; True once it is gone within `timeout` [s] (the runner
+    ended it: no heartbeat), False when the runner ended first."""
+    wait_for(lambda: proc.poll() is not None or yade_jobs(root), 300)
+    deadline = time.time() + 60                      # one that has started up (its first heartbeat written)
+    while time.time() < deadline and proc.poll() is None and not any(
+            (run / "heartbeat").is_file() for run in yade_jobs(root).values()):
+        time.sleep(0.2)
+    jobs = yade_jobs(root)
+    pids = sorted(jobs, key=lambda p: not (jobs[p] / "heartbeat").is_file())
+    if not pids:
+        return proc.poll() is not None
+    os.kill(pids[0], signal.SIGSTOP)
+    deadline = time.time() + timeout
+    while time.time() < deadline and pids[0] in pids_under(root):
+        time.sleep(0.5)
+    try:
+        os.kill(pids[0], signal.SIGKILL)             # a test that failed leaves nothing stopped
+        return False
+    except ProcessLookupError:
+        return True
+
+
 def test_random_kills_then_resume(tmp_path, config_copy):
-    """Kill the runner (SIGKILL or SIGINT, its own PID) at random times, then let it finish: every
-    run counted once, each by the process started for it, nothing left running."""
-    env, root = small_study(tmp_path, config_copy)
-    rng = random.Random(7)
-    for _ in range(3):
-        proc = start_run(env)
-        time.sleep(rng.uniform(2.0, 15.0))
-        os.kill(proc.pid, rng.choice([signal.SIGKILL, signal.SIGINT]))
-        proc.wait(timeout=120)
-    p = study("run", "--profile", "smoke", env=env)
-    assert p.returncode == 0, p.stdout + p.stderr
-    assert study("collect", "--profile", "smoke", env=env).returncode == 0
-    runs = pd.read_csv(root / "runs.csv")
-    assert len(runs) == N_RUNS and runs.run_id.is_unique
-    for run in root.glob("runs/*"):
-        params, result = (json.loads((run / f).read_text()) for f in ("params.json", "result.json"))
-        assert result["run_token"] == params["run_token"]
-        assert (run / "log.txt").read_text().count("RESULT {") == 1     # one process wrote this run folder
-    time.sleep(1.0)
-    assert not pids_under(root)
+    """Kill the runner (SIGKILL or SIGINT, its own PID), stop one of its YADE children (SIGSTOP: ended
+    after runner.stall_timeout_s) and fill its results disk up (a small tmpfs, else `ulimit -f 0` of the
+    runner: it ends with one line, no traceback), in random order at random times, then let it finish:
+    every run counted once, each by the process started for it, nothing left running."""
+    disk = tmp_path / "disk"
+    no_mount = mount_tmpfs(disk)
+    try:
+        env, root = small_study(disk, config_copy, ("stall_timeout_s = 300.0", "stall_timeout_s = 20.0"))
+        rng = random.Random(7)
+        kinds = [signal.SIGKILL, signal.SIGINT, signal.SIGSTOP, "full disk"]
+        rng.shuffle(kinds)
+        for kind in kinds:
+            proc = start_run(env)
+            time.sleep(rng.uniform(2.0, 15.0))
+            if kind == signal.SIGSTOP:
+                assert stopped_child_ended(root, proc, 120), "a stopped YADE child was not ended"
+                os.kill(proc.pid, signal.SIGINT)
+            elif kind == "full disk":
+                if no_mount:
+                    os.prlimit(proc.pid, resource.RLIMIT_FSIZE, (0, 0))     # ulimit -f 0: no file may grow
+                else:
+                    filler = fill(disk)
+                out, _ = proc.communicate(timeout=600)
+                assert proc.returncode in (0, 1) and "Traceback" not in out, out
+                if not no_mount:
+                    filler.unlink()
+            else:
+                os.kill(proc.pid, kind)
+            proc.wait(timeout=120)
+        p = study("run", "--profile", "smoke", env=env)
+        assert p.returncode == 0, p.stdout + p.stderr
+        assert study("collect", "--profile", "smoke", env=env).returncode == 0
+        runs = pd.read_csv(root / "runs.csv")
+        assert len(runs) == N_RUNS and runs.run_id.is_unique
+        for run in root.glob("runs/*"):
+            params, result = (json.loads((run / f).read_text()) for f in ("params.json", "result.json"))
+            assert result["run_token"] == params["run_token"]
+            assert (run / "log.txt").read_text().count("RESULT {") == 1     # one process wrote this run folder
+        assert not list((root / ".runner").glob("*.tmp"))
+        time.sleep(1.0)
+        assert not pids_under(root)
+    finally:
+        if not no_mount:
+            unmount(disk)

@@ -10,25 +10,10 @@ from pathlib import Path
 import pytest
 
 from conftest import ROOT
-from test_reliability import N_RUNS, pids_under, results, small_study, start_run, wait_for
+from test_reliability import N_RUNS, pids_under, results, small_study, start_run, wait_for, yade_jobs
 
 STALL_S = 20.0
 STALL = ("stall_timeout_s = 300.0", f"stall_timeout_s = {STALL_S}")     # [runner]; the shipped value is minutes
-
-
-def yade_jobs(root):
-    """{pid: run folder} of the YADE processes yade-batch runs for `root` (a job's stdout is its run's log)."""
-    found = {}
-    for pid in pids_under(root):
-        try:
-            env = Path(f"/proc/{pid}/environ").read_bytes()
-            log = Path(os.readlink(f"/proc/{pid}/fd/1"))
-        except OSError:
-            continue
-        if b"YADE_BATCH=" in env and b"yade-batch" not in Path(f"/proc/{pid}/cmdline").read_bytes() \
-                and log.name == "log.txt" and log.parent.parent == root / "runs":
-            found[pid] = log.parent
-    return found
 
 
 def gone(pid):
@@ -60,10 +45,22 @@ def runner():
             proc.wait(timeout=60)
 
 
+def beating(jobs, patience=60.0):
+    """The first of the YADE jobs `jobs()` ({pid: run folder}) whose run has a heartbeat (one started
+    up), else after `patience` [s] the first one: (pid, run folder)."""
+    deadline = time.time() + patience
+    while True:
+        found = jobs()
+        ready = [(p, r) for p, r in found.items() if (r / "heartbeat").is_file()]
+        if ready or (found and time.time() > deadline):
+            return (ready or list(found.items()))[0]
+        assert time.time() < deadline + 600, "no YADE job started"
+        time.sleep(0.2)
+
+
 def stop_a_child(root, stopped):
-    """SIGSTOP the first YADE job seen; returns its run folder."""
-    wait_for(lambda: yade_jobs(root), 600)
-    pid, run = next(iter(yade_jobs(root).items()))
+    """SIGSTOP a YADE job of `root` that has started up (beating); returns (its pid, its run folder)."""
+    pid, run = beating(lambda: yade_jobs(root))
     os.kill(pid, signal.SIGSTOP)
     stopped.append(pid)
     return pid, run
@@ -78,7 +75,7 @@ def test_a_stopped_child_is_ended_after_stall_timeout_s_and_retried(tmp_path, co
     assert proc.returncode == 0, out
     assert f"[runner] {run.name} ended: no heartbeat for" in out and f"runner.stall_timeout_s = {STALL_S:g}" in out
     assert f"retry 1/1: {run.name}" in out and gone(pid)
-    assert "KILLED by the runner: no heartbeat" in (run / "log.attempt1.txt").read_text()
+    assert "KILLED by the runner: no heartbeat" in (run / "log.attempt1.txt").read_text()   # kept, with why
     assert len(results(root)) == N_RUNS and (run / "heartbeat").is_file()
 
 
@@ -119,12 +116,17 @@ def run_sh(tmp_path, script, limits):
 def test_start_ends_a_silent_child_and_spares_a_beating_one(tmp_path, capsys):
     from runs.watch import EXIT_STALLED, Limits
     t0 = time.monotonic()
-    assert run_sh(tmp_path, "sleep 60", Limits(None, 1.0)) == EXIT_STALLED
+    assert run_sh(tmp_path, "touch heartbeat; sleep 60", Limits(None, 1.0)) == EXIT_STALLED
     assert time.monotonic() - t0 < 10
     assert "KILLED by the runner: no heartbeat for" in (tmp_path / "log.txt").read_text()
     assert f"[runner] {tmp_path} ended: no heartbeat" in capsys.readouterr().out
-    beating = "for i in 1 2 3 4 5 6 7 8; do touch heartbeat; sleep 0.5; done"     # 4 s, beats every 0.5 s
-    assert run_sh(tmp_path, beating, Limits(None, 1.5)) == 0
+    beats = "for i in 1 2 3 4 5 6 7 8; do touch heartbeat; sleep 0.5; done"     # 4 s, beats every 0.5 s
+    assert run_sh(tmp_path, beats, Limits(None, 1.5)) == 0
+    (tmp_path / "heartbeat").unlink()                 # (runs.folder.prepare removes it before each attempt)
+    t0 = time.monotonic()
+    assert run_sh(tmp_path, "sleep 3; touch heartbeat; sleep 0.5", Limits(None, 1.0, startup_s=5.0)) == 0
+    assert run_sh(tmp_path, "sleep 60", Limits(None, 1.0, startup_s=2.0)) == EXIT_STALLED   # never beats
+    assert "no heartbeat since its start" in (tmp_path / "log.txt").read_text() and time.monotonic() - t0 < 20
 
 
 def test_start_ends_a_stopped_child_after_the_run_timeout(tmp_path):
@@ -143,8 +145,7 @@ def test_run_one_keeps_the_stall_rule(tmp_path, config_copy):
     proc = subprocess.Popen([str(ROOT / "study"), "run-one", "bucket", "--profile", "smoke", "--out", str(out)],
                             env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        wait_for(lambda: [p for p in pids_under(out) if b"yade" in Path(f"/proc/{p}/cmdline").read_bytes()], 120)
-        pid = next(p for p in pids_under(out) if b"yade" in Path(f"/proc/{p}/cmdline").read_bytes())
+        pid, _ = beating(lambda: {p: out for p in pids_under(out) if b"yade" in Path(f"/proc/{p}/cmdline").read_bytes()})
         os.kill(pid, signal.SIGSTOP)
         stdout, stderr = proc.communicate(timeout=120)
     finally:
