@@ -16,6 +16,7 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT, study
+from test_procs import group
 from test_reliability import N_RUNS, pids_under, small_study, start_run, wait_for
 
 
@@ -31,18 +32,6 @@ def answers(port):
         return True
     except OSError:
         return False
-
-
-def alive(pgid):
-    """The process group `pgid` still has a running (non-zombie) member."""
-    for d in Path("/proc").iterdir():
-        try:
-            fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            return True
-    return False
 
 
 @pytest.fixture
@@ -74,17 +63,17 @@ def cluster(tmp_path):
         except ProcessLookupError:
             pass
         p.wait(timeout=30)
-    assert not any(alive(p.pid) for p in started)
+    assert not any(group(p.pid) for p in started)
 
 
 def worker_of(pid, workers):
     """The worker whose process group holds the parent of YADE process `pid`, or None."""
     try:
         ppid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
-        group = os.getpgid(ppid)
+        pgid = os.getpgid(ppid)
     except (OSError, ValueError):
         return None
-    return next((name for name, p in workers.items() if p.pid == group), None)
+    return next((name for name, p in workers.items() if p.pid == pgid), None)
 
 
 def test_a_study_on_a_two_worker_cluster_survives_a_lost_worker(tmp_path, config_copy, cluster):

@@ -265,27 +265,38 @@ def fill(disk):
     return path
 
 
+def ours(pid, runner):
+    """Process `pid` descends from process `runner`."""
+    while pid > 1:
+        try:
+            pid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        except OSError:
+            return False
+        if pid == runner:
+            return True
+    return False
+
+
 def stopped_child_ended(root, proc, timeout):
     """SIGSTOP a YADE process of the runner `proc`; True once it is gone within `timeout` [s] (the runner
     ended it: no heartbeat), False when the runner ended first."""
-    wait_for(lambda: proc.poll() is not None or yade_jobs(root), 300)
+    wait_for(lambda: proc.poll() is not None or any(ours(p, proc.pid) for p in yade_jobs(root)), 300)
     deadline = time.time() + 60                      # one that has started up (its first heartbeat written)
     while time.time() < deadline and proc.poll() is None and not any(
-            (run / "heartbeat").is_file() for run in yade_jobs(root).values()):
+            (run / "heartbeat").is_file() for p, run in yade_jobs(root).items() if ours(p, proc.pid)):
         time.sleep(0.2)
-    jobs = yade_jobs(root)
+    jobs = {p: run for p, run in yade_jobs(root).items() if ours(p, proc.pid)}     # not a dead runner's leftover
     pids = sorted(jobs, key=lambda p: not (jobs[p] / "heartbeat").is_file())
     if not pids:
         return proc.poll() is not None
     os.kill(pids[0], signal.SIGSTOP)
     deadline = time.time() + timeout
-    while time.time() < deadline and pids[0] in pids_under(root):
+    while time.time() < deadline and pids[0] in pids_under(root):     # (a zombie is gone)
         time.sleep(0.5)
-    try:
-        os.kill(pids[0], signal.SIGKILL)             # a test that failed leaves nothing stopped
-        return False
-    except ProcessLookupError:
+    if pids[0] not in pids_under(root):
         return True
+    os.kill(pids[0], signal.SIGKILL)                 # a test that failed leaves nothing stopped
+    return False
 
 
 def test_random_kills_then_resume(tmp_path, config_copy):
@@ -304,7 +315,7 @@ def test_random_kills_then_resume(tmp_path, config_copy):
             proc = start_run(env)
             time.sleep(rng.uniform(2.0, 15.0))
             if kind == signal.SIGSTOP:
-                assert stopped_child_ended(root, proc, 120), "a stopped YADE child was not ended"
+                assert stopped_child_ended(root, proc, 300), "a stopped YADE child was not ended"   # start-up: 120 s
                 os.kill(proc.pid, signal.SIGINT)
             elif kind == "full disk":
                 if no_mount:
