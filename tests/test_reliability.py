@@ -307,7 +307,7 @@ def test_random_kills_then_resume(tmp_path, config_copy):
     disk = tmp_path / "disk"
     no_mount = mount_tmpfs(disk)
     try:
-        env, root = small_study(disk, config_copy, ("stall_timeout_s = 300.0", "stall_timeout_s = 20.0"))
+        env, root = small_study(disk, config_copy, ("stall_timeout_s = 300.0", "stall_timeout_s = 60.0"))
         rng = random.Random(7)
         kinds = [signal.SIGKILL, signal.SIGINT, signal.SIGSTOP, "full disk"]
         rng.shuffle(kinds)

@@ -12,7 +12,7 @@ import pytest
 from conftest import ROOT
 from test_reliability import N_RUNS, pids_under, results, small_study, start_run, wait_for, yade_jobs
 
-STALL_S = 20.0
+STALL_S = 60.0                 # [s]: healthy runs went > 20 s without a beat at load 20 on 2 cores
 STALL = ("stall_timeout_s = 300.0", f"stall_timeout_s = {STALL_S}")     # [runner]; the shipped value is minutes
 
 
