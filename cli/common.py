@@ -72,9 +72,10 @@ def owned(root, command):
 def make_runner(cfg, args):
     """The runner of --backend (local yade-batch or Dask) with --jobs workers and, for Dask, --scheduler."""
     from runs import runners
+    from runs.watch import Limits
     if args.backend == "dask":
-        return runners.DaskRunner(args.jobs, cfg["runner"]["run_timeout_s"], args.scheduler)
-    return runners.LocalRunner(args.jobs)
+        return runners.DaskRunner(args.jobs, Limits.of(cfg), args.scheduler)
+    return runners.LocalRunner(args.jobs, Limits.of(cfg))
 
 def check_shape_and_seeds(cfg, args, seeds=True):
     """Bad-input errors for --shape (a clump template) and --seeds (2 or more, >= 0)."""

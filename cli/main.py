@@ -8,7 +8,7 @@ from pathlib import Path
 
 from cli import calibration, export, pipeline, side, tools
 from cli.common import EXIT_BAD_INPUT
-from core import config, names
+from core import config, layout, names
 from core.schema import ConfigError
 
 INTERRUPTED = "the runs in flight are stopped and not counted"
@@ -45,6 +45,9 @@ def main(argv=None):
     from runs.launch import RunFailed
     from runs.lock import LockHeld
     try:
+        layout.check_paths(getattr(args, "out", None))
+        if getattr(args, "jobs", None) is not None and args.jobs < 1:
+            raise ConfigError("--jobs", args.jobs, "an integer >= 1 (runs at a time)")
         cfg = config.load()
         return args.func(cfg, args)
     except KeyboardInterrupt:
@@ -62,4 +65,8 @@ def main(argv=None):
         return EXIT_BAD_INPUT
     except RunFailed as e:
         print(f"study {args.cmd}: {e}", file=sys.stderr)
+        return 1
+    except OSError as e:          # a full or read-only disk, an unreachable scheduler: one line, no traceback
+        where = "" if e.filename else f" (in {layout.results_dir(getattr(args, 'profile', ''))})"
+        print(f"study {args.cmd}: {e}{where}", file=sys.stderr)
         return 1

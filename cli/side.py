@@ -11,10 +11,11 @@ def run_checked(cfg, root, jobs_n, label):
     """Run the tables under `root` (a side study: fill-bias, rig-check) under its lock; returns
     (jobs, failed jobs)."""
     from runs import runners
+    from runs.watch import Limits
     jobs = runners.load_jobs(root)
     runners.check_rows(cfg, jobs)
     with owned(root, f"./study {label}"):
-        return jobs, runners.run_design(cfg, jobs, runners.LocalRunner(jobs_n), cfg["runner"]["retries"])
+        return jobs, runners.run_design(cfg, jobs, runners.LocalRunner(jobs_n, Limits.of(cfg)), cfg["runner"]["retries"])
 
 def side_study(cfg, args, study, label):
     """Write a side study's tables under results/<profile>/<label> (study: doe.fill_bias or
@@ -56,8 +57,9 @@ def cmd_rig_check(cfg, args):
 def run_named(cfg, root, docs, jobs, label):
     """run_many of `docs` under `root`, locked as `./study <label>`; {name: exit code}."""
     from runs.launch import run_many
+    from runs.watch import Limits
     with owned(root, f"./study {label}"):
-        return run_many(docs, root, cfg["runner"]["run_timeout_s"], root, jobs or os.cpu_count() or 1, label,
+        return run_many(docs, root, Limits.of(cfg), root, jobs or os.cpu_count() or 1, label,
                         log=lambda m: print(m, flush=True))
 
 def cmd_auger_assumptions(cfg, args):

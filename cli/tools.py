@@ -39,6 +39,7 @@ def cmd_run_one(cfg, args):
     from core.params import child_input
     from runs import folder, procs
     from runs.launch import run_one
+    from runs.watch import Limits
     out = folder.check_out(args.out, args.force)
     explicit = parse_sets(args.set)
     explicit["profile"] = args.profile
@@ -52,7 +53,7 @@ def cmd_run_one(cfg, args):
                 raise ConfigError(key, explicit[key], what)
     doc = child_input(cfg, args.rig, explicit, out.name)          # a bad parameter stops here, nothing written
     with procs.Children(out):
-        rc = run_one(doc, out, cfg["runner"]["run_timeout_s"])
+        rc = run_one(doc, out, Limits.of(cfg))
     why = folder.problem(out)
     if rc != 0 or why:
         print(f"run-one {args.rig} FAILED (exit {rc}{'; ' + why if why else ''}); log: {out / names.LOG}",

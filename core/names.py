@@ -30,4 +30,5 @@ PROFILE_CSV = "profile.csv"   # bucket height profile
 FILL_NPZ = "fill.npz"         # a save_fill run's settled bed
 STREAM_NPZ = "stream.npz"     # an auger run's recorded outlet stream (keep_pile = "stream")
 CHECKPOINT_NPZ = "checkpoint.npz"   # a pile run's latest checkpoint (it resumes from it)
-RUN_FILES = (RESULT, RESULT_NAN, PARAMS)   # removed before a (re-)run so no stale result survives
+HEARTBEAT = "heartbeat"     # touched by the child every few seconds of wall time (runs.watch: the stall rule)
+RUN_FILES = (RESULT, RESULT_NAN, PARAMS, HEARTBEAT)   # removed before a (re-)run so no stale result survives

@@ -18,6 +18,7 @@ from doe.calibrate import RESPONSE, check_tag, run_name, targets
 from doe.density import profile_density
 from postproc.validation import speeds
 from runs.launch import run_many
+from runs.watch import Limits
 
 SEQUENTIAL_RULE = ("the point of the set check (points drawn from the calibrated set, run at fresh seeds) whose "
                    "measured angles lie nearest both lab targets: the smallest largest |measured - lab| / "
@@ -64,5 +65,5 @@ def run_all(cfg, root, specs, jobs=1, log=print):
     returns {name: exit code}."""
     docs = {name: child_input(cfg, rig, explicit, name) for name, (rig, explicit) in specs.items()}
     order = sorted(docs, key=lambda n: docs[n]["rig"] != "auger")
-    return run_many({n: docs[n] for n in order}, Path(root) / layout.VALIDATION, cfg["runner"]["run_timeout_s"],
+    return run_many({n: docs[n] for n in order}, Path(root) / layout.VALIDATION, Limits.of(cfg),
                     root, jobs, "validate", log)
