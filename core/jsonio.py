@@ -1,16 +1,14 @@
 """JSON files of a run or a results folder: atomic writes, NaN checks."""
 import json
 import math
-import os
 from pathlib import Path
+
+from core import atomic
 
 
 def write_json(path, obj):
-    """Write `obj` as JSON via a temporary file and rename, so readers never see half a file."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=1, default=_plain) + "\n")
-    os.replace(tmp, path)
+    """Write `obj` as JSON via a file of this process beside it and a rename (core.atomic), so readers never see half a file."""
+    atomic.write_text(path, json.dumps(obj, indent=1, default=_plain) + "\n")
 
 
 def _plain(x):

@@ -11,6 +11,7 @@ Files written to results/<profile>/analysis/:
   metamodels.json  {shape: {test: MetaModel.to_dict()}}
   optimum.json     best shape's desirability optimum (and its inputs)
   desirability_samples.csv, profiles.csv   for Fig. 9
+  made_from.json   {"runs.csv": sha256} of the runs.csv analysed (core.provenance)
 Optimum: Derringer-Suich desirability (minimise both MSEs, geometric mean)
 over n_random seeded points through the best shape's two meta-models. If
 neither meta-model selected a term (too few or too noisy runs), the data do
@@ -18,12 +19,13 @@ not identify an optimum: the design point with the best desirability of the
 observed MSEs is reported instead, and optimum.json says so ('method').
 Shape rule: see `shape_rule` (scales and tie from config [analysis]).
 """
+import shutil
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from core import jsonio, lab, layout, names, result_schema
+from core import atomic, jsonio, lab, layout, names, provenance, result_schema
 from core.config import data_path
 from core.names import FACTORS, TESTS
 from postproc import calibration, desirability, mse, stepwise
@@ -118,12 +120,24 @@ def best_observed(errors):
 
 
 def analyze(cfg, root):
-    """Run the whole analysis for a results folder; returns the summary dict written to optimum.json."""
+    """Run the whole analysis for a results folder; returns the summary dict written to optimum.json.
+    The files are written into a folder aside, with made_from.json (the sha256 of the runs.csv they
+    come from), and swapped in whole: a crash leaves the previous analysis/ as it was."""
     root = Path(root)
-    runs = pd.read_csv(root / "runs.csv")
-    out = root / "analysis"
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "optimum.json").unlink(missing_ok=True)      # validate must not use an optimum of an older analysis
+    made_from = provenance.record(root, [layout.RUNS_CSV])
+    runs = pd.read_csv(root / layout.RUNS_CSV)
+    out = atomic.aside(root / layout.ANALYSIS)
+    try:
+        summary, shapes, models = _analyze(cfg, root, runs, out)
+        jsonio.write_json(out / provenance.RECORD, made_from)
+        atomic.swap_dir(out, root / layout.ANALYSIS)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+    return summary, shapes, models
+
+
+def _analyze(cfg, root, runs, out):
+    """analyze() writing into the folder `out`."""
     errors = run_errors(cfg, root, runs)
     errors.to_csv(out / "mse.csv", index=False)
     design = errors[~calibration.is_replicate(errors["point"])]   # the paper's method: the design points only

@@ -8,7 +8,8 @@ The family with the lowest CV RMSE (within 5 %, the simplest first: postproc.sur
 is used for everything that follows, with the model discrepancy its out-of-fold errors show
 added to its sd (surrogates.discrepancy_sd). Files in results/<profile>/analysis/: noise.csv,
 surrogates.csv, calibrated_set.csv (a sample of the set), calibrated_factors.csv, sobol.csv,
-pareto.csv and calibration.json (all of it, for the report and summary.json).
+pareto.csv and calibration.json (all of it, for the report and summary.json). Replicates that agree
+exactly (sd 0) add no seed noise anywhere, and cv_rmse_over_noise_sd is then null.
 """
 import numpy as np
 import pandas as pd
@@ -97,6 +98,12 @@ def surrogate_choice(cfg, data, sd, bounds, responses=tuple(RESPONSES)):
     return chosen, comparison
 
 
+def over_noise(value, sd):
+    """value / sd, None when the replicate sd is 0 (replicates that agree exactly: no seed noise to
+    measure against) or nan (no replicates)."""
+    return float(value / sd) if np.isfinite(sd) and sd > 0 else None
+
+
 def finite_sd(sd):
     """{response: sd, 0 where nan} (no replicates: no seed noise to add)."""
     return {r: (v if np.isfinite(v) else 0.0) for r, v in sd.items()}
@@ -139,7 +146,7 @@ def calibrate(cfg, errors, shape, bounds, references=()):
         "shape": int(shape),
         "noise": {r: {"sd": sd[r], "n": int(data[r][2].sum())} for r in RESPONSES},
         "surrogates": {row.response: {"family": row.family, "cv_rmse": row.cv_rmse,
-                                      "cv_rmse_over_noise_sd": row.cv_rmse / sd[row.response],
+                                      "cv_rmse_over_noise_sd": over_noise(row.cv_rmse, sd[row.response]),
                                       "cv_z_rms": row.cv_z_rms, "cv_within_2sd": row.cv_within_2sd,
                                       "discrepancy_sd": chosen[row.response].discrepancy_sd}
                        for row in best.itertuples()},
