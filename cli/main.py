@@ -99,7 +99,8 @@ def cmd_run_one(cfg, args):
 def cmd_design(cfg, args):
     from doe import cost, design
     root = layout.results_dir(args.profile)
-    dsg, tables = design.write(cfg, args.profile, root)
+    with owned(root, "./study design"):
+        dsg, tables = design.write(cfg, args.profile, root)
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
     reps = config.replicates(cfg, args.profile)
@@ -175,10 +176,7 @@ def cmd_run(cfg, args):
     from runs import runners
     root = layout.results_dir(args.profile)
     jobs = load_jobs(root)
-    if not jobs:
-        raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
-    runners.check_rows(cfg, jobs)                      # values in range first, then the match with design.csv
-    design.check_tables(cfg, args.profile, root, jobs)
+    design.check_study(cfg, args.profile, root, jobs)
     runner = make_runner(cfg, args)
     try:
         with owned(root, "./study run"):
@@ -198,9 +196,10 @@ def cmd_run(cfg, args):
 
 
 def cmd_collect(cfg, args):
-    from doe import collect
+    from doe import collect, design
     root = layout.results_dir(args.profile)
     jobs = load_jobs(root)
+    design.check_study(cfg, args.profile, root, jobs)
     runs, missing = collect.collect(cfg, jobs)
     if missing and not args.allow_missing:
         runs_n = sum(not j.is_fill for j in jobs)
@@ -208,12 +207,12 @@ def cmd_collect(cfg, args):
               + (" ..." if len(missing) > 10 else "") + "\n  run ./study run first (or --allow-missing)",
               file=sys.stderr)
         return 1
-    tmp = root / "runs.csv.tmp"
-    runs.to_csv(tmp, index=False)
-    tmp.replace(root / layout.RUNS_CSV)
     costs = collect.cost_table(runs, collect.fill_cpu_hours(cfg, jobs))
-    costs.to_csv(root / "cost.csv", index=False)
+    collect.write(root, runs, costs)
     print(f"collect: {len(runs)} runs -> {root / 'runs.csv'}")
+    if collect.fallbacks(runs):
+        print("collect: anchor runs with sides that fell back to the default angle (left out of their aor_deg "
+              "and MSE; aor_sides_measured): " + ", ".join(collect.fallbacks(runs)))
     print(costs.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     return 0
 
@@ -239,9 +238,10 @@ def cmd_analyze(cfg, args):
 def cmd_validate(cfg, args):
     from bench.crosscheck_runs import validation_twins
     from doe import validate
-    from postproc import validation
+    from postproc import freshness, validation
     root = layout.results_dir(args.profile)
     need(root / layout.ANALYSIS / "optimum.json", args.profile, "analyze")
+    freshness.check_analysis(root)
     opt = read_json(root / layout.ANALYSIS / "optimum.json")
     specs = validate.run_specs(cfg, args.profile, opt["optimum"], opt["best_shape"], cfg["doe"]["seed"], root)
     jobs, log = args.jobs or os.cpu_count() or 1, (lambda m: print(m, flush=True))
@@ -271,9 +271,11 @@ def cmd_validate(cfg, args):
 
 
 def cmd_report(cfg, args):
+    from postproc.freshness import check_report_inputs
     from postproc.report import build_report
     root = layout.results_dir(args.profile)
     need(root / layout.RUNS_CSV, args.profile, "collect")
+    check_report_inputs(root)
     print(f"report: {build_report(cfg, root)}")
     return 0
 

@@ -35,6 +35,11 @@ def sha256(path):
     return hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
 
 
+def text_sha256(text):
+    """Hex sha256 of `text` as write_text stores it (UTF-8): the sha256 of that file."""
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 def _alive(pid):
     try:
         os.kill(pid, 0)

@@ -14,6 +14,8 @@ CALIBRATE = "calibrate"      # ./study calibrate: its batch/, runs/, rounds.csv,
 LOGS = "logs"
 RUNS_CSV = "runs.csv"
 DESIGN_CSV = "design.csv"
+COST_CSV = "cost.csv"
+COST_RECORD = "cost.made_from.json"  # {"runs.csv": sha256} of the runs.csv cost.csv was made from (core.provenance)
 COST_ESTIMATE = "cost_estimate.json"   # ./study design's estimate, the paper-scale calibration both ways
 REFERENCE_DIR = ROOT / "reference"   # tracked paper-size reference runs, <rig>_<point>_s<shape>/ (reference/README.md)
 

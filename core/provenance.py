@@ -7,8 +7,18 @@ key). stale() compares a record with the files of now and names the step to run 
 from pathlib import Path
 
 from core.atomic import sha256
+from core.schema import ConfigError
 
 RECORD = "made_from.json"
+
+
+class Stale(ConfigError):
+    """A derived file made from other inputs than those of now (bad input, exit 2): the message
+    names the step to run again."""
+
+    def __init__(self, message):
+        ValueError.__init__(self, message)
+        self.key, self.value, self.allowed = None, None, message
 
 
 def record(root, rels):

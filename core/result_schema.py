@@ -6,7 +6,12 @@ and "density" (yade_scripts/density.py: the bucket's loose fill only); each is a
 finite number; bool is not one), INT, STR, BOOL, DICT (any object), LIST(kind),
 MAP(kind) (an object with values of kind), OPTIONAL(kind) (kind or null), RECORD({...}).
 A key may be null only where the schema says OPTIONAL. Keys a schema does not name are
-allowed; NaN or infinity is not, anywhere. Standard library only (the bottom layer).
+allowed; NaN or infinity is not, anywhere. Physical ranges: ANGLE (an angle of repose in
+[0, 90] deg), NONNEG (MSEs, masses, heights >= 0), SIDES (one value per anchor side, 4); and
+RULES across keys: a bucket angle only with kernels discharged, an anchor result with at least
+one side measured. An anchor side whose fit fell back to the default angle 0 (method 'flat':
+fewer than 2 cells of grain, postproc.angles.slope_angle) is not an angle: measured_sides() leaves
+it out. Standard library only (the bottom layer).
 """
 import json
 import math
@@ -63,6 +68,10 @@ INT = Kind("an integer", lambda v: isinstance(v, int) and not isinstance(v, bool
 STR = Kind("a string", lambda v: isinstance(v, str))
 BOOL = Kind("true or false", lambda v: isinstance(v, bool))
 DICT = Kind("an object", lambda v: isinstance(v, dict), ANY.parts)
+ANGLE = Kind("an angle in [0, 90] deg", lambda v: _number(v) and 0.0 <= v <= 90.0)
+NONNEG = Kind("a finite number >= 0", lambda v: _number(v) and v >= 0.0)
+N_SIDES = 4                   # anchor sides (postproc.angles.SIDES; [lab] anchor_positions)
+FALLBACK = "flat"             # the method of a side fit that fell back to the default angle 0
 
 
 def LIST(kind):
@@ -71,6 +80,11 @@ def LIST(kind):
 
 def MAP(kind):
     return Kind("an object", lambda v: isinstance(v, dict), _inside(lambda k: kind))
+
+
+def SIDES(kind):
+    return Kind(f"a list of {N_SIDES} items (one per anchor side)", lambda v: isinstance(v, list) and len(v) == N_SIDES,
+                _inside(lambda k: kind))
 
 
 def OPTIONAL(kind):
@@ -90,7 +104,7 @@ def RECORD(schema):
 NUMLIST = LIST(NUM)
 RUN = {"sim_time_s": NUM, "steps": INT, "cpu_s": NUM, "wall_s": NUM, "scale": DICT, "profile": STR, "shape": INT,
        "derived": DICT, "versions": DICT, "run_token": STR}                     # scene.Run.finish
-FILL = {"fill_mass_kg": NUM, "fill_height_mm": NUM, "fill_bulk_density_kg_m3": NUM, "fill_stopped_by": STR,
+FILL = {"fill_mass_kg": NONNEG, "fill_height_mm": NONNEG, "fill_bulk_density_kg_m3": NONNEG, "fill_stopped_by": STR,
         "fill_sim_time_s": NUM, "n_clumps_filled": INT}                         # bucket/anchor loose fill
 _RIGS = {
     "drop": {"target": STR, "pair": STR, "restitution": NUM, "restitution_velocity": NUM,
@@ -103,26 +117,44 @@ _RIGS = {
              "levers_mm": NUMLIST, "contact_loads_n": NUMLIST, "com_to_line_mm": NUM},   # None: mu_r = 0, never stops
     "slide": {"target": STR, "incline_deg": NUM, "mu_s": NUM, "friction_angle_deg": NUM, "displacement_mm": NUM,
               "slid": BOOL, "accel_m_s2": NUM, "accel_predicted_m_s2": NUM, "spin_rad_s": NUM},
-    "bucket": {"aor_deg": NUM, "aor_fit_r2": NUM, "aor_fit_method": STR, "aor_plateau_cells": INT,
+    "bucket": {"aor_deg": ANGLE, "aor_fit_r2": NUM, "aor_fit_method": STR, "aor_plateau_cells": INT,
                "flank_cells": INT, "flank_len_kernels": NUM, "flank_too_short": BOOL, "flank_reason": OPTIONAL(STR),
-               "mse_mm2": NUM, "profile_x_mm": NUMLIST, "profile_h_mm": NUMLIST, "profile_lab_mm": NUMLIST,
-               "n_clumps": INT, "mass_in_box_kg": NUM, "mass_discharged_kg": NUM, "discharge_stopped_by": STR,
+               "mse_mm2": NONNEG, "profile_x_mm": NUMLIST, "profile_h_mm": LIST(NONNEG), "profile_lab_mm": NUMLIST,
+               "n_clumps": INT, "mass_in_box_kg": NONNEG, "mass_discharged_kg": NONNEG, "discharge_stopped_by": STR,
                "discharge_sim_time_s": NUM, "discharge_series": LIST(NUMLIST), **FILL},
-    "anchor": {"aor_deg": NUM, "aor_positions_deg": NUMLIST, "aor_fit_methods": LIST(STR), "mse_deg2": NUM,
+    "anchor": {"aor_deg": ANGLE, "aor_positions_deg": SIDES(ANGLE), "aor_fit_methods": SIDES(STR), "mse_deg2": NONNEG,
                "saturated": BOOL, "saturation_reason": OPTIONAL(STR), "apex_height_mm": NUM, "available_mm": NUM,
                "flank_len_kernels": NUM,
-               "heap_mass_kg": NUM, "n_clumps": INT, "lift_sim_time_s": NUM, "lift_ended_by": STR,
+               "heap_mass_kg": NONNEG, "n_clumps": INT, "lift_sim_time_s": NUM, "lift_ended_by": STR,
                "heap_free_s": OPTIONAL(NUM), "heap_stopped_by": STR, **FILL},
     "auger": {"rpm": NUM, "mass_flow_kg_s": NUM, "mass_flow_r2": NUM, "fit_window_s": NUMLIST, "fit_method": STR,
               "steady": BOOL, "steady_rule": STR, "t_end_s": NUM,
-              "mass_series": LIST(NUMLIST), "mass_discharged_kg": NUM, "pile_aor_deg": MAP(OPTIONAL(NUM)),
-              "piles": MAP(RECORD({"t_s": NUM, "aor_deg": OPTIONAL(NUM), "n_kernels": INT, "file": OPTIONAL(STR)})),
+              "mass_series": LIST(NUMLIST), "mass_discharged_kg": NONNEG, "pile_aor_deg": MAP(OPTIONAL(ANGLE)),
+              "piles": MAP(RECORD({"t_s": NUM, "aor_deg": OPTIONAL(ANGLE), "n_kernels": INT, "file": OPTIONAL(STR)})),
               "pile_snapshots": MAP(STR), "pile_masses_not_reached_kg": NUMLIST, "n_clumps_max": INT,
               "capacity_estimate_kg_s": NUM, "capacity_bulk_density_kg_m3": NUM,
               "volumetric_efficiency": OPTIONAL(NUM), "swept_volume_per_turn_m3": NUM, "facets": MAP(INT)},
     "fill": {**FILL, "fill_file": STR},
     "density": {**FILL, "particle_density_kg_m3": NUM},
 }
+def measured_sides(result):
+    """[(side number 1..4, angle [deg])] of an anchor result's sides that did not fall back (FALLBACK)."""
+    return [(k, a) for k, (a, m) in enumerate(zip(result["aor_positions_deg"], result["aor_fit_methods"]), 1)
+            if m != FALLBACK]
+
+
+def _discharged(r):
+    if r["mass_discharged_kg"] <= 0.0:
+        return "aor_deg", f"= {r['aor_deg']!r}: an angle only with kernels discharged (mass_discharged_kg = 0)"
+
+
+def _some_side(r):
+    if not measured_sides(r):
+        return "aor_fit_methods", f"= {r['aor_fit_methods']!r}: at least one side measured (every side fell back " \
+                                  "to the default angle 0: no heap)"
+
+
+RULES = {"bucket": _discharged, "anchor": _some_side}       # (key, why) of a result that breaks the rule, else None
 SCHEMAS = {name: RECORD({**keys, **RUN}) for name, keys in {**_RIGS, "any": {}}.items()}   # any: what finish() adds
 
 
@@ -131,7 +163,7 @@ def check(rig, result, path):
     BadResult naming `path` and the first bad key."""
     if not isinstance(result, dict):
         raise BadResult(path, None, f"a JSON object required, not {type(result).__name__}")
-    found = SCHEMAS[rig].problem(result, "")
+    found = SCHEMAS[rig].problem(result, "") or (RULES[rig](result) if rig in RULES else None)
     if found:
         raise BadResult(path, *found)
     return result

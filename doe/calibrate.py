@@ -12,7 +12,8 @@ profile's own design when --init equals its doe_points (the default profile's 8)
 way). The seed sd the rounds use is fixed at the first start (seed_sd.json), so a resume
 proposes the same points even after ./study analyze has measured the replicates since.
 rounds.csv: one row per round (points so far, best match, calibrated-set interval per factor);
-calibrate.json: the config hash, the software versions, the last round, and beside it the
+calibrate.json: the config hash, the software versions, made_from (core.provenance: the sha256 of the
+runs.csv compared with and of the rounds.csv written with it), the last round, and beside it the
 calibrated set of the profile's own Latin hypercube (results/<profile>/runs.csv, same shape,
 same seed sd and GP surrogates) with the points the rounds needed to be as tight (versus_lhs),
 and with --check M the set check (set_check: M points of the final set run on both rigs, tables
@@ -23,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from core import jsonio, layout, names
+from core import atomic, jsonio, layout, names, provenance
 from core.names import FACTORS, TESTS
 from core.versions import versions
 from doe import sequential
@@ -172,10 +173,12 @@ def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=N
     records = sequential.run_rounds(evaluate, bounds, targets(cfg), sds, n_init, q, budget, cfg["doe"]["seed"])
     versus = versus_lhs(records, lhs, targets(cfg), sds, bounds, cfg["doe"]["seed"])
     checked = set_check(records, targets(cfg), sds, bounds, cfg["doe"]["seed"], check, check_evaluate) if check else None
-    rounds_table(records).to_csv(Path(root) / "rounds.csv", index=False)
+    atomic.write_csv(Path(root) / "rounds.csv", rounds_table(records))
     last = records[-1]
+    made_from = provenance.record(Path(root).parent, [layout.RUNS_CSV, f"{layout.CALIBRATE}/rounds.csv"])
     jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
-        {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "shape": shape, "budget": budget,
+        {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "made_from": made_from,
+         "shape": shape, "budget": budget,
          "batch": q, "n_init": n_init, "seed_sd": sds,
          "runs": last["points"] * len(TESTS), "points": last["points"], "converged": last["converged"],
          "best": last["best"], "set": last["set"], "versus_lhs": versus, "set_check": checked}))

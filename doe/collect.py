@@ -1,19 +1,43 @@
 """Gather finished runs into runs.csv (one row per run, shared fills apart), checked against their table rows."""
+import math
+
 import pandas as pd
 
-from core import names
-from core.jsonio import read_json
+from core import atomic, layout, names
+from core.jsonio import read_json, write_json
 from core.names import FACTORS
+from core.result_schema import N_SIDES, measured_sides
 from runs.runners import is_done, state
 
 BOOKKEEPING = ("run_token",)     # result.json values that are not results
+IDENTITY = ("run_id", "test", "shape", "point", "seed", *FACTORS)   # runs.csv columns the table, not the run, gives
+
+
+def identity_problem(row, res):
+    """Why a result.json that names an identity or factor column with another value than its table row
+    cannot count ('<key> = <value>: ...'), else None."""
+    for key in IDENTITY:
+        if key in res and res[key] != row[key]:
+            return f"{key} = {res[key]!r}: must equal {row[key]!r}, the value of its table row"
+    return None
+
+
+def anchor_sides(res):
+    """runs.csv columns of an anchor result: aor_pos1..4 (NaN for a side that fell back to the default
+    angle, core.result_schema.measured_sides), aor_sides_measured and aor_deg, the mean of the measured
+    sides (the result's own aor_deg when all 4 are)."""
+    sides = dict(measured_sides(res))
+    out = {f"aor_pos{k}": sides.get(k, math.nan) for k in range(1, len(res["aor_positions_deg"]) + 1)}
+    full = len(sides) == len(res["aor_positions_deg"])
+    return {**out, "aor_sides_measured": len(sides),
+            "aor_deg": res["aor_deg"] if full else sum(sides.values()) / len(sides)}
 
 
 def collect(cfg, jobs):
     """(DataFrame of finished runs, [names of runs missing or not matching their row]).
 
     A row holds the run id, test, shape, design point, the four factors, every
-    scalar of result.json (per-position anchor angles as aor_pos1..4) and the
+    scalar of result.json (anchor: anchor_sides: aor_pos1..4, aor_sides_measured) and the
     CPU hours of the run.
     """
     rows, missing = [], []
@@ -26,14 +50,34 @@ def collect(cfg, jobs):
         res = read_json(j.run_dir / names.RESULT)
         row = {"run_id": j.name, "test": j.test, "shape": int(j.row["shape"]),
                "point": j.name.rsplit("_", 1)[-1], "seed": int(j.row["seed"]), **{f: j.row[f] for f in FACTORS}}
+        why = identity_problem(row, res)
+        if why:
+            missing.append(f"{j.name} (failed: {j.run_dir / names.RESULT}: {why})")
+            continue
         for k, v in res.items():
             if isinstance(v, (int, float, str, bool)) and k not in BOOKKEEPING:
                 row[k] = v
-        for k, a in enumerate(res.get("aor_positions_deg", []), 1):
-            row[f"aor_pos{k}"] = a
+        if j.test == "anchor":
+            row.update(anchor_sides(res))
         row["cpu_h"] = res["cpu_s"] / 3600.0
         rows.append(row)
     return pd.DataFrame(rows), missing
+
+
+def fallbacks(runs):
+    """run_ids of the anchor runs with a side that fell back to the default angle (not counted)."""
+    if "aor_sides_measured" not in runs:
+        return []
+    return list(runs.loc[runs.aor_sides_measured.notna() & (runs.aor_sides_measured < N_SIDES), "run_id"])
+
+
+def write(root, runs, costs):
+    """runs.csv and cost.csv under `root`, each complete or not replaced (core.atomic); layout.COST_RECORD
+    first, so a crash between the files leaves a record that does not match (./study report refuses)."""
+    text = runs.to_csv(index=False)
+    write_json(root / layout.COST_RECORD, {layout.RUNS_CSV: atomic.text_sha256(text)})
+    atomic.write_csv(root / layout.COST_CSV, costs)
+    atomic.write_text(root / layout.RUNS_CSV, text)
 
 
 def fill_cpu_hours(cfg, jobs):

@@ -2,15 +2,17 @@
 tables of a profile (§DEM material properties initialization: 27 points,
 the same for every shape and both tests).
 """
+import shutil
 from pathlib import Path
 
 import pandas as pd
 from scipy.stats import qmc
 
-from core import config, layout, names
+from core import atomic, config, layout, names
 from core.names import FACTORS, TESTS
 from core.schema import ConfigError
 from doe.density import profile_density
+from runs import runners
 from runs.tables import write_table
 
 DECIMALS = 6
@@ -38,6 +40,16 @@ def run_id(test, shape, point):
 def density_column(density):
     """Table column of a particle density [kg/m3] that is not the config's (None: no column)."""
     return {} if density is None else {"density_kg_m3": float(density)}
+
+
+def check_study(cfg, profile, root, jobs):
+    """The tables of `jobs` (runs.runners.load_jobs) are the whole study of design.csv and the config:
+    ConfigError naming the first missing table, bad value or row that differs (nothing is run)."""
+    if not jobs:
+        raise ConfigError("--profile", profile, f"a profile with tables in {Path(root) / layout.BATCH}: "
+                          "run ./study design first")
+    runners.check_rows(cfg, jobs)                      # values in range first, then the match with design.csv
+    check_tables(cfg, profile, root, jobs)
 
 
 def clear_tables(root):
@@ -111,13 +123,21 @@ def tables(cfg, profile, root):
 
 
 def write(cfg, profile, root):
-    """design.csv and the tables of `tables` under `root`; returns (design, {table path: rows})."""
+    """design.csv and the tables of `tables` under `root`, all or nothing: the tables are written into
+    a folder aside and swapped in for batch/ whole (core.atomic.swap_dir), then design.csv; an
+    interrupted design leaves the old tables or the new (run and collect refuse a design.csv that
+    does not match them). Returns (design, {table path: rows})."""
+    root = Path(root)
     design, rows = tables(cfg, profile, root)          # a bad density or config fails before anything is written
-    Path(root).mkdir(parents=True, exist_ok=True)
-    design.to_csv(Path(root) / layout.DESIGN_CSV, index=False)
-    clear_tables(root)
-    for path, table in rows.items():
-        write_table(path, table)
+    batch = atomic.restore(root / layout.BATCH)
+    new = atomic.aside(batch)
+    try:
+        for path, table in rows.items():
+            write_table(new / path.relative_to(batch), table)
+        atomic.swap_dir(new, batch)
+    finally:
+        shutil.rmtree(new, ignore_errors=True)
+    atomic.write_csv(root / layout.DESIGN_CSV, design)
     return design, {p: r for p, r in rows.items() if p.parent.name == layout.BATCH}
 
 
@@ -131,6 +151,10 @@ def check_tables(cfg, profile, root, jobs):
     by_table = {}
     for j in jobs:
         by_table.setdefault(j.table, []).append(j)
+    for path in expected:
+        if path not in by_table:
+            raise ConfigError(str(path), "missing", "every table ./study design writes for this config (its "
+                              f"{len(expected[path])} runs are part of the study): run ./study design")
     for path, rows in by_table.items():
         want = expected.get(path)
         if want is None:

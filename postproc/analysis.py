@@ -5,7 +5,8 @@ optimization criteria, §Data analysis).
 Files written to results/<profile>/analysis/:
   mse.csv          one row per run: factors, mse (recomputed from the run's saved
                    profile or angles against the current lab data), mean_abs_error
-                   (bucket: mm over the cells; anchor: deg over the 4 positions)
+                   (bucket: mm over the cells; anchor: deg over the measured sides, `sides`
+                   of 4: a side that fell back to the default angle is not counted)
   shapes.csv       per shape: percentiles of mean_abs_error per test, CPU h per
                    simulation per test, score, best
   metamodels.json  {shape: {test: MetaModel.to_dict()}}
@@ -61,7 +62,8 @@ def run_errors(cfg, root, runs):
             out["mean_abs_error"] = float(np.mean(np.abs(prof.h_sim_mm.to_numpy() - h_ref)))
         else:
             res = result_schema.load("anchor", Path(root) / layout.RUNS / r["run_id"] / names.RESULT)
-            angles = np.asarray(res["aor_positions_deg"])
+            angles = np.asarray([a for _, a in result_schema.measured_sides(res)])
+            out["sides"] = len(angles)
             out["mse"] = mse.anchor_mse(angles, cfg["lab"]["anchor_aor_deg"])
             out["mean_abs_error"] = float(np.mean(np.abs(angles - cfg["lab"]["anchor_aor_deg"])))
         out["aor_deg"] = r["aor_deg"]

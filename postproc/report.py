@@ -15,12 +15,17 @@ validation {mass_flow_kg_s {rpm}, mass_flow_rel_err_pct {rpm}, pile_aor_deg {rpm
 pile_rel_err_pct {rpm: {pile kg}}, mass_flow_ratio_450_250}, validation_run (bool), sequential
 {points, converged, lhs_points, points_to_lhs_tightness, set_check {checked, matched} or null} (./study
 calibrate; null without it), scale {rig: {setting: [paper, used]}}, cpu_h {doe, validation,
-n_validation}, total_cpu_h, versions {runs, report}, figures [PNG names]. Values absent from the
-inputs are null.
+n_validation}, total_cpu_h, versions {runs, report}, made_from {input file: sha256, null when absent}
+(runs.csv, cost.csv, design.csv, analysis/*, validation/validation.json, calibrate/calibrate.json and
+rounds.csv), figures [PNG names]. Values absent from the inputs are null. The report's folder is
+written aside and swapped in whole (core.atomic): a failed report leaves the previous one.
 """
+import shutil
 from datetime import datetime
+from pathlib import Path
 
-from core import config, layout
+from core import atomic, config, layout
+from core.provenance import record
 from core.jsonio import write_json
 from core.names import SCALED_RIGS, TESTS
 from core.versions import versions
@@ -97,18 +102,35 @@ def summary(study, info, drawn):
             "sequential": _sequential_summary(study.files["calibrate"]),
             "scale": {rig: config.scale_notes(study.cfg, rig, study.profile) for rig in SCALED_RIGS},
             "cpu_h": info["cpu_h"], "total_cpu_h": info["cpu_h"]["doe"] + info["cpu_h"]["validation"],
-            "versions": info["versions"],
+            "versions": info["versions"], "made_from": info["made_from"],
             "figures": [name for name, _, _ in drawn if name]}
 
 def build_report(cfg, root):
     """Write root/report/index.html (PNG figures beside it) and root/report/summary.json for the
     results folder root = results/<profile>; return the path of index.html."""
     study = Study(cfg, root)
-    out = study.root / layout.REPORT
-    out.mkdir(parents=True, exist_ok=True)
+    out = atomic.aside(study.root / layout.REPORT)
+    try:
+        _write(cfg, study, out)
+        atomic.swap_dir(out, study.root / layout.REPORT)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+    return study.root / layout.REPORT / "index.html"
+
+
+def made_from(root):
+    """summary.json's made_from: {file: sha256} of the inputs a report is made from (core.provenance)."""
+    root = Path(root)
+    analysis = sorted(p.relative_to(root) for p in (root / layout.ANALYSIS).glob("*") if p.is_file())
+    return record(root, [layout.RUNS_CSV, layout.COST_CSV, layout.DESIGN_CSV, *analysis, f"{layout.VALIDATION}/validation.json",
+                         f"{layout.CALIBRATE}/calibrate.json", f"{layout.CALIBRATE}/rounds.csv"])
+
+
+def _write(cfg, study, out):
+    """build_report's files, written into the folder `out`."""
     prov = provenance(study)
     info = {"provenance": prov, "cpu_h": cpu_hours(study), "generated": datetime.now().isoformat(timespec="seconds"),
-            "versions": {"runs": prov["versions"], "report": versions()}}
+            "versions": {"runs": prov["versions"], "report": versions()}, "made_from": made_from(study.root)}
     drawn = draw_figures(study, out)
     notes = {rig: config.scale_notes(cfg, rig, study.profile) for rig in SCALED_RIGS}
     answer = section("The answer", lambda st: report_calibration.headline(st, scale_statement(cfg, study.profile, notes)),
@@ -118,7 +140,5 @@ def build_report(cfg, root):
     page = (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{esc(cfg['study']['name'])}"
             f" ({esc(study.profile)})</title>\n<style>{CSS}</style></head>\n<body>\n{body}{figures_section(drawn)}"
             "</body></html>\n")
-    path = out / "index.html"
-    path.write_text(page, encoding="utf-8")
+    (out / "index.html").write_text(page, encoding="utf-8")
     write_json(out / "summary.json", summary(study, info, drawn))
-    return path

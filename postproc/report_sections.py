@@ -1,5 +1,4 @@
 """The report's sections: each renders HTML from a report_data.Study (SECTIONS, in page order)."""
-import numpy as np
 
 from core import config
 from core.jsonio import read_json
@@ -179,16 +178,13 @@ def optimum_section(study):
 
 def verification_section(study):
     """Bucket and anchor AOR of the runs at the optimum vs lab and paper."""
-    v, o = study.need("validation"), study.files["optimum"]
+    v = study.need("validation")            # made at analysis/optimum.json's point (postproc.freshness)
     at = ", ".join(f"{f} = {fmt(x)}" for f, x in v["optimum"].items())
     rows = [(test, e["aor_deg"], pm(e["lab_deg"], e["lab_sd_deg"]), e["paper_dem_deg"], e["rel_err_pct"],
              e["paper_rel_err_pct"], f"{fmt(e[MSE[test][0]])} {MSE[test][1]}")
             for test, e in v["verification"].items()]
-    stale = o is not None and not np.allclose([o["optimum"][f] for f in v["optimum"]], list(v["optimum"].values()))
-    return ((para("The verification runs were made at another optimum than analysis/optimum.json: "
-                  "re-run ./study validate.", note=True) if stale else "")
-            + table(["Test", "Ours AOR (deg)", "Lab mean ± sd (deg)", "Paper DEM (deg)", "Our rel. error (%)",
-                     "Paper rel. error (%)", "Our MSE"], rows, f"Verification: shape {v['shape']} at {at}"))
+    return table(["Test", "Ours AOR (deg)", "Lab mean ± sd (deg)", "Paper DEM (deg)", "Our rel. error (%)",
+                  "Paper rel. error (%)", "Our MSE"], rows, f"Verification: shape {v['shape']} at {at}")
 
 def validation_section(study):
     """Auger mass flow, Table-4 pile angles and the 450/250 rpm ratio."""

@@ -76,7 +76,7 @@ def test_optional_values_may_be_null():
 
 
 def test_a_string_for_a_number_names_path_and_key():
-    assert bad("bucket", lambda r: r.update(aor_deg="abc")) == f"{PATH}: aor_deg = 'abc': a finite number required"
+    assert bad("bucket", lambda r: r.update(aor_deg="abc")) == f"{PATH}: aor_deg = 'abc': an angle in [0, 90] deg required"
 
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), True, None])
@@ -85,13 +85,13 @@ def test_nan_inf_bool_and_null_are_not_numbers(value):
 
 
 def test_missing_key():
-    assert bad("bucket", lambda r: r.pop("mse_mm2")) == f"{PATH}: mse_mm2 missing (a finite number required)"
+    assert bad("bucket", lambda r: r.pop("mse_mm2")) == f"{PATH}: mse_mm2 missing (a finite number >= 0 required)"
     assert "run_token missing" in bad("drop", lambda r: r.pop("run_token"))
 
 
 def test_bad_items_inside_lists_and_objects_are_named():
     assert bad("bucket", lambda r: r["profile_h_mm"].__setitem__(1, float("nan"))) == \
-        f"{PATH}: profile_h_mm[1] = nan: a finite number required"
+        f"{PATH}: profile_h_mm[1] = nan: a finite number >= 0 required"
     assert "discharge_series[0][2] = 'x'" in bad("bucket", lambda r: r["discharge_series"][0].__setitem__(2, "x"))
     assert "piles['0.5'].t_s = True" in bad("auger", lambda r: r["piles"]["0.5"].update(t_s=True))
     assert "pile_aor_deg['0.5'] = 'flat'" in bad("auger", lambda r: r["pile_aor_deg"].update({"0.5": "flat"}))
