@@ -18,7 +18,7 @@ import json
 from core.config import check_rig, data_path, rig_values, scale_notes
 from core.lab import bucket_reference
 from core.names import BED_SHAPE, DEFAULT_ROLLING, DEFAULT_WALL_SPIN, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
-from core.schema import FRACTION, POS, RIGS, ConfigError, Num, Str
+from core.schema import FRACTION, POS, RIGS, YADE_SEED_MAX, ConfigError, Num, Str
 
 RIG_NAMES = tuple(RIGS)
 NOT_COMPARED = ("out",)  # run location, not physics: ignored when a run is matched to its table row
@@ -30,7 +30,7 @@ PAIR_KEYS = tuple(f"{p}_{s}" for p in PAIRS for s in SUFFIX)
 
 COMMON = {
     "shape": Num(1, None, integer=True),
-    "seed": Num(0, 2**31 - 1, integer=True),
+    "seed": Num(0, YADE_SEED_MAX, integer=True),
     "profile": Str(PROFILES),
     "density_kg_m3": POS,
     "dt_rayleigh_fraction": Num(0.01, 0.5),

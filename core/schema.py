@@ -17,6 +17,11 @@ class ConfigError(ValueError):
         super().__init__(f"{key} = {value!r}: allowed {allowed}")
 
 
+def _bound(x):
+    """A range end as text: integers in full (a seed's 2147483597, not 2.14748e+09)."""
+    return str(x) if isinstance(x, int) else f"{x:g}"
+
+
 class Num:
     """A real number in [lo, hi] (None = unbounded); integer=True for ints."""
 
@@ -27,8 +32,8 @@ class Num:
         kind = "an integer" if self.integer else "a number"
         if self.lo is None and self.hi is None:
             return kind
-        lo = "-inf" if self.lo is None else f"{self.lo:g}"
-        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        lo = "-inf" if self.lo is None else _bound(self.lo)
+        hi = "inf" if self.hi is None else _bound(self.hi)
         return f"{kind} in {'(' if self.lo_open else '['}{lo}, {hi}]"
 
     def __call__(self, key, v):
@@ -124,13 +129,18 @@ def _positive_int_key(k):
     return k.isdigit() and int(k) > 0
 
 
+def _rpm_key(k):
+    """a speed in rpm: a positive integer such as 250"""
+    return _positive_int_key(k)
+
+
 FRACTION = Num(0.0, 1.0)
 POS = Num(0.0, None, lo_open=True)
 NONNEG = Num(0.0)
 SRC = Str()
 TRIPLE = Vec(POS, 3)
-PER_RPM = Table(each=POS, key_pattern=_positive_int_key)
-PER_RPM_LIST = Table(each=Vec(Num(0.0, 90.0)), key_pattern=_positive_int_key)
+PER_RPM = Table(each=POS, key_pattern=_rpm_key)
+PER_RPM_LIST = Table(each=Vec(Num(0.0, 90.0)), key_pattern=_rpm_key)
 
 SHAPE = Num(1, None, integer=True)
 
@@ -163,6 +173,8 @@ RIGS = {
 }
 
 REPLICATES = Num(0, 50, integer=True)
+YADE_SEED_MAX = 2**31 - 1           # a YADE run's seed (core.params) is a C int
+DOE_SEED = Num(0, YADE_SEED_MAX - REPLICATES.hi, integer=True)   # the replicates run at doe.seed + 1 .. + replicates
 PROFILE = Table({"description": SRC, "shapes": Vec(Num(1, None, integer=True)),
                  "doe_points": Num(2, 1000, integer=True), "particle_density": Str(("table3", "adjusted")),
                  "replicates": REPLICATES, **{rig: partial(RIGS[rig]) for rig in SCALED_RIGS}},
@@ -197,10 +209,10 @@ SPEC = Table({
                         "anchor_metamodel": METAMODEL,
                         "optimum": Table({k: FRACTION for k in ("cc_stat", "cc_roll", "ca_stat", "ca_roll")}),
                         "best_shape": Num(1, None, integer=True), "h_per_simulation_1_sphere": POS}),
-    "doe": Table({"source": SRC, "seed": Num(0, None, integer=True), "fill": Str(("shared", "per_run")),
+    "doe": Table({"source": SRC, "seed": DOE_SEED, "fill": Str(("shared", "per_run")),
                   "bounds": BOUNDS, "replicates": REPLICATES}),
     "analysis": Table({"source": SRC, "p_enter": Num(0.0, 1.0, lo_open=True), "p_leave": Num(0.0, 1.0, lo_open=True),
-                       "n_random": Num(100, 10**7, integer=True), "seed": Num(0, None, integer=True),
+                       "n_random": Num(100, 10**7, integer=True), "seed": Num(0, 2**32 - 1, integer=True),
                        "cv_folds": Num(2, 100, integer=True), "shape_height_scale_mm": POS,
                        "shape_angle_scale_deg": POS, "shape_cost_tie": Num(0.0, 1.0)}),
     "runner": Table({"source": SRC, "run_timeout_s": POS, "retries": Num(0, 10, integer=True)}),
