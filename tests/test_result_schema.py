@@ -5,7 +5,7 @@ import re
 
 import pytest
 
-from core.result_schema import SCHEMAS, BadResult, check, load
+from core.result_schema import SCHEMAS, BadResult, check, load, measured_sides
 
 PATH = "runs/bucket_s1_p01/result.json"
 RUN = {"sim_time_s": 1.25, "steps": 125000, "cpu_s": 61.0, "wall_s": 63.5, "scale": {"length_mm": [600, 200]},
@@ -122,3 +122,28 @@ def test_load(tmp_path):
     path.write_text("[1, 2]")
     with pytest.raises(BadResult, match="a JSON object required, not list"):
         load("auger", path)
+
+
+@pytest.mark.parametrize("rig, change, named", [
+    ("bucket", {"aor_deg": -45.0}, "aor_deg = -45.0: an angle in [0, 90] deg required"),
+    ("bucket", {"aor_deg": 1e300}, "aor_deg = 1e+300: an angle in [0, 90] deg required"),
+    ("anchor", {"aor_deg": 95.0}, "aor_deg = 95.0: an angle in [0, 90] deg required"),
+    ("anchor", {"aor_positions_deg": [26.0, 95.0, 27.0, 27.5]}, "aor_positions_deg[1] = 95.0: an angle in [0, 90]"),
+    ("anchor", {"mse_deg2": -1.0}, "mse_deg2 = -1.0: a finite number >= 0 required"),
+    ("bucket", {"mse_mm2": -1.0}, "mse_mm2 = -1.0: a finite number >= 0 required"),
+    ("bucket", {"mass_in_box_kg": -0.2}, "mass_in_box_kg = -0.2: a finite number >= 0 required"),
+    ("anchor", {"heap_mass_kg": -0.01}, "heap_mass_kg = -0.01: a finite number >= 0 required"),
+    ("auger", {"mass_discharged_kg": -1.0}, "mass_discharged_kg = -1.0: a finite number >= 0 required"),
+    ("auger", {"pile_aor_deg": {"0.5": 91.0}}, "pile_aor_deg['0.5'] = 91.0: an angle in [0, 90] deg or null required"),
+    ("anchor", {"aor_positions_deg": [26.0, 27.5]}, "aor_positions_deg = [26.0, 27.5]: a list of 4 items"),
+    ("anchor", {"aor_fit_methods": ["flank", "flank"]}, "aor_fit_methods = ['flank', 'flank']: a list of 4 items"),
+    ("bucket", {"mass_discharged_kg": 0.0}, "aor_deg = 24.5: an angle only with kernels discharged"),
+    ("anchor", {"aor_fit_methods": ["flat"] * 4}, "at least one side measured"),
+])
+def test_results_outside_their_physical_range_are_named(rig, change, named):
+    assert named in bad(rig, lambda r: r.update(change))
+
+
+def test_an_anchor_side_that_fell_back_to_the_default_angle_is_not_measured():
+    result = dict(good("anchor"), aor_fit_methods=["flank", "flat", "all_cells", "flank"])
+    assert check("anchor", result, PATH) and measured_sides(result) == [(1, 26.0), (3, 27.0), (4, 27.5)]
