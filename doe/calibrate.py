@@ -13,19 +13,21 @@ way). The seed sd the rounds use is fixed at the first start (seed_sd.json), so 
 proposes the same points even after ./study analyze has measured the replicates since.
 rounds.csv: one row per round (points so far, best match, calibrated-set interval per factor);
 calibrate.json: the config hash, the software versions, made_from (core.provenance: the sha256 of the
-runs.csv compared with and of the rounds.csv written with it), the last round, and beside it the
+rounds.csv written with it and, when versus_lhs compared, of that runs.csv), the last round, and beside it the
 calibrated set of the profile's own Latin hypercube (results/<profile>/runs.csv, same shape,
 same seed sd and GP surrogates) with the points the rounds needed to be as tight (versus_lhs),
 and with --check M the set check (set_check: M points of the final set run on both rigs, tables
 batch/<test>_s<shape>_check_r<rr>.table, runs <test>_s<shape>_check_r<rr>_<i>).
 """
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from core import atomic, jsonio, layout, names, provenance
+from core import atomic, config, jsonio, layout, names, provenance
 from core.names import FACTORS, TESTS
+from core.schema import ConfigError
 from core.versions import versions
 from doe import sequential
 from doe.design import DECIMALS, run_row
@@ -43,20 +45,24 @@ def targets(cfg):
     return {RESPONSE[t]: (lab[f"{t}_aor_deg"], lab[f"{t}_aor_sd_deg"]) for t in TESTS}
 
 
-def seed_sd(cfg, top, root):
+def seed_sd(cfg, profile, top, root):
     """({response: seed-to-seed sd [deg]}, where from) for the calibration in `root`: the one fixed
-    in root/seed_sd.json at its first start; else the replicates of ./study analyze under `top`
-    (analysis/calibration.json) when they exist, else the lab sd (a conservative stand-in), then
-    fixed in seed_sd.json."""
+    in root/seed_sd.json at its first start; else the profile's sequential.seed_sd_deg (the rigs'
+    pooled replicate sd, committed with their reference data); else the replicates of ./study
+    analyze under `top` (analysis/calibration.json) when they exist, else the lab sd (a
+    conservative stand-in); then fixed in seed_sd.json."""
     fixed = Path(root) / SEED_SD_JSON
     if fixed.is_file():
         doc = jsonio.read_json(fixed)
         return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
+    given = (config.sequential(cfg, profile) or {}).get("seed_sd_deg")
     path = Path(top) / layout.ANALYSIS / "calibration.json"
     noise = jsonio.read_json(path)["noise"] if path.is_file() else {}
     sds = {r: (noise.get(r) or {}).get("sd") for r in RESPONSE.values()}
     source = f"replicates ({path})"
-    if any(sd is None for sd in sds.values()):
+    if given:
+        sds, source = dict(given), config.sequential(cfg, profile).get("seed_sd_source", "the profile's seed_sd_deg")
+    elif any(sd is None for sd in sds.values()):
         sds, source = {r: t[1] for r, t in targets(cfg).items()}, "lab sd (no replicates analysed yet)"
     Path(root).mkdir(parents=True, exist_ok=True)
     jsonio.write_json(fixed, {"sd": sds, "source": source})
@@ -92,13 +98,25 @@ def versus_lhs(records, lhs, targets_, sds, bounds, seed):
     return {"lhs_points": len(X), "lhs_set": lhs_set, "points_to_lhs_tightness": min(reached, default=None)}
 
 
+def run_name(test, shape, tag, i):
+    """Run i of a calibration table: <test>_s<shape>_<tag>_<ii>, tag r<rr> (round rr) or check_r<rr>."""
+    return f"{test}_s{shape}_{tag}_{i:02d}"
+
+
+def check_tag(last_round):
+    """Tag of the set check's runs after round `last_round` (check_r<rr>: a longer calibration's check is new)."""
+    return f"check_r{last_round:02d}"
+
+
 class Rounds:
     """evaluate(points) for doe.sequential.run_rounds: each call is the next round, run on both rigs;
     check(points) runs the set check (set_check) after the last round."""
 
-    def __init__(self, cfg, profile, shape, root, runner, density=None, log=print):
+    def __init__(self, cfg, profile, shape, root, runner, density=None, log=print, progress=None):
+        """progress(): a line on the whole study's progress, logged after each round (None: none)."""
         self.cfg, self.profile, self.shape, self.root = cfg, profile, shape, Path(root)
         self.runner, self.density, self.log, self.round = runner, density, log, 0
+        self.progress = progress
 
     def __call__(self, points):
         out = self._run(points, f"r{self.round:02d}", f"round {self.round}")
@@ -110,14 +128,14 @@ class Rounds:
         check is new; point i at seed doe.seed + 1 + i, a seed of no design run (a seed effect shared by
         the rounds' runs does not carry into the check)."""
         seeds = [self.cfg["doe"]["seed"] + 1 + i for i in range(len(points))]
-        return self._run(points, f"check_r{self.round - 1:02d}", "set check", seeds)
+        return self._run(points, check_tag(self.round - 1), "set check", seeds)
 
     def _run(self, points, tag, label, seeds=None):
         points = points[list(FACTORS)].round(DECIMALS)
         seeds = seeds or [self.cfg["doe"]["seed"]] * len(points)
         tables = set()
         for test in TESTS:
-            rows = [run_row(f"{test}_s{self.shape}_{tag}_{i:02d}", self.shape, self.profile, seed, rec, self.density)
+            rows = [run_row(run_name(test, self.shape, tag, i), self.shape, self.profile, seed, rec, self.density)
                     for i, (seed, rec) in enumerate(zip(seeds, points.to_dict("records")))]
             tables.add(write_table(self.root / layout.BATCH / f"{test}_s{self.shape}_{tag}.table", rows))
         jobs = [j for j in runners.load_jobs(self.root) if j.table in tables]
@@ -127,6 +145,8 @@ class Rounds:
         failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
         if failed:
             raise RunFailed(f"calibrate {label}: {len(failed)} runs failed, e.g. {failed[0].run_dir / names.LOG}")
+        if self.progress:
+            self.log(self.progress())
         out = {}
         for test in TESTS:
             done = [j for j in jobs if j.test == test]
@@ -156,6 +176,26 @@ def set_check(records, targets_, sds, bounds, seed, m, evaluate):
     return {"checked": len(rows), "matched": int(match.sum()), "points": rows}
 
 
+def check_tables(root, jobs):
+    """Every table the calibration in `root` ran (rounds.csv: both rigs per round; calibrate.json: the
+    set check's) is among the tables of `jobs` with its number of runs: ConfigError naming the first
+    missing or short one (./study collect counts no calibration that lost runs)."""
+    cal, path = Path(root) / "calibrate.json", Path(root) / "rounds.csv"
+    if not cal.is_file() or not path.is_file():
+        raise ConfigError(str(path if cal.is_file() else cal), "missing", "the files of a finished ./study calibrate: "
+                          "run ./study calibrate first")
+    cal, rounds = jsonio.read_json(cal), pd.read_csv(path)
+    new = rounds["points"].diff().fillna(rounds["points"]).astype(int)
+    want = {f"{test}_s{cal['shape']}_r{r:02d}.table": n for r, n in zip(rounds["round"], new) for test in TESTS}
+    checked = (cal.get("set_check") or {}).get("checked")
+    want.update({f"{test}_s{cal['shape']}_{check_tag(int(rounds['round'].iloc[-1]))}.table": checked for test in TESTS if checked})
+    have = Counter(j.table.name for j in jobs)
+    for name, n in want.items():
+        if have[name] != n:
+            raise ConfigError(str(Path(root) / layout.BATCH / name), f"{have[name]} runs" if have[name] else "missing",
+                              f"{n} runs, those of rounds.csv and calibrate.json: run ./study calibrate")
+
+
 def rounds_table(records):
     """rounds.csv: round, points so far, best match, calibrated-set interval per factor, converged."""
     return pd.DataFrame([{"round": r["round"], "points": r["points"], "best_match": r["best_match"],
@@ -175,11 +215,13 @@ def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=N
     checked = set_check(records, targets(cfg), sds, bounds, cfg["doe"]["seed"], check, check_evaluate) if check else None
     atomic.write_csv(Path(root) / "rounds.csv", rounds_table(records))
     last = records[-1]
-    made_from = provenance.record(Path(root).parent, [layout.RUNS_CSV, f"{layout.CALIBRATE}/rounds.csv"])
+    made_from = provenance.record(Path(root).parent, [f"{layout.CALIBRATE}/rounds.csv",
+                                                      *([layout.RUNS_CSV] if versus else [])])
     jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
         {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "made_from": made_from,
          "shape": shape, "budget": budget,
          "batch": q, "n_init": n_init, "seed_sd": sds,
-         "runs": last["points"] * len(TESTS), "points": last["points"], "converged": last["converged"],
+         "round": last["round"], "runs": last["points"] * len(TESTS), "points": last["points"],
+         "converged": last["converged"],
          "best": last["best"], "set": last["set"], "versus_lhs": versus, "set_check": checked}))
     return records, versus, checked

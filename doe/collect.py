@@ -7,10 +7,12 @@ from core import atomic, layout, names
 from core.jsonio import read_json, write_json
 from core.names import FACTORS
 from core.result_schema import N_SIDES, measured_sides
-from runs.runners import is_done, state
+from core.schema import ConfigError
+from doe import calibrate, design
+from runs.runners import check_rows, is_done, state
 
 BOOKKEEPING = ("run_token",)     # result.json values that are not results
-IDENTITY = ("run_id", "test", "shape", "point", "seed", *FACTORS)   # runs.csv columns the table, not the run, gives
+IDENTITY = ("run_id", "test", "shape", "point", "seed", *FACTORS, "run_dir")   # columns the table gives, not the run
 
 
 def identity_problem(row, res):
@@ -33,12 +35,32 @@ def anchor_sides(res):
             "aor_deg": res["aor_deg"] if full else sum(sides.values()) / len(sides)}
 
 
-def collect(cfg, jobs):
+def check_study(cfg, profile, jobs):
+    """The tables of `jobs` (layout.tables_dir) are the profile's whole study: the calibration's
+    (doe.calibrate.check_tables) for a profile calibrating sequentially, else design.csv's
+    (doe.design.check_study); ConfigError naming the first missing table or bad row."""
+    if cfg["profiles"][profile]["calibration"] != "sequential":
+        return design.check_study(cfg, profile, layout.results_dir(profile), jobs)
+    root = layout.tables_dir(cfg, profile)
+    if not jobs:
+        raise ConfigError("--profile", profile, f"a profile with tables in {root / layout.BATCH}: "
+                          "run ./study calibrate first")
+    check_rows(cfg, jobs)
+    calibrate.check_tables(root, jobs)
+
+
+def point_of(name):
+    """The design point of run `name` <test>_s<shape>_<point>: p07, c1 (a replicate), r01_00 (round 1 of
+    ./study calibrate), check_r03_00 (its set check)."""
+    return name.split("_", 2)[2]
+
+
+def collect(cfg, jobs, top):
     """(DataFrame of finished runs, [names of runs missing or not matching their row]).
 
     A row holds the run id, test, shape, design point, the four factors, every
-    scalar of result.json (anchor: anchor_sides: aor_pos1..4, aor_sides_measured) and the
-    CPU hours of the run.
+    scalar of result.json (anchor: anchor_sides: aor_pos1..4, aor_sides_measured), the
+    CPU hours of the run and its folder relative to the results folder `top` (run_dir).
     """
     rows, missing = [], []
     for j in jobs:
@@ -49,7 +71,8 @@ def collect(cfg, jobs):
             continue
         res = read_json(j.run_dir / names.RESULT)
         row = {"run_id": j.name, "test": j.test, "shape": int(j.row["shape"]),
-               "point": j.name.rsplit("_", 1)[-1], "seed": int(j.row["seed"]), **{f: j.row[f] for f in FACTORS}}
+               "point": point_of(j.name), "seed": int(j.row["seed"]), **{f: j.row[f] for f in FACTORS},
+               "run_dir": j.run_dir.relative_to(top).as_posix()}
         why = identity_problem(row, res)
         if why:
             missing.append(f"{j.name} (failed: {j.run_dir / names.RESULT}: {why})")
