@@ -21,7 +21,7 @@ from core import config
 @pytest.fixture(scope="module")
 def analysed(tmp_path_factory):
     """(env, results/smoke) of a made-up finished smoke study, collected and analysed."""
-    env, root = fakestudy.make(ROOT / "config" / "study.toml", tmp_path_factory.mktemp("fake") / "results")
+    env, root = fakestudy.make(tmp_path_factory.mktemp("fake"))
     for step in ("collect", "analyze"):
         p = study(step, "--profile", "smoke", env=env)
         assert p.returncode == 0, p.stdout + p.stderr
@@ -117,8 +117,8 @@ def test_report_refuses_a_validation_at_another_point_and_a_stale_calibration(fa
     moved = {**opt["optimum"], "cc_stat": opt["optimum"]["cc_stat"] + 0.01}
     (root / "validation" / "validation.json").write_text(json.dumps({"shape": opt["best_shape"], "optimum": moved}))
     p = study("report", "--profile", "smoke", env=env)
-    assert p.returncode == 2 and "validation/ was made at another parameter point than analysis/optimum.json: " \
-                                 "run ./study validate" in p.stderr
+    assert p.returncode == 2 and "validation/ was made at another parameter point than analysis/optimum.json " \
+                                 "gives: run ./study validate" in p.stderr
     (root / "validation" / "validation.json").unlink()
     (root / "calibrate").mkdir()
     (root / "calibrate" / "calibrate.json").write_text(json.dumps({"shape": 2, "made_from": {"runs.csv": "0" * 64}}))
@@ -155,8 +155,7 @@ def test_a_missing_table_is_named(fake, step):
     assert (root / "runs.csv").read_bytes() == before
 
 
-def test_an_interrupted_design_leaves_the_old_tables_and_a_whole_design_replaces_them(fake, monkeypatch,
-                                                                                       config_copy):
+def test_an_interrupted_design_leaves_the_old_tables_and_a_whole_design_replaces_them(fake, monkeypatch):
     env, root = fake
     from doe import design
     before = {p.name: p.read_bytes() for p in root.glob("batch/**/*.table")}
@@ -174,11 +173,34 @@ def test_an_interrupted_design_leaves_the_old_tables_and_a_whole_design_replaces
         design.write(cfg, "smoke", root)
     assert {p.name: p.read_bytes() for p in root.glob("batch/**/*.table")} == before
     assert study("run", "--profile", "smoke", env=env).returncode == 0        # the study as it was
-    path = config_copy(("shapes = [1, 2]\ndoe_points = 3", "shapes = [1]\ndoe_points = 3"))
-    p = study("design", "--profile", "smoke", env={**env, "STUDY_CONFIG": str(path)})
+    path = Path(env["STUDY_CONFIG"])
+    path.write_text(path.read_text().replace("shapes = [1, 2]\ndoe_points = 3", "shapes = [1]\ndoe_points = 3", 1))
+    p = study("design", "--profile", "smoke", env=env)
     assert p.returncode == 0, p.stderr
     assert sorted(t.name for t in root.glob("batch/*.table")) == ["anchor_s1.table", "anchor_s1_replicates.table",
                                                                   "bucket_s1.table", "bucket_s1_replicates.table"]
+
+
+@pytest.mark.parametrize("lose, named", [
+    ("anchor_s2_r01.table", "calibrate/batch/bucket_s2_r01.table = 'missing': allowed 2 runs, those of rounds.csv"),
+    ("check_r01", "calibrate/batch/bucket_s2_check_r01.table = 'missing'"),
+    ("row", "calibrate/batch/bucket_s2_r00.table = '2 runs': allowed 3 runs"),
+])
+def test_collect_of_a_calibration_that_lost_a_table_refuses(tmp_path, lose, named):
+    env, root = fakestudy.make_calibration(tmp_path)
+    p = study("collect", "--profile", "smoke", env=env)
+    assert p.returncode == 0 and len(pd.read_csv(root / "runs.csv")) == 2 * (3 + 2 + 2), p.stderr
+    before = (root / "runs.csv").read_bytes()
+    batch = root / "calibrate" / "batch"
+    if lose == "row":
+        table = batch / "bucket_s2_r00.table"
+        table.write_text("".join(table.read_text().splitlines(True)[:-1]))
+    else:
+        for t in batch.glob(f"*{lose}*" if lose.startswith("check") else lose.replace("anchor", "*")):
+            t.unlink()
+    p = study("collect", "--profile", "smoke", env=env)
+    assert p.returncode == 2 and named in p.stderr and "run ./study calibrate" in p.stderr, p.stderr
+    assert (root / "runs.csv").read_bytes() == before
 
 
 @pytest.mark.parametrize("run, values, named", [
@@ -219,7 +241,7 @@ def test_an_anchor_side_that_fell_back_is_flagged_not_counted(fake):
 
 
 def test_replicates_that_agree_exactly_are_analysed(tmp_path):
-    env, root = fakestudy.make(ROOT / "config" / "study.toml", tmp_path / "results", noise_deg=0.0)
+    env, root = fakestudy.make(tmp_path, noise_deg=0.0)
     assert study("collect", "--profile", "smoke", env=env).returncode == 0
     p = study("analyze", "--profile", "smoke", env=env)
     assert p.returncode == 0, p.stderr[-2000:]
