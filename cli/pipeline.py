@@ -5,7 +5,6 @@ import sys
 
 from core import config, layout, names
 from core.jsonio import read_json, write_json
-from core.schema import ConfigError
 from cli.common import backend_options, jobs_option, load_jobs, make_runner, need, owned
 
 CHAINS = {"lhs": ("design", "run", "collect", "analyze", "validate", "report"),
@@ -28,7 +27,8 @@ def cmd_check_config(cfg, args):
 def cmd_design(cfg, args):
     from doe import cost, design
     root = layout.results_dir(args.profile)
-    dsg, tables = design.write(cfg, args.profile, root)
+    with owned(root, "./study design"):
+        dsg, tables = design.write(cfg, args.profile, root)
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
     reps = config.replicates(cfg, args.profile)
@@ -69,10 +69,7 @@ def cmd_run(cfg, args):
     from runs import runners
     root = layout.results_dir(args.profile)
     jobs = load_jobs(root)
-    if not jobs:
-        raise ConfigError("--profile", args.profile, f"a profile with tables in {root / 'batch'}: run ./study design first")
-    runners.check_rows(cfg, jobs)                      # values in range first, then the match with design.csv
-    design.check_tables(cfg, args.profile, root, jobs)
+    design.check_study(cfg, args.profile, root, jobs)
     runner = make_runner(cfg, args)
     with owned(root, "./study run"):
         runners.reuse_finished(cfg, jobs, root / layout.CALIBRATE / layout.RUNS)
@@ -89,6 +86,7 @@ def cmd_collect(cfg, args):
     from doe import collect
     root = layout.results_dir(args.profile)
     jobs = load_jobs(layout.tables_dir(cfg, args.profile))
+    collect.check_study(cfg, args.profile, jobs)
     runs, missing = collect.collect(cfg, jobs, root)
     if missing and not args.allow_missing:
         runs_n = sum(not j.is_fill for j in jobs)
@@ -96,12 +94,12 @@ def cmd_collect(cfg, args):
               + (" ..." if len(missing) > 10 else "") + "\n  run ./study run first (or --allow-missing)",
               file=sys.stderr)
         return 1
-    tmp = root / "runs.csv.tmp"
-    runs.to_csv(tmp, index=False)
-    tmp.replace(root / layout.RUNS_CSV)
     costs = collect.cost_table(runs, collect.fill_cpu_hours(cfg, jobs))
-    costs.to_csv(root / "cost.csv", index=False)
+    collect.write(root, runs, costs)
     print(f"collect: {len(runs)} runs -> {root / 'runs.csv'}")
+    if collect.fallbacks(runs):
+        print("collect: anchor runs with sides that fell back to the default angle (left out of their aor_deg "
+              "and MSE; aor_sides_measured): " + ", ".join(collect.fallbacks(runs)))
     print(costs.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     return 0
 
@@ -125,14 +123,16 @@ def cmd_analyze(cfg, args):
 def validation_point(cfg, args, root):
     """(shape, point {factor: value}, rule, calibrated set {lo, hi} or None, verification folders or None)
     the validation runs at: the sequential calibration's chosen point, or the Latin hypercube's optimum."""
-    from doe import validate
+    from doe import freshness, validate
     if cfg["profiles"][args.profile]["calibration"] == "sequential":
         need(root / layout.CALIBRATE / "calibrate.json", args.profile, "calibrate")
+        freshness.check_calibration(root)
         cal = read_json(root / layout.CALIBRATE / "calibrate.json")
         point, rule, verify = validate.sequential_point(cfg, cal)
         empty = any(v is None for v in cal["set"]["lo"].values())
         return cal["shape"], point, rule, None if empty else {k: cal["set"][k] for k in ("lo", "hi")}, verify
     need(root / layout.ANALYSIS / "optimum.json", args.profile, "analyze")
+    freshness.check_analysis(root)
     opt = read_json(root / layout.ANALYSIS / "optimum.json")
     return opt["best_shape"], opt["optimum"], f"the desirability optimum of ./study analyze ({opt['method']})", None, None
 
@@ -167,9 +167,11 @@ def cmd_validate(cfg, args):
     return 0
 
 def cmd_report(cfg, args):
+    from doe.freshness import check_report_inputs
     from postproc.report import build_report
     root = layout.results_dir(args.profile)
     need(root / layout.RUNS_CSV, args.profile, "collect")
+    check_report_inputs(cfg, args.profile, root)
     print(f"report: {build_report(cfg, root)}")
     return 0
 

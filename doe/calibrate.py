@@ -12,19 +12,22 @@ profile's own design when --init equals its doe_points (the default profile's 8)
 way). The seed sd the rounds use is fixed at the first start (seed_sd.json), so a resume
 proposes the same points even after ./study analyze has measured the replicates since.
 rounds.csv: one row per round (points so far, best match, calibrated-set interval per factor);
-calibrate.json: the config hash, the software versions, the last round, and beside it the
+calibrate.json: the config hash, the software versions, made_from (core.provenance: the sha256 of the
+rounds.csv written with it and, when versus_lhs compared, of that runs.csv), the last round, and beside it the
 calibrated set of the profile's own Latin hypercube (results/<profile>/runs.csv, same shape,
 same seed sd and GP surrogates) with the points the rounds needed to be as tight (versus_lhs),
 and with --check M the set check (set_check: M points of the final set run on both rigs, tables
 batch/<test>_s<shape>_check_r<rr>.table, runs <test>_s<shape>_check_r<rr>_<i>).
 """
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from core import config, jsonio, layout, names
+from core import atomic, config, jsonio, layout, names, provenance
 from core.names import FACTORS, TESTS
+from core.schema import ConfigError
 from core.versions import versions
 from doe import sequential
 from doe.design import DECIMALS, run_row
@@ -173,6 +176,26 @@ def set_check(records, targets_, sds, bounds, seed, m, evaluate):
     return {"checked": len(rows), "matched": int(match.sum()), "points": rows}
 
 
+def check_tables(root, jobs):
+    """Every table the calibration in `root` ran (rounds.csv: both rigs per round; calibrate.json: the
+    set check's) is among the tables of `jobs` with its number of runs: ConfigError naming the first
+    missing or short one (./study collect counts no calibration that lost runs)."""
+    cal, path = Path(root) / "calibrate.json", Path(root) / "rounds.csv"
+    if not cal.is_file() or not path.is_file():
+        raise ConfigError(str(path if cal.is_file() else cal), "missing", "the files of a finished ./study calibrate: "
+                          "run ./study calibrate first")
+    cal, rounds = jsonio.read_json(cal), pd.read_csv(path)
+    new = rounds["points"].diff().fillna(rounds["points"]).astype(int)
+    want = {f"{test}_s{cal['shape']}_r{r:02d}.table": n for r, n in zip(rounds["round"], new) for test in TESTS}
+    checked = (cal.get("set_check") or {}).get("checked")
+    want.update({f"{test}_s{cal['shape']}_{check_tag(int(rounds['round'].iloc[-1]))}.table": checked for test in TESTS if checked})
+    have = Counter(j.table.name for j in jobs)
+    for name, n in want.items():
+        if have[name] != n:
+            raise ConfigError(str(Path(root) / layout.BATCH / name), f"{have[name]} runs" if have[name] else "missing",
+                              f"{n} runs, those of rounds.csv and calibrate.json: run ./study calibrate")
+
+
 def rounds_table(records):
     """rounds.csv: round, points so far, best match, calibrated-set interval per factor, converged."""
     return pd.DataFrame([{"round": r["round"], "points": r["points"], "best_match": r["best_match"],
@@ -190,10 +213,13 @@ def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=N
     records = sequential.run_rounds(evaluate, bounds, targets(cfg), sds, n_init, q, budget, cfg["doe"]["seed"])
     versus = versus_lhs(records, lhs, targets(cfg), sds, bounds, cfg["doe"]["seed"])
     checked = set_check(records, targets(cfg), sds, bounds, cfg["doe"]["seed"], check, check_evaluate) if check else None
-    rounds_table(records).to_csv(Path(root) / "rounds.csv", index=False)
+    atomic.write_csv(Path(root) / "rounds.csv", rounds_table(records))
     last = records[-1]
+    made_from = provenance.record(Path(root).parent, [f"{layout.CALIBRATE}/rounds.csv",
+                                                      *([layout.RUNS_CSV] if versus else [])])
     jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
-        {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "shape": shape, "budget": budget,
+        {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "made_from": made_from,
+         "shape": shape, "budget": budget,
          "batch": q, "n_init": n_init, "seed_sd": sds,
          "round": last["round"], "runs": last["points"] * len(TESTS), "points": last["points"],
          "converged": last["converged"],

@@ -5,7 +5,7 @@ import re
 
 import pytest
 
-from core.result_schema import SCHEMAS, BadResult, check, load
+from core.result_schema import SCHEMAS, BadResult, check, load, measured_sides
 
 PATH = "runs/bucket_s1_p01/result.json"
 RUN = {"sim_time_s": 1.25, "steps": 125000, "cpu_s": 61.0, "wall_s": 63.5, "scale": {"length_mm": [600, 200]},
@@ -89,7 +89,7 @@ def test_optional_values_may_be_null():
 
 
 def test_a_string_for_a_number_names_path_and_key():
-    assert bad("bucket", lambda r: r.update(aor_deg="abc")) == f"{PATH}: aor_deg = 'abc': a finite number required"
+    assert bad("bucket", lambda r: r.update(aor_deg="abc")) == f"{PATH}: aor_deg = 'abc': an angle in [0, 90] deg required"
 
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), True, None])
@@ -98,13 +98,13 @@ def test_nan_inf_bool_and_null_are_not_numbers(value):
 
 
 def test_missing_key():
-    assert bad("bucket", lambda r: r.pop("mse_mm2")) == f"{PATH}: mse_mm2 missing (a finite number required)"
+    assert bad("bucket", lambda r: r.pop("mse_mm2")) == f"{PATH}: mse_mm2 missing (a finite number >= 0 required)"
     assert "run_token missing" in bad("drop", lambda r: r.pop("run_token"))
 
 
 def test_bad_items_inside_lists_and_objects_are_named():
     assert bad("bucket", lambda r: r["profile_h_mm"].__setitem__(1, float("nan"))) == \
-        f"{PATH}: profile_h_mm[1] = nan: a finite number required"
+        f"{PATH}: profile_h_mm[1] = nan: a finite number >= 0 required"
     assert "discharge_series[0][2] = 'x'" in bad("bucket", lambda r: r["discharge_series"][0].__setitem__(2, "x"))
     assert "piles['0.5'].t_s = True" in bad("auger", lambda r: r["piles"]["0.5"].update(t_s=True))
     assert "pile_aor_deg['0.5'] = 'flat'" in bad("auger", lambda r: r["pile_aor_deg"].update({"0.5": "flat"}))
@@ -135,3 +135,28 @@ def test_load(tmp_path):
     path.write_text("[1, 2]")
     with pytest.raises(BadResult, match="a JSON object required, not list"):
         load("auger", path)
+
+
+@pytest.mark.parametrize("rig, change, named", [
+    ("bucket", {"aor_deg": -45.0}, "aor_deg = -45.0: an angle in [0, 90] deg required"),
+    ("bucket", {"aor_deg": 1e300}, "aor_deg = 1e+300: an angle in [0, 90] deg required"),
+    ("anchor", {"aor_deg": 95.0}, "aor_deg = 95.0: an angle in [0, 90] deg required"),
+    ("anchor", {"aor_positions_deg": [26.0, 95.0, 27.0, 27.5]}, "aor_positions_deg[1] = 95.0: an angle in [0, 90]"),
+    ("anchor", {"mse_deg2": -1.0}, "mse_deg2 = -1.0: a finite number >= 0 required"),
+    ("bucket", {"mse_mm2": -1.0}, "mse_mm2 = -1.0: a finite number >= 0 required"),
+    ("bucket", {"mass_in_box_kg": -0.2}, "mass_in_box_kg = -0.2: a finite number >= 0 required"),
+    ("anchor", {"heap_mass_kg": -0.01}, "heap_mass_kg = -0.01: a finite number >= 0 required"),
+    ("auger", {"mass_discharged_kg": -1.0}, "mass_discharged_kg = -1.0: a finite number >= 0 required"),
+    ("auger", {"pile_aor_deg": {"0.5": 91.0}}, "pile_aor_deg['0.5'] = 91.0: an angle in [0, 90] deg or null required"),
+    ("anchor", {"aor_positions_deg": [26.0, 27.5]}, "aor_positions_deg = [26.0, 27.5]: a list of 4 items"),
+    ("anchor", {"aor_fit_methods": ["flank", "flank"]}, "aor_fit_methods = ['flank', 'flank']: a list of 4 items"),
+    ("bucket", {"mass_discharged_kg": 0.0}, "aor_deg = 24.5: an angle only with kernels discharged"),
+    ("anchor", {"aor_fit_methods": ["flat"] * 4}, "at least one side measured"),
+])
+def test_results_outside_their_physical_range_are_named(rig, change, named):
+    assert named in bad(rig, lambda r: r.update(change))
+
+
+def test_an_anchor_side_that_fell_back_to_the_default_angle_is_not_measured():
+    result = dict(good("anchor"), aor_fit_methods=["flank", "flat", "all_cells", "flank"])
+    assert check("anchor", result, PATH) and measured_sides(result) == [(1, 26.0), (3, 27.0), (4, 27.5)]
