@@ -6,6 +6,7 @@ import os
 import sys
 from pathlib import Path
 
+from cli import multifidelity
 from core import config, layout, names
 from core.jsonio import read_json, write_json
 from core.schema import ConfigError
@@ -377,6 +378,8 @@ def cmd_rig_check(cfg, args):
 
 
 def cmd_calibrate(cfg, args):
+    if args.low_fidelity:
+        return multifidelity.cmd_calibrate(cfg, args)
     from doe import calibrate
     from doe.density import profile_density
     check_shape_and_seeds(cfg, args, seeds=False)
@@ -583,6 +586,7 @@ def build_parser():
     s.add_argument("--check", type=int, default=0, help="after the last round, run this many points drawn from the "
                    "calibrated set on both rigs (fresh seeds) and count those matching the lab (default 0)")
     backend_options(s)
+    multifidelity.add_options(s)
 
     s = sub.add_parser("bench", help="benchmark: throughput vs bare YADE and LIGGGHTS, cost of the paper design")
     s.add_argument("--steps", type=int, default=2000, help="timed steps per phase (default 2000)")

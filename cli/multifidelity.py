@@ -1,0 +1,80 @@
+"""`./study calibrate --low-fidelity LOW`: the two-fidelity calibration (doe.calibrate_mf); without
+--low-fidelity, ./study calibrate is the single-fidelity one (cli.main.cmd_calibrate)."""
+import shlex
+import sys
+from pathlib import Path
+
+from core import jsonio, layout
+from core.names import FACTORS
+from core.schema import ConfigError
+
+CORE_HOURS = 25.0   # default --core-hours: the issue's cost target for the full-size runs (round 0 included)
+
+
+def add_options(s):
+    """The options of the two-fidelity path on the calibrate subparser."""
+    s.add_argument("--low-fidelity", metavar="PROFILE", help="calibrate at this profile's rigs with that profile's "
+                   "finished calibration as the low fidelity (two-fidelity rounds of --batch full-size points; "
+                   "default --batch 1: one point is a run on each rig)")
+    s.add_argument("--campaign", help="with --low-fidelity: folder of the committed full-size runs and rounds.json "
+                   "(default reference/<profile>_calibration/s<shape>)")
+    s.add_argument("--core-hours", type=float, default=CORE_HOURS, help="with --low-fidelity: most core-hours of "
+                   f"full-size runs, the committed references included (default {CORE_HOURS:g})")
+
+
+def cmd_calibrate(cfg, args):
+    from cli.main import check_shape_and_seeds, make_runner, owned
+    from doe import calibrate, calibrate_mf, committed, multifidelity
+    from doe.density import profile_density
+    check_shape_and_seeds(cfg, args, seeds=False)
+    from core.names import PROFILES
+    if args.low_fidelity not in PROFILES or args.low_fidelity == args.profile:
+        raise ConfigError("--low-fidelity", args.low_fidelity, f"one of {list(PROFILES)} other than --profile")
+    q = args.batch if args.batch is not None else 1
+    for key, value, least in (("--batch", q, 1), ("--budget", args.budget, 1), ("--core-hours", args.core_hours, 0)):
+        if value < least or value != value:
+            raise ConfigError(key, value, f"a number >= {least}")
+    top = layout.results_dir(args.profile)
+    root = top / calibrate_mf.DIR
+    campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(args.profile, args.shape)
+    low, low_table = calibrate_mf.low_data(cfg, args.low_fidelity, args.shape)
+    low_top = layout.results_dir(args.low_fidelity)
+    density = profile_density(cfg, args.profile, args.shape, top)
+    command = "./study " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "./study calibrate"
+    rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command,
+                                 density, log=lambda m: print(m, flush=True))
+    bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
+    try:
+        with owned(root, "./study calibrate --low-fidelity"):
+            round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(args.shape, campaign),
+                                                           args.profile, args.shape))
+            if round0.empty:
+                raise ConfigError("--profile", args.profile, f"a profile with committed full-size runs of shape "
+                                  f"{args.shape} in {layout.REFERENCE_DIR} or {campaign} (round 0)")
+            sds, source = calibrate_mf.high_seed_sd(cfg, root, round0)
+            sds_low, source_low = calibrate.seed_sd(cfg, low_top, low_top / layout.CALIBRATE)
+            print(f"[calibrate] two-fidelity, {args.shape}-sphere: low {args.low_fidelity} ({len(low_table)} runs, seed "
+                  f"sd from {source_low}), high {args.profile} ({len(round0)} committed points; seed sd: {source}); "
+                  f"batches of {q}, budget {args.budget} points / {args.core_hours:g} core-h; campaign {campaign}",
+                  flush=True)
+            records = multifidelity.run_rounds(
+                rounds, low, round0, bounds, calibrate.targets(cfg), sds, sds_low, q, args.budget, cfg["doe"]["seed"],
+                state=rounds.state(), afford=calibrate_mf.affordable(cfg, args.profile, args.shape, campaign,
+                                                                     args.core_hours))
+            high = calibrate_mf.high_table(cfg, args.profile, args.shape, campaign)
+            calibrate_mf.rounds_table(records).to_csv(root / "rounds.csv", index=False)
+            doc = calibrate_mf.summary(cfg, args.profile, args.low_fidelity, args.shape, records, sds, sds_low, high,
+                                       low_table, args.budget, args.core_hours)
+            jsonio.write_json(root / "calibrate.json", doc)
+    except KeyboardInterrupt:
+        print("[calibrate] interrupted: the runs in flight are stopped; the same command resumes from the committed "
+              "runs", file=sys.stderr)
+        return 130
+    last, check, spent = records[-1], doc["set_check"], doc["cost_core_h"]
+    print(f"[calibrate] {len(records)} rounds, {last['points']} full-size points, "
+          f"{'done (set check passed, set converged)' if last['done'] else 'stopped by the budget'}; forms "
+          f"{last['forms']}; set: " + ", ".join(f"{f} [{last['set']['lo'][f]:.3g}, {last['set']['hi'][f]:.3g}]"
+                                                 for f in FACTORS)
+          + f"; set check {check['matched']} of {check['checked']}; full-size {spent['high']:.1f} core-h "
+          f"({spent['high_runs']} runs), low {spent['low']:.1f} core-h -> {root / 'calibrate.json'}")
+    return 0

@@ -1,0 +1,149 @@
+"""Full-size runs kept in the repository (reference/), so that a calibration whose runs span many
+machines resumes on a new one: each finished run is committed as it finishes, and a run whose
+committed copy has the same rig, resolved parameters and physics hash is copied, not run again.
+
+A committed run folder holds params.json and result.json (unchanged: the run token still ties them),
+command.txt (how it was made) and, where the run folder had its final particle snapshot
+(particles.vtk), particles.npz: member-sphere centres [m] (float32, (n, 3)), radii [m] (float32)
+and kernel ids (int32), ~1/3 of the VTK.
+"""
+import json
+import shutil
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pandas as pd
+
+from core import names
+from core.jsonio import read_json, write_json
+from core.names import FACTORS, TESTS
+from core.params import physics_hash, setup
+from runs import folder
+
+SNAPSHOT = "particles.vtk"   # the rigs' final snapshot (yade_scripts/bed.snapshot)
+NPZ = "particles.npz"
+COMMAND = "command.txt"
+RESPONSE = {test: f"{test}_aor_deg" for test in TESTS}
+
+
+def run_key(doc):
+    """What a run simulates, for matching a committed run: rig, resolved parameters, physics hash."""
+    return json.dumps({k: doc.get(k) for k in ("rig", "params", "physics_hash")}, sort_keys=True)
+
+
+def compact_particles(vtk, npz):
+    """particles.npz (module doc) of a run's particles.vtk snapshot (point_data radius, kernel)."""
+    mesh = meshio.read(vtk)
+    np.savez_compressed(npz, centres=np.asarray(mesh.points, np.float32),
+                        radii=np.asarray(mesh.point_data["radius"], np.float32),
+                        kernel=np.asarray(mesh.point_data["kernel"], np.int32))
+
+
+def commit(run_dir, dest, command):
+    """Copy the finished run `run_dir` to dest/<run name>/ (module doc), written beside it and renamed
+    so that no half-written copy is left; nothing when that copy exists with the same run token.
+    Returns the committed folder."""
+    run_dir, dest = Path(run_dir), Path(dest)
+    target = dest / run_dir.name
+    params = read_json(run_dir / names.PARAMS)
+    old = folder.read(target, names.PARAMS)
+    if old and old.get("run_token") == params.get("run_token") and (target / names.RESULT).is_file():
+        return target
+    tmp = dest / f".{run_dir.name}.partial"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    for name in (names.PARAMS, names.RESULT):
+        shutil.copy2(run_dir / name, tmp / name)
+    (tmp / COMMAND).write_text(command)
+    if (run_dir / SNAPSHOT).is_file():
+        compact_particles(run_dir / SNAPSHOT, tmp / NPZ)
+    shutil.rmtree(target, ignore_errors=True)
+    tmp.rename(target)
+    return target
+
+
+def finished_runs(dest):
+    """{run_key: folder} of the finished runs committed under dest."""
+    dest = Path(dest)
+    found = {}
+    for run in sorted(dest.iterdir()) if dest.is_dir() else []:
+        params = folder.read(run, names.PARAMS)
+        if isinstance(params, dict) and folder.finished(run):
+            found.setdefault(run_key(params), run)
+    return found
+
+
+def reuse(cfg, jobs, dest, log=print):
+    """Copy into each job's folder not yet done the committed run of the same run_key (folder.adopt);
+    returns how many."""
+    found = finished_runs(dest)
+    reused = 0
+    for j in jobs:
+        source = found.get(run_key(j.doc(cfg)))
+        if source and not folder.current(j.run_dir, j.doc(cfg)["physics_hash"]):
+            folder.adopt(j.run_dir, source, j.name)
+            reused += 1
+    if reused:
+        log(f"[calibrate] {reused} runs copied from the committed runs in {dest}: same parameters and physics")
+    return reused
+
+
+def physics(cfg, doc):
+    """"current" when a params.json's physics hash is the one the config gives its parameters now,
+    "unrecorded" for a params.json without its set-up (made before runs recorded it), else "other"."""
+    if "setup" not in doc:
+        return "unrecorded"
+    return "current" if physics_hash(doc["params"], setup(cfg, doc["rig"], doc["params"])) == doc["physics_hash"] else "other"
+
+
+def run_row(cfg, run):
+    """{rig, name, seed, factors..., aor_deg, cpu_s, profile, shape, physics} of a run folder with a result."""
+    params, result = read_json(run / names.PARAMS), read_json(run / names.RESULT)
+    p = params["params"]
+    return {"rig": params["rig"], "name": run.name, "seed": int(p["seed"]), "profile": p["profile"],
+            "shape": int(p["shape"]), **{f: float(p[f]) for f in FACTORS},
+            "aor_deg": float(result["aor_deg"]), "cpu_s": float(result.get("cpu_s", np.nan)),
+            "physics": physics(cfg, params)}
+
+
+def runs_table(cfg, folders, profile, shape):
+    """run_row of each bucket or anchor run folder (with params.json and result.json) of `profile` and
+    `shape` whose physics is not "other" (a run of another set-up, e.g. another rolling model)."""
+    rows = [run_row(cfg, Path(d)) for d in folders
+            if (Path(d) / names.RESULT).is_file() and (folder.read(d, names.PARAMS) or {}).get("rig") in TESTS]
+    table = pd.DataFrame(rows, columns=["rig", "name", "seed", "profile", "shape", *FACTORS, "aor_deg", "cpu_s",
+                                        "physics"])
+    return table[(table["profile"] == profile) & (table["shape"] == shape) & (table["physics"] != "other")]
+
+
+def points(table, decimals=6):
+    """One row per (factors, seed) of a runs_table: the factors, seed, <test>_aor_deg (NaN where that
+    rig has no run), cpu_s summed over the rigs."""
+    if table.empty:
+        return pd.DataFrame(columns=[*FACTORS, "seed", *RESPONSE.values(), "cpu_s"])
+    t = table.assign(**{f: table[f].round(decimals) for f in FACTORS})
+    wide = t.pivot_table(index=[*FACTORS, "seed"], columns="rig", values="aor_deg", aggfunc="mean")
+    wide = wide.reindex(columns=list(TESTS)).rename(columns=RESPONSE)
+    cost = t.groupby([*FACTORS, "seed"])["cpu_s"].sum().rename("cpu_s")
+    return wide.join(cost).reset_index()
+
+
+def low_runs(table):
+    """{response: (factor DataFrame, angles (n,))} of a runs_table (the reduced-rig runs)."""
+    return {RESPONSE[t]: (rows[list(FACTORS)].reset_index(drop=True), rows["aor_deg"].to_numpy())
+            for t, rows in table.groupby("rig") if t in RESPONSE}
+
+
+def pooled_seed_sd(table):
+    """({response: pooled sd over the points run at 2+ seeds}, {response: degrees of freedom}) of a
+    points() table; a response without replicates is left out."""
+    sds, dofs = {}, {}
+    for r in RESPONSE.values():
+        groups = [g[r].dropna().to_numpy() for _, g in table.groupby(list(FACTORS))]
+        groups = [g for g in groups if len(g) >= 2]
+        dof = sum(len(g) - 1 for g in groups)
+        if dof:
+            sds[r] = float(np.sqrt(sum(np.sum((g - g.mean()) ** 2) for g in groups) / dof))
+            dofs[r] = dof
+    return sds, dofs
