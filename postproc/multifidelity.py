@@ -3,7 +3,9 @@ high(x) = rho * low(x) + delta(x) (Kennedy and O'Hagan 2000; Le Gratiet's recurs
 
 low is a Surrogate fitted on the low-fidelity runs (the reduced rigs; postproc.surrogates, "gp");
 rho and delta are fitted on the high-fidelity runs (the full-size rigs) against the low model's mean
-there, in one of the FORMS, chosen by leave-one-out cross-validation on the high runs (choose):
+there, in one of the FORMS, chosen by leave-one-out cross-validation on the high runs (choose: the
+simplest form whose LOO mean squared error is within one standard error of the least, Breiman's
+one-standard-error rule, as ~10 folds estimate an MSE only to ~1/3 of itself):
   "shift"     rho = 1, delta = c                       (1 coefficient: the scale bridge of rig-check)
   "constant"  rho, delta = c                           (2, OLS on [low mean, 1])
   "linear"    rho, delta = c + b . x                   (2 + d, x scaled to [-1, 1] by the bounds)
@@ -18,11 +20,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from postproc import surrogates
-from postproc.surrogates import NOISE_FLOOR, Surrogate
+from postproc.surrogates import NOISE_FLOOR, GPSurrogate, Surrogate
 
 FORMS = ("shift", "constant", "linear", "gp")   # simplest first: the CV tie rule picks the first
-TOL = 0.05                                       # choose: a form within 5 % of the least LOO RMSE ties
 
 
 def min_runs(form, d):
@@ -34,7 +34,7 @@ def min_runs(form, d):
 class TwoFidelity(Surrogate):
     """high = rho * low + delta fitted to y (n,) at X (factor DataFrame) for one form (module doc)."""
 
-    def __init__(self, low, form, X, y, noise_sd=None, seed=0):
+    def __init__(self, low, form, X, y, noise_sd=None, seed=0, kernel=None):
         super().__init__(low.bounds)
         if form not in FORMS:
             raise ValueError(f"unknown two-fidelity form {form!r}; choose from {list(FORMS)}")
@@ -45,7 +45,7 @@ class TwoFidelity(Surrogate):
         m = low.predict(X)
         if form == "gp":
             self.rho = TwoFidelity(low, "constant", X, y, noise_sd, seed).rho
-            self.delta = surrogates.fit("gp", X, y - self.rho * m, self.bounds, seed, noise_sd=noise_sd)
+            self.delta = GPSurrogate(self.bounds, X, y - self.rho * m, seed, noise_sd, kernel)
             return
         D = self._design(X, m)
         target = y - m if form == "shift" else y
@@ -79,40 +79,58 @@ class TwoFidelity(Surrogate):
         return mean, np.einsum("ij,jk,ik->i", D, self.cov, D) + low_var, self.noise_var
 
 
-def loo(low, form, X, y, noise_sd=None, seed=0):
-    """Leave-one-out (error y - mean, sd of the mean), each (n,), of `form` on the high runs."""
+def loo(low, form, X, y, noise_sd=None, seed=0, full=None):
+    """Leave-one-out (error y - mean, sd of the mean), each (n,), of `form` on the high runs; the GP
+    form's folds refit its hyperparameters from those of `full` (the form fitted to all runs; fitted
+    here if None) without random restarts, 3x fewer optimizer runs than a fresh fit."""
     X, y = X.reset_index(drop=True), np.asarray(y, dtype=float)
+    if form == "gp" and full is None:
+        full = TwoFidelity(low, form, X, y, noise_sd, seed)
+    kernel = full.delta.gp.kernel_ if form == "gp" else None
     err, sd = np.empty(len(y)), np.empty(len(y))
     for i in range(len(y)):
         keep = np.arange(len(y)) != i
-        model = TwoFidelity(low, form, X[keep], y[keep], noise_sd, seed)
+        model = TwoFidelity(low, form, X[keep], y[keep], noise_sd, seed, kernel)
         mean, sd[i:i + 1] = model.predict(X.iloc[[i]], return_std=True)
         err[i] = y[i] - mean[0]
     return err, sd
 
 
-def choose(low, X, y, noise_sd=None, seed=0, forms=FORMS, tol=TOL):
-    """Each form that len(y) high runs can test, leave-one-out; DataFrame form, loo_rmse, loo_z_rms
-    (z = error / sqrt(sd^2 + noise_sd^2): 1 for an sd that is right), best (the first form, simplest
-    first, within tol of the least loo_rmse). Raises ValueError with fewer runs than any form needs."""
+def _choose(low, X, y, noise_sd, seed, forms):
+    """(choose's table, {form: the form fitted to all runs})."""
+    if len(y) == 0:
+        raise ValueError("no high-fidelity runs: the two-fidelity model needs at least one")
     X = X.reset_index(drop=True)
-    rows = []
+    rows, full = [], {}
     for form in forms:
         if len(y) < min_runs(form, len(low.factors)):
             continue
-        err, sd = loo(low, form, X, y, noise_sd, seed)
+        full[form] = TwoFidelity(low, form, X, y, noise_sd, seed)
+        err, sd = loo(low, form, X, y, noise_sd, seed, full[form])
         z = err / np.sqrt(sd ** 2 + (noise_sd or 0.0) ** 2)
-        rows.append((form, math.sqrt(np.mean(err ** 2)), math.sqrt(np.mean(z ** 2))))
+        rows.append((form, math.sqrt(np.mean(err ** 2)), float(np.std(err ** 2, ddof=1) / math.sqrt(len(y))),
+                     math.sqrt(np.mean(z ** 2))))
+    columns = ["form", "loo_rmse", "loo_mse_se", "loo_z_rms"]
     if not rows:
-        raise ValueError(f"{len(y)} high-fidelity runs: leave-one-out needs at least {min_runs('shift', 0)}")
-    table = pd.DataFrame(rows, columns=["form", "loo_rmse", "loo_z_rms"])
-    ok = table["loo_rmse"] <= table["loo_rmse"].min() * (1.0 + tol)
+        full["shift"] = TwoFidelity(low, "shift", X, y, noise_sd, seed)
+        return pd.DataFrame([("shift", *[math.nan] * 3)], columns=columns).assign(best=True), full
+    table = pd.DataFrame(rows, columns=columns)
+    least = table["loo_rmse"].idxmin()
+    ok = table["loo_rmse"] ** 2 <= table["loo_rmse"][least] ** 2 + table["loo_mse_se"][least]
     table["best"] = ok & (ok.cumsum() == 1)
-    return table
+    return table, full
+
+
+def choose(low, X, y, noise_sd=None, seed=0, forms=FORMS):
+    """Each form that len(y) high runs can test, leave-one-out; DataFrame form, loo_rmse, loo_mse_se
+    (standard error of the LOO mean squared error), loo_z_rms (z = error / sqrt(sd^2 + noise_sd^2): 1
+    for an sd that is right), best (the first form, simplest first, whose MSE is within one standard
+    error of the least). With fewer runs than any form needs, "shift" untested (nan columns); no
+    runs: ValueError."""
+    return _choose(low, X, y, noise_sd, seed, forms)[0]
 
 
 def fit(low, X, y, noise_sd=None, seed=0, forms=FORMS):
     """(TwoFidelity of the form choose() picks, choose's table) for high runs y (n,) at X."""
-    table = choose(low, X, y, noise_sd, seed, forms)
-    form = table.loc[table["best"], "form"].iloc[0]
-    return TwoFidelity(low, form, X, y, noise_sd, seed), table
+    table, full = _choose(low, X, y, noise_sd, seed, forms)
+    return full[table.loc[table["best"], "form"].iloc[0]], table

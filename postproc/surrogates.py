@@ -89,18 +89,22 @@ class LinearSurrogate(Surrogate):
 class GPSurrogate(Surrogate):
     """Gaussian process on [0, 1]-scaled inputs and standardized y (float array); seed seeds the
     2 random restarts of the kernel hyperparameter optimizer; noise_sd (response units, or None):
-    the replicate sd that sets the white-noise start and floor (module docstring)."""
+    the replicate sd that sets the white-noise start and floor (module docstring); kernel: a fitted
+    kernel (another GPSurrogate's gp.kernel_) to start the optimizer from, without restarts (fast
+    refits of a subset, e.g. CV folds)."""
     family = "gp"
 
-    def __init__(self, bounds, X, y, seed=0, noise_sd=None):
+    def __init__(self, bounds, X, y, seed=0, noise_sd=None, kernel=None):
         super().__init__(bounds)
+        start = kernel
         self.y_mean, self.y_sd = float(np.mean(y)), float(np.std(y)) or 1.0
         known = noise_sd is not None and np.isfinite(noise_sd) and noise_sd > 0
         level, lo = ((noise_sd / self.y_sd) ** 2, (NOISE_FLOOR * noise_sd / self.y_sd) ** 2) if known else (0.1, 1e-6)
         # in standardized y: a replicate sd above the data's own starts at 1 (all noise), the floor at most 0.5
         kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(len(self.factors), 0.5), (1e-2, 1e2))
                   + WhiteKernel(min(level, 1.0), (min(lo, 0.5), 1e1)))
-        self.gp = GaussianProcessRegressor(kernel, n_restarts_optimizer=2, random_state=seed)
+        self.gp = (GaussianProcessRegressor(kernel, n_restarts_optimizer=2, random_state=seed) if start is None
+                   else GaussianProcessRegressor(start, random_state=seed))
         with warnings.catch_warnings():  # a length scale at its upper bound just means an inert factor
             warnings.simplefilter("ignore", ConvergenceWarning)
             self.gp.fit(self._unit(X), (y - self.y_mean) / self.y_sd)
