@@ -65,7 +65,8 @@ def cmd_calibrate(cfg, args):
             calibrate_mf.rounds_table(records).to_csv(root / "rounds.csv", index=False)
             doc = calibrate_mf.summary(cfg, args.profile, args.low_fidelity, args.shape, records, sds, sds_low, high,
                                        low_table, args.budget, args.core_hours)
-            jsonio.write_json(root / "calibrate.json", doc)
+            for where in (root, campaign):                     # the campaign's copy feeds ./study report
+                jsonio.write_json(where / "calibrate.json", doc)
     except KeyboardInterrupt:
         print("[calibrate] interrupted: the runs in flight are stopped; the same command resumes from the committed "
               "runs", file=sys.stderr)

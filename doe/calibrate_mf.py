@@ -195,9 +195,13 @@ def rounds_table(records):
 
 def summary(cfg, profile, low_profile, shape, records, sds, sds_low, high, low, budget, core_hours):
     """calibrate.json of the two-fidelity calibration; high / low: committed.runs_table of the full-size
-    and the low-fidelity runs (their cpu_s: the cost)."""
+    and the low-fidelity runs (their cpu_s: the cost). Beside the last round: where the paper's Table 2
+    optimum lies relative to the set (multifidelity.at_point), the full-size seed noise (pooled sd of
+    the points run at 2+ seeds, degrees of freedom) and every round's rounds.csv row."""
     last = records[-1]
     lhs, _ = calibration_core_hours(cfg, profile, shape)
+    noise, dof = committed.pooled_seed_sd(committed.points(high))
+    table2 = {f: float(v) for f, v in cfg["paper_dem"]["optimum"].items()}
     spent = {"high": float(high["cpu_s"].sum()) / 3600.0, "high_runs": len(high),
              "low": float(low["cpu_s"].sum()) / 3600.0, "low_runs": len(low), "budget": core_hours}
     return jsonio.nan_to_null({
@@ -205,4 +209,6 @@ def summary(cfg, profile, low_profile, shape, records, sds, sds_low, high, low, 
         "shape": shape, "budget_points": budget, "seed_sd": sds, "seed_sd_low": sds_low, "rounds": len(records),
         "points": last["points"], "done": last["done"], "converged": last["converged"], "set": last["set"],
         "forms": last["forms"], "cv": last["cv"], "set_check": last["check"],
-        "cost_core_h": {**spent, "lhs_estimate": lhs}})
+        "table2": multifidelity.at_point(last["models"], table2, targets(cfg), sds, last["set"]),
+        "seed_noise": {"sd": noise, "dof": dof}, "cost_core_h": {**spent, "lhs_estimate": lhs},
+        "rounds_table": rounds_table(records).to_dict("records")})

@@ -62,12 +62,18 @@ def set_check(models, runs, targets, seed_sd, m=CHECK_M, k=CHECK_K):
             "points": kept.assign(match=hit).to_dict("records")}
 
 
-def propose(models, runs, targets, seed_sd, bounds, q, seed):
-    """q points (factor DataFrame) drawn uniformly from the current calibrated set (its sample in drawn
-    order), each farther than sequential.RADIUS from the others and the runs (relevance-weighted unit
-    coordinates, radius halved where crowded); an empty set: doe.sequential's acquisition over the box."""
+def calibrated(models, targets, seed_sd, bounds, seed):
+    """calibrated_set of the two-fidelity models with doe.sequential's k and sample size."""
+    return calibrated_set(models, targets, seed_sd, bounds, k=sequential.K, seed=seed)
+
+
+def propose(models, runs, targets, seed_sd, bounds, q, seed, kept=None):
+    """q points (factor DataFrame) drawn uniformly from the current calibrated set (kept: its sample,
+    calibrated(...)["accepted"], in drawn order), each farther than sequential.RADIUS from the others
+    and the runs (relevance-weighted unit coordinates, radius halved where crowded); an empty set:
+    doe.sequential's acquisition over the box."""
     X = runs[list(bounds)]
-    kept = calibrated_set(models, targets, seed_sd, bounds, k=sequential.K, seed=seed)["accepted"]
+    kept = calibrated(models, targets, seed_sd, bounds, seed)["accepted"] if kept is None else kept
     if len(kept) < q:
         return sequential._propose(models, X, targets, seed_sd, bounds, q, seed)
     w = sequential._relevance(models, X, bounds)
@@ -78,12 +84,26 @@ def propose(models, runs, targets, seed_sd, bounds, q, seed):
 
 
 def _record(r, runs, new, models, cv, targets, seed_sd, bounds, seed, history):
-    size = sequential._set_size(models, targets, seed_sd, bounds, seed)
+    out = calibrated(models, targets, seed_sd, bounds, seed)
+    size = sequential.size_of(out)
     check = set_check(models, runs, targets, seed_sd)
     converged = sequential.converged([*history, size])
     return {"round": r, "points": len(runs), "new": new, "set": size, "forms": {k: next(
         row["form"] for row in rows if row["best"]) for k, rows in cv.items()}, "cv": cv, "check": check,
-        "converged": converged, "done": converged and check["passed"]}
+        "converged": converged, "done": converged and check["passed"], "models": models, "kept": out["accepted"]}
+
+
+def at_point(models, point, targets, seed_sd, kept):
+    """Where a point (e.g. the paper's Table 2 optimum) lies relative to the set: per response the
+    two-fidelity mean, sd and z = (mean - lab) / sqrt(lab_sd^2 + seed_sd^2 + sd^2); "in_set" (every
+    |z| <= K) and, per factor, whether its value lies within the set's interval (kept: set_size)."""
+    X = pd.DataFrame([point])
+    out = {"point": dict(point), "in_set": bool(sequential.z_max(models, X, targets, seed_sd)[0] <= sequential.K)}
+    for r, (lab, lab_sd) in targets.items():
+        mean, sd = (float(v[0]) for v in models[r].predict(X[models[r].factors], return_std=True))
+        out[r] = {"pred": mean, "sd": sd, "z": (mean - lab) / float(np.sqrt(lab_sd ** 2 + seed_sd[r] ** 2 + sd ** 2))}
+    out["within_interval"] = {f: bool(kept["lo"][f] <= v <= kept["hi"][f]) for f, v in point.items()}
+    return out
 
 
 def _round(r, state, evaluate, points, responses):
@@ -111,7 +131,8 @@ def run_rounds(evaluate, low, high, bounds, targets, seed_sd, seed_sd_low, q, bu
     where known); a round in it is not proposed again and evaluated only where a response is missing.
     Record: {"round", "points" (high points so far), "new" (the round's rows), "set"
     (sequential.set_size's dict), "forms" {response: chosen form}, "cv" {response: LOO rows},
-    "check" (set_check), "converged" (set moved < 10 % twice), "done" (converged and check passed)}."""
+    "check" (set_check), "converged" (set moved < 10 % twice), "done" (converged and check passed),
+    "models" {response: the round's TwoFidelity}, "kept" (the set's sample, calibrated()["accepted"])}."""
     responses, factors = list(targets), list(bounds)
     lows = low_models(low, bounds, seed_sd_low, seed)
     runs = new = high[factors + [r for r in responses]].assign(**{ROUND: 0}).reset_index(drop=True)
@@ -123,6 +144,6 @@ def run_rounds(evaluate, low, high, bounds, targets, seed_sd, seed_sd_low, q, bu
         take = min(q, budget - len(runs))
         if records[-1]["done"] or take <= 0 or (afford is not None and not afford(take)):
             return records
-        new = _round(r + 1, state, evaluate, lambda: propose(models, runs, targets, seed_sd, bounds, take, s),
+        new = _round(r + 1, state, evaluate, lambda: propose(models, runs, targets, seed_sd, bounds, take, s, records[-1]["kept"]),
                      responses)
         runs = pd.concat([runs, new], ignore_index=True)

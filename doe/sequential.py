@@ -143,7 +143,11 @@ def propose(X, Y, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
 
 
 def _set_size(models, targets, seed_sd, bounds, seed):
-    out = calibrated_set(models, targets, seed_sd, bounds, k=K, seed=seed)
+    return size_of(calibrated_set(models, targets, seed_sd, bounds, k=K, seed=seed))
+
+
+def size_of(out):
+    """set_size's dict of a calibrated_set result."""
     table = out["factors"].set_index("factor")
     return {**{c: table[c].to_dict() for c in ("lo", "hi", "frac")}, "acceptance": out["acceptance"]}
 

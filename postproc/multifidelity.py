@@ -27,8 +27,8 @@ FORMS = ("shift", "constant", "linear", "gp")   # simplest first: the CV tie rul
 
 def min_runs(form, d):
     """Fewest high runs leave-one-out can test `form` on (every fold keeps a residual degree of
-    freedom; the GP at least 4 runs per fold); d = number of factors."""
-    return {"shift": 2, "constant": 4, "linear": d + 4, "gp": 5}[form]
+    freedom; the GP as many as the linear form, whose trend it generalizes); d = number of factors."""
+    return {"shift": 2, "constant": 4, "linear": d + 4, "gp": d + 4}[form]
 
 
 class TwoFidelity(Surrogate):

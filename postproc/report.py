@@ -14,7 +14,8 @@ verification {bucket_aor_deg, bucket_rel_err_pct, anchor_aor_deg, anchor_rel_err
 validation {mass_flow_kg_s {rpm}, mass_flow_rel_err_pct {rpm}, pile_aor_deg {rpm: {pile kg}},
 pile_rel_err_pct {rpm: {pile kg}}, mass_flow_ratio_450_250}, validation_run (bool), sequential
 {points, converged, lhs_points, points_to_lhs_tightness, set_check {checked, matched} or null} (./study
-calibrate; null without it), scale {rig: {setting: [paper, used]}}, cpu_h {doe, validation,
+calibrate; null without it), paper_scale (the committed full-size campaign, postproc.report_paper_scale;
+null without it), scale {rig: {setting: [paper, used]}}, cpu_h {doe, validation,
 n_validation}, total_cpu_h, versions {runs, report}, figures [PNG names]. Values absent from the
 inputs are null.
 """
@@ -27,7 +28,7 @@ from core.versions import versions
 from postproc.html import CSS, esc
 from postproc.report_data import Study, cpu_hours, provenance
 from postproc.report_figures import draw_figures, figures_section
-from postproc import report_calibration
+from postproc import report_calibration, report_paper_scale
 from postproc.report_sections import SECTIONS, header, scale_statement, section
 
 
@@ -95,6 +96,7 @@ def summary(study, info, drawn):
             **_calibration_summary(study.files["calibration"]),
             "rig_check_pass": _rig_check_summary(study.files["rig_check"]),
             "sequential": _sequential_summary(study.files["calibrate"]),
+            "paper_scale": report_paper_scale.summary(),
             "scale": {rig: config.scale_notes(study.cfg, rig, study.profile) for rig in SCALED_RIGS},
             "cpu_h": info["cpu_h"], "total_cpu_h": info["cpu_h"]["doe"] + info["cpu_h"]["validation"],
             "versions": info["versions"],
@@ -114,7 +116,8 @@ def build_report(cfg, root):
     answer = section("The answer", lambda st: report_calibration.headline(st, scale_statement(cfg, study.profile, notes)),
                      study)
     body = (header(study, info) + answer
-            + "".join(section(t, fn, study) for t, fn in SECTIONS + report_calibration.SECTIONS))
+            + "".join(section(t, fn, study) for t, fn in SECTIONS + report_calibration.SECTIONS
+                                                 + report_paper_scale.SECTIONS))
     page = (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{esc(cfg['study']['name'])}"
             f" ({esc(study.profile)})</title>\n<style>{CSS}</style></head>\n<body>\n{body}{figures_section(drawn)}"
             "</body></html>\n")

@@ -1,0 +1,70 @@
+"""Report section "At the paper's scale": the committed two-fidelity campaign of `./study calibrate
+--profile paper --low-fidelity quick` (its calibrate.json in reference/paper_calibration/s<shape>/,
+doe.calibrate_mf.summary), shown in every profile's report beside that profile's own calibration.
+
+summary.json's paper_scale (null without the campaign): shape, rounds, points (full-size points,
+the committed references included), done (set check passed and set converged), forms {response:
+two-fidelity form}, set {factor: {lo, hi, frac, verdict}} (2.5 / 97.5 percentiles of the set, frac
+of the bound range), set_check {checked, matched, ci95 [Clopper-Pearson 95 % interval of the match
+rate], passed}, table2 {in_set, within_interval {factor: bool}, <response>: {pred, sd, z}},
+seed_noise {sd {response: pooled full-size seed sd, deg}, dof}, cost_core_h {high, high_runs, low,
+low_runs, budget, lhs_estimate (doe.cost: the paper's 27-point LHS on both rigs)}.
+"""
+from core import layout
+from core.jsonio import read_json
+from core.names import FACTORS
+from postproc.calibrated_set import _verdict
+from postproc.html import fmt, para, table
+from postproc.report_data import Missing
+
+SHAPE = 2   # the campaign's kernel (the paper's chosen shape)
+
+
+def campaign_file(shape=SHAPE):
+    return layout.REFERENCE_DIR / "paper_calibration" / f"s{shape}" / "calibrate.json"
+
+
+def summary(shape=SHAPE):
+    """summary.json's paper_scale (module doc), None without the committed campaign."""
+    path = campaign_file(shape)
+    if not path.is_file():
+        return None
+    doc = read_json(path)
+    s = doc["set"]
+    return {"shape": doc["shape"], "rounds": doc["rounds"], "points": doc["points"], "done": doc["done"],
+            "forms": doc["forms"],
+            "set": {f: {"lo": s["lo"][f], "hi": s["hi"][f], "frac": s["frac"][f],
+                        "verdict": _verdict(s["frac"][f]) if s["frac"][f] is not None else "empty"} for f in FACTORS},
+            "set_check": {k: doc["set_check"][k] for k in ("checked", "matched", "ci95", "passed")},
+            "table2": doc["table2"], "seed_noise": doc["seed_noise"], "cost_core_h": doc["cost_core_h"]}
+
+
+def section(study):
+    """HTML of the campaign (Missing without it)."""
+    doc = summary()
+    if doc is None:
+        raise Missing(f"no committed full-size campaign ({campaign_file()}; ./study calibrate --profile paper "
+                      "--shape 2 --low-fidelity quick)")
+    rows = [(f, fmt(v["lo"], ".3g"), fmt(v["hi"], ".3g"), fmt(None if v["frac"] is None else 100 * v["frac"], ".0f"),
+             v["verdict"], "yes" if doc["table2"]["within_interval"][f] else "no", doc["table2"]["point"][f])
+            for f, v in doc["set"].items()]
+    check, cost, t2 = doc["set_check"], doc["cost_core_h"], doc["table2"]
+    ci = check["ci95"]
+    noise = doc["seed_noise"]
+    text = (f"{doc['points']} full-size points in {doc['rounds']} rounds ({'done: set check passed and the set '
+            'stopped moving' if doc['done'] else 'not done yet'}); two-fidelity forms "
+            + ", ".join(f"{r}: {f}" for r, f in doc["forms"].items())
+            + f". Set check at full size: {check['matched']} of {check['checked']} points drawn from the sets match "
+            "both lab bands" + (f" (95 % interval of the rate {100 * ci[0]:.0f}-{100 * ci[1]:.0f} %)" if ci else "")
+            + f". The paper's Table 2 optimum is {'inside' if t2['in_set'] else 'outside'} the full-size set ("
+            + ", ".join(f"{r} z = {t2[r]['z']:.2f}" for r in doc["forms"]) + "). Cost: "
+            f"{cost['high']:.1f} core-h of full-size runs ({cost['high_runs']} runs, references included; budget "
+            f"{fmt(cost['budget'])}) and {cost['low']:.1f} core-h of reduced-rig runs ({cost['low_runs']}), against "
+            f"{cost['lhs_estimate']:.1f} core-h estimated for the paper's Latin hypercube. Full-size seed sd: "
+            + (", ".join(f"{r} {sd:.2f} deg ({noise['dof'][r]} dof)" for r, sd in noise["sd"].items())
+               if noise["sd"] else "not measured (no point run at 2+ seeds)") + ".")
+    return para(text) + table(["Factor", "Set lo", "Set hi", "% of range", "Verdict", "Table 2 inside", "Table 2"],
+                              rows, "Full-size calibrated set (2.5-97.5 percentiles of the two-fidelity set)")
+
+
+SECTIONS = (("At the paper's scale", section),)
