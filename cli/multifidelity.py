@@ -51,7 +51,7 @@ def cmd_calibrate(cfg, args):
             if round0.empty:
                 raise ConfigError("--profile", args.profile, f"a profile with committed full-size runs of shape "
                                   f"{args.shape} in {layout.REFERENCE_DIR} or {campaign} (round 0)")
-            sds, source = calibrate_mf.high_seed_sd(cfg, root, round0)
+            sds, source = calibrate_mf.high_seed_sd(cfg, campaign, round0)
             sds_low, source_low = calibrate.seed_sd(cfg, low_top, low_top / layout.CALIBRATE)
             print(f"[calibrate] two-fidelity, {args.shape}-sphere: low {args.low_fidelity} ({len(low_table)} runs, seed "
                   f"sd from {source_low}), high {args.profile} ({len(round0)} committed points; seed sd: {source}); "

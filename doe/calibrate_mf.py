@@ -13,8 +13,9 @@ points and seeds, written before its runs start) and every finished run (doe.com
 finishes: a watcher polls the round's run folders every POLL_S). On a new machine the same command
 reads rounds.json and the committed runs, copies every run whose committed copy has the same
 parameters and physics hash, and runs only the rest.
-The full-size seed sd: fixed at the first start in calibrate_mf/seed_sd.json, the pooled sd of the
-round-0 points run at 2+ seeds where that gives 2+ degrees of freedom, else the lab sd.
+The full-size seed sd: fixed at the first start in the campaign folder's seed_sd.json (so that every
+machine proposes from the same band), the pooled sd of the round-0 points run at 2+ seeds where that
+gives 2+ degrees of freedom, else the lab sd; delete that file to adopt seeds measured since.
 """
 import threading
 from pathlib import Path
@@ -73,9 +74,9 @@ def low_data(cfg, low_profile, shape):
     return low, table
 
 
-def high_seed_sd(cfg, root, round0):
+def high_seed_sd(cfg, campaign, round0):
     """({response: full-size seed sd [deg]}, source) (module doc)."""
-    fixed = Path(root) / SEED_SD_JSON
+    fixed = Path(campaign) / SEED_SD_JSON
     if fixed.is_file():
         doc = jsonio.read_json(fixed)
         return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
@@ -83,7 +84,7 @@ def high_seed_sd(cfg, root, round0):
     sds = {r: pooled[r] if dof.get(r, 0) >= 2 else t[1] for r, t in targets(cfg).items()}
     source = "; ".join(f"{r}: pooled sd of {dof[r] + 1}+ full-size seeds" if dof.get(r, 0) >= 2 else
                        f"{r}: lab sd (fewer than 3 full-size seeds at a point)" for r in sds)
-    Path(root).mkdir(parents=True, exist_ok=True)
+    Path(campaign).mkdir(parents=True, exist_ok=True)
     jsonio.write_json(fixed, {"sd": sds, "source": source, "dof": dof})
     return sds, source
 
