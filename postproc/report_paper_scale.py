@@ -51,8 +51,8 @@ def section(study):
     check, cost, t2 = doc["set_check"], doc["cost_core_h"], doc["table2"]
     ci = check["ci95"]
     noise = doc["seed_noise"]
-    text = (f"{doc['points']} full-size points in {doc['rounds']} rounds ({'done: set check passed and the set '
-            'stopped moving' if doc['done'] else 'not done yet'}); two-fidelity forms "
+    state = "done: set check passed and the set stopped moving" if doc["done"] else "not done yet"
+    text = (f"{doc['points']} full-size points in {doc['rounds']} rounds ({state}); two-fidelity forms "
             + ", ".join(f"{r}: {f}" for r, f in doc["forms"].items())
             + f". Set check at full size: {check['matched']} of {check['checked']} points drawn from the sets match "
             "both lab bands" + (f" (95 % interval of the rate {100 * ci[0]:.0f}-{100 * ci[1]:.0f} %)" if ci else "")
