@@ -1,6 +1,9 @@
 """Two-fidelity calibration on a synthetic problem (no YADE): the reduced rigs are a biased, scaled,
 noisy version of the full-size response; the rounds reach the true calibrated set with at most half
 the full-size runs a full-size-only sequential calibration needs; the model's forms and resume."""
+import os
+from concurrent.futures import ProcessPoolExecutor
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -45,10 +48,23 @@ def two_fidelity(seed, state=None, evaluate=None):
                          TARGETS, SEED_SD, SEED_SD, Q, BUDGET, seed, state=state)
 
 
+def _repetition(seed):
+    """(seed, two-fidelity records without their models, full-size-only sequential records)."""
+    two = [{k: v for k, v in r.items() if k not in ("models", "kept")} for r in two_fidelity(seed)]
+    return seed, two, LINEAR.rounds(seed)
+
+
 @pytest.fixture(scope="module")
 def study():
-    """Per seed: (two-fidelity records, full-size-only sequential records) on the same full-size problem."""
-    return {s: (two_fidelity(s), LINEAR.rounds(s)) for s in SEEDS}
+    """Per seed: (two-fidelity records, full-size-only sequential records) on the same full-size problem;
+    the seeds run in up to 4 processes."""
+    out = {}
+    with ProcessPoolExecutor(max_workers=min(4, os.cpu_count() or 1)) as pool:
+        for seed, two, one in pool.map(_repetition, SEEDS):
+            print(f"\nseed {seed}: two-fidelity stop at {two[-1]['points']} points, full-size only at "
+                  f"{one[-1]['points']}", flush=True)
+            out[seed] = (two, one)
+    return out
 
 
 def test_two_fidelity_reaches_the_true_set_with_half_the_full_size_runs(study):
