@@ -96,15 +96,14 @@ class GPSurrogate(Surrogate):
 
     def __init__(self, bounds, X, y, seed=0, noise_sd=None, kernel=None):
         super().__init__(bounds)
-        start = kernel
         self.y_mean, self.y_sd = float(np.mean(y)), float(np.std(y)) or 1.0
         known = noise_sd is not None and np.isfinite(noise_sd) and noise_sd > 0
         level, lo = ((noise_sd / self.y_sd) ** 2, (NOISE_FLOOR * noise_sd / self.y_sd) ** 2) if known else (0.1, 1e-6)
         # in standardized y: a replicate sd above the data's own starts at 1 (all noise), the floor at most 0.5
-        kernel = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(len(self.factors), 0.5), (1e-2, 1e2))
-                  + WhiteKernel(min(level, 1.0), (min(lo, 0.5), 1e1)))
-        self.gp = (GaussianProcessRegressor(kernel, n_restarts_optimizer=2, random_state=seed) if start is None
-                   else GaussianProcessRegressor(start, random_state=seed))
+        fresh = (ConstantKernel(1.0, (1e-3, 1e3)) * RBF(np.full(len(self.factors), 0.5), (1e-2, 1e2))
+                 + WhiteKernel(min(level, 1.0), (min(lo, 0.5), 1e1)))
+        self.gp = (GaussianProcessRegressor(fresh, n_restarts_optimizer=2, random_state=seed) if kernel is None
+                   else GaussianProcessRegressor(kernel, random_state=seed))
         with warnings.catch_warnings():  # a length scale at its upper bound just means an inert factor
             warnings.simplefilter("ignore", ConvergenceWarning)
             self.gp.fit(self._unit(X), (y - self.y_mean) / self.y_sd)
