@@ -44,13 +44,13 @@ def cmd_calibrate(cfg, args):
     rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command,
                                  density, log=lambda m: print(m, flush=True))
     bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
+    round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(args.shape, campaign),
+                                                   args.profile, args.shape))
+    if round0.empty:
+        raise ConfigError("--profile", args.profile, f"a profile with committed full-size runs of shape {args.shape} "
+                          f"in {layout.REFERENCE_DIR} or {campaign} (round 0)")
     try:
         with owned(root, "./study calibrate --low-fidelity"):
-            round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(args.shape, campaign),
-                                                           args.profile, args.shape))
-            if round0.empty:
-                raise ConfigError("--profile", args.profile, f"a profile with committed full-size runs of shape "
-                                  f"{args.shape} in {layout.REFERENCE_DIR} or {campaign} (round 0)")
             sds, source = calibrate_mf.high_seed_sd(cfg, campaign, round0)
             sds_low, source_low = calibrate.seed_sd(cfg, low_top, low_top / layout.CALIBRATE)
             print(f"[calibrate] two-fidelity, {args.shape}-sphere: low {args.low_fidelity} ({len(low_table)} runs, seed "
