@@ -3,6 +3,7 @@ import os
 
 from core import config, layout
 from core.schema import ConfigError
+from cli import multifidelity
 from cli.common import backend_options, check_shape_and_seeds, make_runner, owned
 
 CALIBRATE_DEFAULTS = {"shape": 2, "init": 8, "check": 0}    # without a profile's [sequential] table
@@ -17,9 +18,11 @@ def calibrate_defaults(cfg, args):
             setattr(args, key, seq[key])
 
 def cmd_calibrate(cfg, args):
+    calibrate_defaults(cfg, args)
+    if args.low_fidelity:
+        return multifidelity.cmd_calibrate(cfg, args)
     from doe import calibrate, study_progress
     from doe.density import profile_density
-    calibrate_defaults(cfg, args)
     check_shape_and_seeds(cfg, args, seeds=False)
     q = args.batch if args.batch is not None else args.jobs or os.cpu_count() or 1
     for key, value, least in (("--batch", q, 1), ("--init", args.init, 2), ("--budget", args.budget, args.init),
@@ -63,7 +66,8 @@ def cmd_calibrate(cfg, args):
 def add_commands(sub, command):
     from doe.cost import SEQUENTIAL_BUDGET
     s = command("calibrate", "sequential calibration: Gaussian-process rounds aimed at the calibrated set",
-                cmd_calibrate, interrupted="the runs in flight are stopped; ./study calibrate resumes at this round")
+                cmd_calibrate, interrupted="the runs in flight are stopped; ./study calibrate resumes at this round "
+                                           "(with --low-fidelity: from the committed runs)")
     s.add_argument("--shape", type=int, help="kernel shape (default: the profile's sequential.shape, else 2)")
     s.add_argument("--budget", type=int, help="most design points, each run on both rigs (default: the profile's "
                    f"sequential.budget, else {SEQUENTIAL_BUDGET})")
@@ -75,3 +79,4 @@ def add_commands(sub, command):
                    "calibrated set on both rigs (fresh seeds) and count those matching the lab (default: the "
                    "profile's sequential.check, else 0)")
     backend_options(s)
+    multifidelity.add_options(s)

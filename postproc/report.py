@@ -14,7 +14,8 @@ verification {bucket_aor_deg, bucket_rel_err_pct, anchor_aor_deg, anchor_rel_err
 validation {mass_flow_kg_s {rpm}, mass_flow_rel_err_pct {rpm}, pile_aor_deg {rpm: {pile kg}},
 pile_rel_err_pct {rpm: {pile kg}}, mass_flow_ratio_450_250}, validation_run (bool), sequential
 {points, runs, converged, lhs_points, points_to_lhs_tightness, set_check {checked, matched, interval_95}
-or null} (./study calibrate; null without it), scale {rig: {setting: [paper, used]}}, cpu_h {doe,
+or null} (./study calibrate; null without it), paper_scale (the committed full-size campaign,
+postproc.report_paper_scale; null without it), scale {rig: {setting: [paper, used]}}, cpu_h {doe,
 validation, n_validation}, total_cpu_h, cost {cpu_s, wall_s, runs, note}, versions {runs, report},
 made_from {input file: sha256, null when absent} (runs.csv, cost.csv, design.csv, analysis/*,
 validation/validation.json and point.json, calibrate/calibrate.json and rounds.csv),
@@ -36,7 +37,7 @@ from core.versions import versions
 from postproc.html import CSS, esc
 from postproc.report_data import Study, cost, cpu_hours, provenance
 from postproc.report_figures import draw_figures, figures_section
-from postproc import report_calibration, report_headline
+from postproc import report_calibration, report_headline, report_paper_scale
 from postproc.report_sections import SECTIONS, header, scale_statement, section
 
 
@@ -121,6 +122,7 @@ def summary(study, info, drawn):
             **_calibration_summary(study.files["calibration"]),
             "rig_check_pass": _rig_check_summary(study.files["rig_check"]),
             "sequential": _sequential_summary(study.files["calibrate"]),
+            "paper_scale": report_paper_scale.summary(),
             "scale": {rig: config.scale_notes(study.cfg, rig, study.profile) for rig in SCALED_RIGS},
             "cpu_h": info["cpu_h"], "total_cpu_h": info["cpu_h"]["doe"] + info["cpu_h"]["validation"],
             "cost": info["cost"], "versions": info["versions"], "made_from": info["made_from"],
@@ -160,7 +162,8 @@ def _write(cfg, study, out):
     answer = section("The answer", lambda st: report_headline.headline(st, scale_statement(cfg, study.profile, notes),
                                                                       info["cost"]), study)
     body = (header(study, info) + answer
-            + "".join(section(t, fn, study) for t, fn in SECTIONS + report_calibration.SECTIONS))
+            + "".join(section(t, fn, study) for t, fn in SECTIONS + report_calibration.SECTIONS
+                                                 + report_paper_scale.SECTIONS))
     page = (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{esc(cfg['study']['name'])}"
             f" ({esc(study.profile)})</title>\n<style>{CSS}</style></head>\n<body>\n{body}{figures_section(drawn)}"
             "</body></html>\n")
