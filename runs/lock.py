@@ -12,6 +12,8 @@ import socket
 import time
 from pathlib import Path
 
+from core.atomic import pid_alive
+
 LOCK = Path(".runner") / "lock.json"
 READ_TRIES = 10               # an empty lock file may be being written: read it again, 0.05 s apart
 
@@ -42,12 +44,8 @@ def _alive(holder):
     pid = holder.get("pid")
     if type(pid) is not int or pid <= 0:
         return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
+    if not pid_alive(pid):
         return False
-    except PermissionError:
-        pass
     return holder.get("argv") is None or _cmdline(pid) in (None, holder["argv"])
 
 
