@@ -13,7 +13,7 @@ low_runs, budget, lhs_estimate (doe.cost: the paper's 27-point LHS on both rigs)
 from core import layout
 from core.jsonio import read_json
 from core.names import FACTORS
-from postproc.calibrated_set import _verdict
+from postproc.calibrated_set import verdict
 from postproc.html import fmt, para, table
 from postproc.report_data import Missing
 
@@ -34,7 +34,7 @@ def summary(shape=SHAPE):
     return {"shape": doc["shape"], "rounds": doc["rounds"], "points": doc["points"], "done": doc["done"],
             "forms": doc["forms"],
             "set": {f: {"lo": s["lo"][f], "hi": s["hi"][f], "frac": s["frac"][f],
-                        "verdict": _verdict(s["frac"][f]) if s["frac"][f] is not None else "empty"} for f in FACTORS},
+                        "verdict": verdict(s["frac"][f]) if s["frac"][f] is not None else "empty"} for f in FACTORS},
             "set_check": {k: doc["set_check"][k] for k in ("checked", "matched", "ci95", "passed")},
             "table2": doc["table2"], "seed_noise": doc["seed_noise"], "cost_core_h": doc["cost_core_h"]}
 
