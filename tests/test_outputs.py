@@ -155,8 +155,10 @@ def test_a_missing_table_is_named(fake, step):
     assert (root / "runs.csv").read_bytes() == before
 
 
-def test_an_interrupted_design_leaves_the_old_tables_and_a_whole_design_replaces_them(fake, monkeypatch):
+def test_an_interrupted_design_leaves_the_old_tables_and_a_whole_design_replaces_them(fake, monkeypatch, tmp_path):
     env, root = fake
+    own = shutil.copytree(Path(env["STUDY_CONFIG"]).parent, tmp_path / "config")   # edited below: not the module's
+    env = {**env, "STUDY_CONFIG": str(own / "study.toml")}
     from doe import design
     before = {p.name: p.read_bytes() for p in root.glob("batch/**/*.table")}
     cfg = config.load(env["STUDY_CONFIG"])
