@@ -26,7 +26,10 @@ def cmd_check_config(cfg, args):
 
 def cmd_design(cfg, args):
     from doe import cost, design
+    from doe.density import profile_density
     root = layout.results_dir(args.profile)
+    for shape in cfg["profiles"][args.profile]["shapes"]:     # bad input first: the lock below makes the folder
+        profile_density(cfg, args.profile, shape, root)
     with owned(root, "./study design"):
         dsg, tables = design.write(cfg, args.profile, root)
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")

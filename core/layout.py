@@ -32,9 +32,11 @@ def run_dir(top, row):
 
 def tables_dir(cfg, profile):
     """The folder whose batch/ tables hold the runs a profile's analysis counts: results/<profile>/calibrate
-    for a profile calibrating sequentially ([profiles.P] calibration), results/<profile> for the Latin hypercube."""
+    for a profile calibrating sequentially ([profiles.P] calibration) once ./study calibrate wrote its tables,
+    else results/<profile> (the Latin hypercube of ./study design, which any profile may run)."""
     top = results_dir(profile)
-    return top / CALIBRATE if cfg["profiles"][profile]["calibration"] == "sequential" else top
+    sequential = cfg["profiles"][profile]["calibration"] == "sequential"
+    return top / CALIBRATE if sequential and (top / CALIBRATE / BATCH).is_dir() else top
 
 
 def results_dir(profile):

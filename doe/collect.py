@@ -37,14 +37,15 @@ def anchor_sides(res):
 
 def check_study(cfg, profile, jobs):
     """The tables of `jobs` (layout.tables_dir) are the profile's whole study: the calibration's
-    (doe.calibrate.check_tables) for a profile calibrating sequentially, else design.csv's
+    (doe.calibrate.check_tables) where ./study calibrate wrote them, else design.csv's
     (doe.design.check_study); ConfigError naming the first missing table or bad row."""
-    if cfg["profiles"][profile]["calibration"] != "sequential":
-        return design.check_study(cfg, profile, layout.results_dir(profile), jobs)
     root = layout.tables_dir(cfg, profile)
-    if not jobs:
+    sequential = cfg["profiles"][profile]["calibration"] == "sequential"
+    if not jobs and sequential:
         raise ConfigError("--profile", profile, f"a profile with tables in {root / layout.BATCH}: "
-                          "run ./study calibrate first")
+                          "run ./study calibrate first (or ./study design for its Latin hypercube)")
+    if root.name != layout.CALIBRATE:                  # the design's tables (any profile may run them)
+        return design.check_study(cfg, profile, root, jobs)
     check_rows(cfg, jobs)
     calibrate.check_tables(root, jobs)
 

@@ -59,7 +59,7 @@ def test_run_all_smoke_calibrates_sequentially_and_checks_its_set(tmp_path):
 
 
 def test_run_all_smoke_lhs_chain_produces_a_complete_report(tmp_path, config_copy):
-    path = config_copy(('calibration = "sequential"      # the chain', 'calibration = "lhs"      # the chain'))
+    path = config_copy(('calibration = "sequential"      # ./run_all.sh', 'calibration = "lhs"      # ./run_all.sh'))
     env = dict(os.environ, STUDY_RESULTS=str(tmp_path), STUDY_CONFIG=str(path))
     p = run_all(env)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
