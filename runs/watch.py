@@ -24,8 +24,6 @@ from runs.tables import read_table
 
 EXIT_STALLED = 125            # exit code of a run ended for a heartbeat older than runner.stall_timeout_s
 STARTUP_S = 120.0             # [s] at least, before a run's first heartbeat and for yade-batch between jobs
-CLOCK_SLACK_S = 5.0           # [s] a heartbeat this much older than the watch's start is the run's own (a child
-                              # may touch it before the watcher reads its clock; stale ones are removed before a run)
 WHY = {procs.EXIT_TIMEOUT: "over runner.run_timeout_s", EXIT_STALLED: "heartbeat older than runner.stall_timeout_s"}
 
 
@@ -58,9 +56,9 @@ class Limits:
         if self.stall_s is None or run_dir is None:
             return None
         beat = last_beat(run_dir)
-        if beat >= started - CLOCK_SLACK_S and now - beat > self.stall_s:
+        if beat >= started and now - beat > self.stall_s:
             return EXIT_STALLED, f"no heartbeat for {now - beat:.0f} s, over runner.stall_timeout_s = {self.stall_s:g}"
-        if beat < started - CLOCK_SLACK_S and now - started > max(self.stall_s, self.startup_s):
+        if beat < started and now - started > max(self.stall_s, self.startup_s):
             return EXIT_STALLED, (f"no heartbeat since its start {now - started:.0f} s ago, over "
                                   f"max(runner.stall_timeout_s, {self.startup_s:g} s for YADE's start-up)")
         return None

@@ -7,6 +7,7 @@ import re
 import subprocess
 
 import pandas as pd
+import pytest
 
 from conftest import ROOT
 from postproc.rig_check import reference_runs
@@ -70,8 +71,11 @@ def test_run_all_smoke_lhs_chain_produces_a_complete_report(tmp_path, config_cop
                 "noise", "surrogates", "calibrated_set", "sobol", "scale_bridge"):
         assert key in summary
     bridge = summary["scale_bridge"]      # the best shape's, or the shape of the reference runs when it lost
-    refs = {(r["rig"], r["point"]): r["aor_deg"] for r in reference_runs(bridge["shape"])}
-    assert refs and {(b["rig"], b["point"]): b["paper_deg"] for b in bridge["runs"]} == refs   # reference/
+    seeds = {}
+    for r in reference_runs(bridge["shape"]):                             # reference/: the mean of each point's seeds
+        seeds.setdefault((r["rig"], r["point"]), []).append(r["aor_deg"])
+    refs = {k: sum(v) / len(v) for k, v in seeds.items()}
+    assert refs and {(b["rig"], b["point"]): b["paper_deg"] for b in bridge["runs"]} == pytest.approx(refs)
     assert "Scale bridge from the design" in html
     calibration = json.loads((root / "analysis" / "calibration.json").read_text())
     for response in ("bucket_aor_deg", "anchor_aor_deg", "bucket_mse_mm2", "anchor_mse_deg2"):

@@ -16,7 +16,8 @@ import pytest
 
 from conftest import ROOT, study
 
-SMALL = (("shapes = [1, 2]\ndoe_points = 3", "shapes = [1]\ndoe_points = 2"), ("replicates = 3", "replicates = 1"))
+SMALL = (("shapes = [1, 2]\ndoe_points = 3", "shapes = [1]\ndoe_points = 2"), ("replicates = 3", "replicates = 1"),
+         ('calibration = "sequential"      # ./run_all.sh', 'calibration = "lhs"      # ./run_all.sh'))   # the design chain
 N_RUNS = 6                                   # 2 tests x (2 points + 1 replicate)
 
 

@@ -116,7 +116,7 @@ def run_sh(tmp_path, script, limits):
 def test_start_ends_a_silent_child_and_spares_a_beating_one(tmp_path, capsys):
     from runs.watch import EXIT_STALLED, Limits
     t0 = time.monotonic()
-    assert run_sh(tmp_path, "touch heartbeat; sleep 60", Limits(None, 1.0)) == EXIT_STALLED
+    assert run_sh(tmp_path, "sleep 1; touch heartbeat; sleep 60", Limits(None, 1.0)) == EXIT_STALLED  # a beat, then none
     assert time.monotonic() - t0 < 10
     assert "KILLED by the runner: no heartbeat for" in (tmp_path / "log.txt").read_text()
     assert f"[runner] {tmp_path} ended: no heartbeat" in capsys.readouterr().out
