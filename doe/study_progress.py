@@ -47,9 +47,9 @@ def line(cfg, profile, top, workers):
     done = finished(Path(top))
     every = [c for cs in done.values() for c in cs]
     mean_all = float(np.mean(every)) if every else None
-    n_done = sum(min(len(done.get(r, [])), n) for r, n in plan.items())
-    left = {r: n - min(len(done.get(r, [])), n) for r, n in plan.items()}
-    total = sum(plan.values())
+    counted = {r: min(len(done.get(r, [])), n) for r, n in plan.items()}
+    left = {r: n - counted[r] for r, n in plan.items()}
+    n_done, total = sum(counted.values()), sum(plan.values())
     scope = "at the budget: the rounds stop earlier once the set converges" if at_budget else "all planned"
     if mean_all is None:
         eta = "time left unknown until the first run finishes"

@@ -14,7 +14,7 @@ from pathlib import Path
 from core import config, layout
 from core.names import FACTORS, TESTS
 from core.params import child_input, steel_from_acrylic
-from doe.calibrate import RESPONSE, check_tag, run_name, targets
+from doe.calibrate import check_tag, run_name, targets
 from doe.density import profile_density
 from postproc.validation import speeds
 from runs.launch import run_many
@@ -38,7 +38,7 @@ def sequential_point(cfg, cal):
         return max(abs(p[r] - lab) / hypot(lab_sd, cal["seed_sd"][r]) for r, (lab, lab_sd) in targets(cfg).items())
     i = min(range(len(checked)), key=lambda k: worst(checked[k]))
     runs = {test: f"{layout.CALIBRATE}/{layout.RUNS}/{run_name(test, cal['shape'], check_tag(cal['round']), i)}"
-            for test in RESPONSE}
+            for test in TESTS}
     return {f: float(checked[i][f]) for f in FACTORS}, SEQUENTIAL_RULE, runs
 
 
