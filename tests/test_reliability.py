@@ -280,7 +280,8 @@ def ours(pid, runner):
 
 def stopped_child_ended(root, proc, timeout):
     """SIGSTOP a YADE process of the runner `proc`; True once it is gone within `timeout` [s] (the runner
-    ended it: no heartbeat), False when the runner ended first."""
+    ended it: no heartbeat), False when it was not; when the runner had no child to stop, whether the
+    runner has ended (its runs all done)."""
     wait_for(lambda: proc.poll() is not None or any(ours(p, proc.pid) for p in yade_jobs(root)), 300)
     deadline = time.time() + 60                      # one that has started up (its first heartbeat written)
     while time.time() < deadline and proc.poll() is None and not any(
@@ -317,7 +318,8 @@ def test_random_kills_then_resume(tmp_path, config_copy):
             time.sleep(rng.uniform(2.0, 15.0))
             if kind == signal.SIGSTOP:
                 assert stopped_child_ended(root, proc, 300), "a stopped YADE child was not ended"   # start-up: 120 s
-                os.kill(proc.pid, signal.SIGINT)
+                if proc.poll() is None:                  # (its retry may have finished the study)
+                    os.kill(proc.pid, signal.SIGINT)
             elif kind == "full disk":
                 if no_mount:
                     os.prlimit(proc.pid, resource.RLIMIT_FSIZE, (0, 0))     # ulimit -f 0: no file may grow
