@@ -4,8 +4,9 @@ import shlex
 import sys
 from pathlib import Path
 
-from core import jsonio, layout
+from core import jsonio, layout, reference
 from core.names import FACTORS
+from core.params import material_hash
 from core.schema import ConfigError
 
 CORE_HOURS = 25.0   # default --core-hours: the cost target for the full-size runs (round 0 included)
@@ -36,7 +37,7 @@ def cmd_calibrate(cfg, args):
             raise ConfigError(key, value, f"a number >= {least}")
     top = layout.results_dir(args.profile)
     root = top / calibrate_mf.DIR
-    campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(args.profile, args.shape)
+    campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(cfg, args.profile, args.shape)
     low, low_table = calibrate_mf.low_data(cfg, args.low_fidelity, args.shape)
     low_top = layout.results_dir(args.low_fidelity)
     density = profile_density(cfg, args.profile, args.shape, top)
@@ -44,11 +45,11 @@ def cmd_calibrate(cfg, args):
     rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command,
                                  density, log=lambda m: print(m, flush=True))
     bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
-    round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(args.shape, campaign),
+    round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(cfg, args.shape, campaign),
                                                    args.profile, args.shape))
     if round0.empty:
         raise ConfigError("--profile", args.profile, f"a profile with committed full-size runs of shape {args.shape} "
-                          f"in {layout.REFERENCE_DIR} or {campaign} (round 0)")
+                          f"of the study's material in {layout.reference_dir(cfg)} or {campaign} (round 0)")
     with owned(root, "./study calibrate --low-fidelity"):
         sds, source = calibrate_mf.high_seed_sd(cfg, campaign, round0)
         sds_low, source_low = calibrate.seed_sd(cfg, args.low_fidelity, low_top, low_top / layout.CALIBRATE)
@@ -66,6 +67,7 @@ def cmd_calibrate(cfg, args):
                                    low_table, args.budget, args.core_hours)
         for where in (root, campaign):                     # the campaign's copy feeds ./study report
             jsonio.write_json(where / "calibrate.json", doc)
+        reference.record(campaign, material_hash(cfg))
     last, check, spent = records[-1], doc["set_check"], doc["cost_core_h"]
     print(f"[calibrate] {len(records)} rounds, {last['points']} full-size points, "
           f"{'done (set check passed, set converged)' if last['done'] else 'stopped by the budget'}; forms "

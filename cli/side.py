@@ -44,7 +44,7 @@ def cmd_rig_check(cfg, args):
     from doe import rig_check
     from postproc.rig_check import references, rig_check as verdicts
     root, runs, failed = side_study(cfg, args, rig_check, "rig-check")
-    result, table = verdicts(runs, references(args.shape))
+    result, table = verdicts(runs, references(cfg, args.shape))
     write_json(root / "rig_check.json", {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
                                          "points": rig_check.points(cfg), **result})
     table.to_csv(root / "rig_check.csv", index=False)

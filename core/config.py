@@ -57,6 +57,10 @@ def check(cfg):
         for rpm, angles in table.items():
             if len(angles) != n:
                 raise ConfigError(f"{rpm_key}.{rpm}", angles, f"{n} angles, one per rigs.auger.pile_masses_kg")
+    reference = cfg["study"]["reference_dir"]
+    if not reference.strip() or (ROOT / reference).exists() and not (ROOT / reference).is_dir():
+        raise ConfigError("study.reference_dir", reference, f"a folder, relative to the project folder {ROOT} or "
+                          "absolute (a missing one: no reference runs yet)")
     if not data_path(cfg, cfg["lab"]["bucket_profile_csv"]).is_file():
         raise ConfigError("lab.bucket_profile_csv", cfg["lab"]["bucket_profile_csv"],
                           f"a CSV file relative to {cfg.get('_dir', CONFIG_DIR)}")

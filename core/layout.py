@@ -20,7 +20,12 @@ DESIGN_CSV = "design.csv"
 COST_CSV = "cost.csv"
 COST_RECORD = "cost.made_from.json"  # {"runs.csv": sha256} of the runs.csv cost.csv was made from (core.provenance)
 COST_ESTIMATE = "cost_estimate.json"   # ./study design's estimate, the paper-scale calibration both ways
-REFERENCE_DIR = ROOT / "reference"   # tracked paper-size reference runs, <rig>_<point>_s<shape>/ (reference/README.md)
+
+
+def reference_dir(cfg):
+    """The study's folder of runs kept in the repository ([study] reference_dir, relative to the project
+    folder; reference/README.md): its runs count only with the study's material (core.reference)."""
+    return ROOT / cfg["study"]["reference_dir"]
 
 
 def run_dir(top, row):

@@ -23,6 +23,7 @@ DEFAULT_WALL_SPIN = "relative"                            # left out of a run's 
 # files of a run folder
 PARAMS = "params.json"        # written by the parent before YADE starts: everything the child reads
 RESULT = "result.json"        # written by the child when the run finished
+MATERIAL = "material.json"    # a run kept in the repository: the material it belongs to (core.reference)
 RESULT_NAN = "result.nan.json"
 LOG = "log.txt"
 MARKER = ".study-run"         # marks a folder as a run folder of this project (safe to overwrite)

@@ -10,7 +10,8 @@ _roll = rolling friction, _rest = restitution.
 params.json: those, and the lab data its measurement compares with);
 `physics_hash` hashes only what changes a simulation: parameter and set-up values,
 not `source` texts, lab or report-only values (restitution_measured), nor where
-the run lives.
+the run lives; `material_hash` the material a study simulates (the grain, its
+contacts and numerics), which a run kept in the repository records.
 """
 import hashlib
 import json
@@ -38,6 +39,7 @@ COMMON = {
 }
 PHYSICS_MATERIAL = ("density_kg_m3", "shear_modulus_pa", "poisson")
 PHYSICS_NUMERICS = ("rolling_stiffness_factor", "clump_discretization", "gravity_m_s2")
+MATERIAL_TABLES = ("kernel", "materials", "clumps", "numerics", "pairs")   # the material_hash
 
 
 def spec(rig):
@@ -132,10 +134,22 @@ def setup(cfg, rig, params):
     return out
 
 
+def short_hash(obj):
+    """12 hex digits of the sha256 of `obj` as canonical JSON (sorted keys): the project's one digest of values."""
+    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()[:12]
+
+
 def physics_hash(params, physics):
     """Hash of what changes a simulation: the resolved `params` and the `physics` set-up (values only)."""
-    part = {"params": params, "setup": physics}
-    return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:12]
+    return short_hash({"params": params, "setup": physics})
+
+
+def material_hash(cfg):
+    """short_hash of the material a study simulates: its MATERIAL_TABLES without the `source` texts.
+    A run kept in the repository counts for a study only with the study's material hash (core.reference)."""
+    def values(x):
+        return {k: values(v) for k, v in x.items() if k != "source"} if isinstance(x, dict) else x
+    return short_hash({table: values(cfg[table]) for table in MATERIAL_TABLES})
 
 
 def lab_context(cfg, rig, params):

@@ -195,7 +195,7 @@ METAMODEL = Table({"r2": Num(0.0, 1.0), "rmse": NONNEG, "terms": Vec(Str())})
 BOUNDS = Table({k: Vec(FRACTION, 2) for k in ("cc_stat", "cc_roll", "ca_stat", "ca_roll")})
 
 SPEC = Table({
-    "study": Table({"name": SRC, "paper": SRC}),
+    "study": Table({"name": SRC, "paper": SRC, "reference_dir": SRC}),
     "kernel": Table({"source": SRC, "height_mm": TRIPLE, "large_width_mm": TRIPLE, "large_depth_mm": TRIPLE,
                      "small_width_mm": TRIPLE, "small_depth_mm": TRIPLE, "mass_g": TRIPLE,
                      "moisture_pct_db": TRIPLE, "particle_density_kg_m3": TRIPLE, "bulk_density_kg_m3": TRIPLE,

@@ -1,6 +1,8 @@
 """`./study calibrate --low-fidelity LOW`: the two-fidelity calibration of doe.multifidelity run on
 the rigs, as a campaign across machines.
 
+Committed runs are read from the study's reference folder (layout.reference_dir, "reference/" below) and
+the campaign folder, those of the study's material only (core.reference.usable).
 Low fidelity: the finished runs of profile LOW (results/LOW/calibrate/runs, results/LOW/runs and those
 kept in reference/*/LOW_s<shape>/, each once; doe.committed.runs_table drops other physics), with
 the seed sd LOW's calibration fixed (results/LOW/calibrate/seed_sd.json, doe.calibrate.seed_sd).
@@ -23,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from core import jsonio, layout, names
+from core import jsonio, layout, names, reference
 from core.names import FACTORS, TESTS
 from core.versions import git_commit, versions
 from doe import committed, multifidelity
@@ -41,21 +43,22 @@ POLL_S = 15.0
 SEED_OFFSET = 1000
 
 
-def campaign_dir(profile, shape):
+def campaign_dir(cfg, profile, shape):
     """Default campaign folder: reference/<profile>_calibration/s<shape>."""
-    return layout.REFERENCE_DIR / f"{profile}_calibration" / f"s{shape}"
+    return layout.reference_dir(cfg) / f"{profile}_calibration" / f"s{shape}"
 
 
 def is_round_run(name):
     return "_mf_r" in name
 
 
-def reference_folders(shape, campaign):
-    """The committed full-size runs of round 0: reference/<rig>_*_s<shape>[_seed<k>] and the campaign's own."""
+def reference_folders(cfg, shape, campaign):
+    """The committed full-size runs of round 0 of the study's material: reference/<rig>_*_s<shape>[_seed<k>]
+    and the campaign's own."""
     refs = [d for t in TESTS for pattern in (f"{t}_*_s{shape}", f"{t}_*_s{shape}_seed*")
-            for d in sorted(layout.REFERENCE_DIR.glob(pattern))]
+            for d in sorted(layout.reference_dir(cfg).glob(pattern))]
     own = [d for d in sorted(Path(campaign).glob("*")) if d.is_dir() and not is_round_run(d.name)]
-    return refs + own
+    return reference.usable(cfg, refs + own)
 
 
 def low_data(cfg, low_profile, shape):
@@ -65,7 +68,8 @@ def low_data(cfg, low_profile, shape):
     top = layout.results_dir(low_profile)
     found = [d for base in (top / layout.CALIBRATE / layout.RUNS, top / layout.RUNS) if base.is_dir()
              for d in sorted(base.iterdir())]
-    found += [p.parent for p in sorted(layout.REFERENCE_DIR.glob(f"*/{low_profile}_s{shape}/**/{names.RESULT}"))]
+    found += reference.usable(cfg, [p.parent for p in sorted(layout.reference_dir(cfg).glob(
+        f"*/{low_profile}_s{shape}/**/{names.RESULT}"))])
     table = committed.runs_table(cfg, found, low_profile, shape).drop_duplicates(["rig", *FACTORS, "seed"])
     low = committed.low_runs(table)
     if set(low) != set(RESPONSE.values()) or min(len(y) for _, y in low.values()) < 3:
@@ -156,7 +160,7 @@ class Rounds:
     def _commit(self, jobs):
         for j in jobs:
             if runners.is_done(j, self.cfg):
-                committed.commit(j.run_dir, self.campaign,
+                committed.commit(self.cfg, j.run_dir, self.campaign,
                                  f"# made at project commit {git_commit()} by (from the project folder):\n{self.command}\n"
                                  f"# as table {j.table.name}, line {j.line}; the same run alone:\n"
                                  f"./study run-one {j.test} --profile {self.profile} --shape {self.shape} "
@@ -170,8 +174,8 @@ class Rounds:
 
 def high_table(cfg, profile, shape, campaign):
     """committed.runs_table of every full-size run: round 0's and the rounds' committed ones."""
-    rounds = [d for d in sorted(Path(campaign).glob("*_mf_r*")) if d.is_dir()]
-    return committed.runs_table(cfg, reference_folders(shape, campaign) + rounds, profile, shape)
+    rounds = reference.usable(cfg, [d for d in sorted(Path(campaign).glob("*_mf_r*")) if d.is_dir()])
+    return committed.runs_table(cfg, reference_folders(cfg, shape, campaign) + rounds, profile, shape)
 
 
 def affordable(cfg, profile, shape, campaign, core_hours):

@@ -3,7 +3,7 @@ machines resumes on a new one: each finished run is committed as it finishes, an
 committed copy has the same rig, resolved parameters and physics hash is copied, not run again.
 
 A committed run folder holds params.json and result.json (unchanged: the run token still ties them),
-command.txt (how it was made) and, where the run folder had its final particle snapshot
+material.json (the material it belongs to: core.reference), command.txt (how it was made) and, where the run folder had its final particle snapshot
 (particles.vtk), particles.npz: member-sphere centres [m] (float32, (n, 3)), radii [m] (float32)
 and kernel ids (int32), ~1/3 of the VTK.
 """
@@ -15,10 +15,10 @@ import meshio
 import numpy as np
 import pandas as pd
 
-from core import names
+from core import names, reference
 from core.jsonio import read_json
 from core.names import FACTORS, TESTS
-from core.params import physics_hash, setup
+from core.params import material_hash, physics_hash, setup
 from runs import folder
 
 SNAPSHOT = "particles.vtk"   # the rigs' final snapshot (yade_scripts/bed.snapshot)
@@ -40,15 +40,16 @@ def compact_particles(vtk, npz):
                         kernel=np.asarray(mesh.point_data["kernel"], np.int32))
 
 
-def commit(run_dir, dest, command):
-    """Copy the finished run `run_dir` to dest/<run name>/ (module doc), written beside it and renamed
-    so that no half-written copy is left; nothing when that copy exists with the same run token.
-    Returns the committed folder."""
+def commit(cfg, run_dir, dest, command):
+    """Copy the finished run `run_dir` of the study `cfg` to dest/<run name>/ (module doc), written beside
+    it and renamed so that no half-written copy is left; nothing when that copy exists with the same run
+    token and its material record. Returns the committed folder."""
     run_dir, dest = Path(run_dir), Path(dest)
     target = dest / run_dir.name
     params = read_json(run_dir / names.PARAMS)
     old = folder.read(target, names.PARAMS)
-    if old and old.get("run_token") == params.get("run_token") and (target / names.RESULT).is_file():
+    if (old and old.get("run_token") == params.get("run_token") and (target / names.RESULT).is_file()
+            and reference.recorded(target)):
         return target
     tmp = dest / f".{run_dir.name}.partial"
     shutil.rmtree(tmp, ignore_errors=True)
@@ -56,6 +57,7 @@ def commit(run_dir, dest, command):
     for name in (names.PARAMS, names.RESULT):
         shutil.copy2(run_dir / name, tmp / name)
     (tmp / COMMAND).write_text(command)
+    reference.record(tmp, material_hash(cfg))
     if (run_dir / SNAPSHOT).is_file():
         compact_particles(run_dir / SNAPSHOT, tmp / NPZ)
     shutil.rmtree(target, ignore_errors=True)
@@ -63,21 +65,20 @@ def commit(run_dir, dest, command):
     return target
 
 
-def finished_runs(dest):
-    """{run_key: folder} of the finished runs committed under dest."""
+def finished_runs(cfg, dest):
+    """{run_key: folder} of the finished runs of the study's material committed under dest."""
     dest = Path(dest)
     found = {}
-    for run in sorted(dest.iterdir()) if dest.is_dir() else []:
-        params = folder.read(run, names.PARAMS)
-        if isinstance(params, dict) and folder.finished(run):
-            found.setdefault(run_key(params), run)
+    runs = [run for run in (sorted(dest.iterdir()) if dest.is_dir() else []) if folder.finished(run)]
+    for run in reference.usable(cfg, runs):
+        found.setdefault(run_key(folder.read(run, names.PARAMS)), run)
     return found
 
 
 def reuse(cfg, jobs, dest, log=print):
     """Copy into each job's folder not yet done the committed run of the same run_key (folder.adopt);
     returns how many."""
-    found = finished_runs(dest)
+    found = finished_runs(cfg, dest)
     reused = 0
     for j in jobs:
         source = found.get(run_key(j.doc(cfg)))

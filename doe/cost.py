@@ -14,10 +14,11 @@ The constants are what the quick runs showed; `./study collect` reports the meas
 import json
 import math
 
+from core import reference
 from core.config import replicates, rig_values
 from core.jsonio import read_json
 from core.names import PARAMS, RESULT, TESTS
-from core.layout import REFERENCE_DIR, results_dir
+from core.layout import reference_dir, results_dir
 from physics import clumps, elastic
 from physics.fill import kernel_count
 
@@ -103,15 +104,15 @@ def paper_calibration(cfg, shape=2, workers=(16, 64)):
 
 
 def reference_ratios(cfg, shape):
-    """{test: measured / estimated core-hours} of the `shape` reference runs kept in reference/ (their
-    mean over the points run; tests without one are left out): how far the estimate is off at paper
-    scale. Measured = the run's cpu_s, which counts a shared machine's contention too."""
+    """{test: measured / estimated core-hours} of the `shape` reference runs of the study's material in its
+    reference folder (core.reference.usable; their mean over the points run; tests without one are left
+    out): how far the estimate is off at paper scale. Measured = the run's cpu_s, which counts a shared machine's contention too."""
     out = {}
     for test in TESTS:
-        runs = sorted(REFERENCE_DIR.glob(f"{test}_*_s{shape}"))
+        runs = [d for d in sorted(reference_dir(cfg).glob(f"{test}_*_s{shape}")) if (d / RESULT).is_file()]
         ratios = [read_json(d / RESULT)["cpu_s"] / 3600.0
                   / run_core_hours(cfg, read_json(d / PARAMS)["explicit"]["profile"], test, shape)
-                  for d in runs if (d / RESULT).is_file()]
+                  for d in reference.usable(cfg, runs)]
         if ratios:
             out[test] = sum(ratios) / len(ratios)
     return out

@@ -28,7 +28,7 @@ ROUND = sequential.ROUND
 
 def low_models(low, bounds, seed_sd_low, seed=0):
     """{response: GP surrogate of the low-fidelity runs} (doe.sequential's GP, noise floor at seed_sd_low)."""
-    return {r: sequential._models(X[list(bounds)], {r: y}, bounds, seed, seed_sd_low)[r] for r, (X, y) in low.items()}
+    return {r: sequential.fit_models(X[list(bounds)], {r: y}, bounds, seed, seed_sd_low)[r] for r, (X, y) in low.items()}
 
 
 def high_models(lows, runs, bounds, seed_sd, seed):

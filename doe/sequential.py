@@ -28,8 +28,8 @@ def _unit(X, bounds):
     return (X[list(bounds)].to_numpy(dtype=float) - lo) / (hi - lo)
 
 
-def _models(X, Y, bounds, seed, seed_sd):
-    """{response: GP surrogate} of Y {response: (n,)} at X; seed seeds the optimizer restarts; each
+def fit_models(X, Y, bounds, seed, seed_sd):
+    """{response: GP surrogate} of Y {response: (n,)} at X (factor DataFrame, bounds {factor: (lo, hi)}); seed seeds the optimizer restarts; each
     GP's white noise starts at the response's seed_sd and may not fall below half of it
     (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed noise and
     pins the calibrated set to it (synthetic study, tests/test_sequential.py)."""
@@ -138,10 +138,12 @@ def propose(X, Y, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
     box has no room: _spread). Distances are in unit
     coordinates weighted by factor relevance (_relevance), so a batch does not spread along a
     factor the responses ignore (an inert ca_roll) instead of the active ones."""
-    return _propose(_models(X, Y, bounds, seed, seed_sd), X, targets, seed_sd, bounds, q, seed, n_candidates)
+    return _propose(fit_models(X, Y, bounds, seed, seed_sd), X, targets, seed_sd, bounds, q, seed, n_candidates)
 
 
-def _set_size(models, targets, seed_sd, bounds, seed):
+def models_set_size(models, targets, seed_sd, bounds, seed):
+    """set_size of given surrogates `models` {response: fitted surrogate} (e.g. fit_models' with a
+    discrepancy_sd added)."""
     return size_of(calibrated_set(models, targets, seed_sd, bounds, k=K, seed=seed))
 
 
@@ -157,13 +159,13 @@ def set_size(X, Y, targets, seed_sd, bounds, seed):
     Returns {"lo": {factor: lo}, "hi": {factor: hi}, "frac": {factor: (hi - lo) / bound range},
     "acceptance": kept fraction of calibrated_set's 20000 uniform points (Generator(seed))};
     lo, hi (factor units) are the 2.5 / 97.5 percentiles of the kept sets, nan if none is kept."""
-    return _set_size(_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, seed)
+    return models_set_size(fit_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, seed)
 
 
 def set_points(X, Y, targets, seed_sd, bounds, seed):
     """calibrated_set's kept sample behind set_size (same arguments, same GPs and sample): a DataFrame
     uniform over the calibrated set, columns the factors (factor units), pred_<r>, sd_<r>, z_<r>."""
-    return calibrated_set(_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, k=K, seed=seed)["accepted"]
+    return calibrated_set(fit_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, k=K, seed=seed)["accepted"]
 
 
 def _move(a, b):
@@ -214,7 +216,7 @@ def _record(r, runs, new, models, targets, seed_sd, bounds, seed, history):
     """Round record after the runs of round r (see run_rounds)."""
     z = z_max(models, runs, targets, seed_sd)
     best = runs.iloc[[int(np.argmin(z))]]
-    size = _set_size(models, targets, seed_sd, bounds, seed)
+    size = models_set_size(models, targets, seed_sd, bounds, seed)
     return {"round": r, "points": len(runs), "new": new, "best": best[list(bounds)].iloc[0].to_dict(),
             "best_z": float(z.min()), "best_match": float(match_probability(models, best, targets, seed_sd)[0]),
             "set": size, "converged": converged([*history, size])}
@@ -243,7 +245,7 @@ def run_rounds(evaluate, bounds, targets, seed_sd, n_init, q, budget, seed, stat
     records = []
     while True:
         r, s = len(records), round_seed(seed, len(records))
-        models = _models(runs[factors], {name: runs[name] for name in responses}, bounds, s, seed_sd)
+        models = fit_models(runs[factors], {name: runs[name] for name in responses}, bounds, s, seed_sd)
         records.append(_record(r, runs, new, models, targets, seed_sd, bounds, s, [x["set"] for x in records]))
         left = budget - len(runs)
         if records[-1]["converged"] or left <= 0:

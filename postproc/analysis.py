@@ -157,9 +157,9 @@ def _analyze(cfg, root, runs, out):
     pd.concat([df.assign(factor=f) for f, df in prof.items()]).to_csv(out / "profiles.csv", index=False)
     identified = any(m.terms for m in chosen)
     best_point = opt["best"] if identified else best_observed(design[design["shape"] == best])
-    calib, tables = calibration.calibrate(cfg, errors, best, bounds, reference_runs(best))
+    calib, tables = calibration.calibrate(cfg, errors, best, bounds, reference_runs(cfg, best))
     if not calib["bridge"]:          # no reference runs of the best shape: bridge a shape that has them
-        refs = {int(s): reference_runs(s) for s in sorted(set(errors["shape"]) - {best})}
+        refs = {int(s): reference_runs(cfg, s) for s in sorted(set(errors["shape"]) - {best})}
         shape = next((s for s, runs in refs.items() if runs), None)
         if shape is not None:
             calib["bridge"] = calibration.shape_bridge(cfg, errors, shape, bounds, refs[shape])

@@ -122,7 +122,7 @@ def summary(study, info, drawn):
             **_calibration_summary(study.files["calibration"]),
             "rig_check_pass": _rig_check_summary(study.files["rig_check"]),
             "sequential": _sequential_summary(study.files["calibrate"]),
-            "paper_scale": report_paper_scale.summary(),
+            "paper_scale": report_paper_scale.summary(study.cfg),
             "scale": {rig: config.scale_notes(study.cfg, rig, study.profile) for rig in SCALED_RIGS},
             "cpu_h": info["cpu_h"], "total_cpu_h": info["cpu_h"]["doe"] + info["cpu_h"]["validation"],
             "cost": info["cost"], "versions": info["versions"], "made_from": info["made_from"],

@@ -1,6 +1,7 @@
 """Report section "At the paper's scale": the committed two-fidelity campaign of `./study calibrate
---profile paper --low-fidelity quick` (its calibrate.json in reference/paper_calibration/s<shape>/,
-doe.calibrate_mf.summary), shown in every profile's report beside that profile's own calibration.
+--profile paper --low-fidelity quick` (its calibrate.json in the study's reference folder,
+paper_calibration/s<shape>/, doe.calibrate_mf.summary; read only when that folder records the study's
+material, core.reference), shown in every profile's report beside that profile's own calibration.
 
 summary.json's paper_scale (null without the campaign): shape, rounds, points (full-size points,
 the committed references included), done (set check passed and set converged), forms {response:
@@ -10,7 +11,7 @@ rate], passed}, table2 {in_set, within_interval {factor: bool}, <response>: {pre
 seed_noise {sd {response: pooled full-size seed sd, deg}, dof}, cost_core_h {high, high_runs, low,
 low_runs, budget, lhs_estimate (doe.cost: the paper's 27-point LHS on both rigs)}.
 """
-from core import layout
+from core import layout, reference
 from core.jsonio import read_json
 from core.names import FACTORS
 from postproc.calibrated_set import verdict
@@ -20,14 +21,15 @@ from postproc.report_data import Missing
 SHAPE = 2   # the campaign's kernel (the paper's chosen shape)
 
 
-def campaign_file(shape=SHAPE):
-    return layout.REFERENCE_DIR / "paper_calibration" / f"s{shape}" / "calibrate.json"
+def campaign_file(cfg, shape=SHAPE):
+    """The committed campaign's calibrate.json: <reference folder>/paper_calibration/s<shape>/calibrate.json."""
+    return layout.reference_dir(cfg) / "paper_calibration" / f"s{shape}" / "calibrate.json"
 
 
-def summary(shape=SHAPE):
-    """summary.json's paper_scale (module doc), None without the committed campaign."""
-    path = campaign_file(shape)
-    if not path.is_file():
+def summary(cfg, shape=SHAPE):
+    """summary.json's paper_scale (module doc), None without the committed campaign of the study's material."""
+    path = campaign_file(cfg, shape)
+    if not path.is_file() or not reference.usable(cfg, [path.parent]):
         return None
     doc = read_json(path)
     s = doc["set"]
@@ -41,9 +43,10 @@ def summary(shape=SHAPE):
 
 def section(study):
     """HTML of the campaign (Missing without it)."""
-    doc = summary()
+    doc = summary(study.cfg)
     if doc is None:
-        raise Missing(f"no committed full-size campaign ({campaign_file()}; ./study calibrate --profile paper "
+        raise Missing(f"no committed full-size campaign of the study's material ({campaign_file(study.cfg)}; "
+                      "./study calibrate --profile paper "
                       "--shape 2 --low-fidelity quick)")
     rows = [(f, fmt(v["lo"], ".3g"), fmt(v["hi"], ".3g"), fmt(None if v["frac"] is None else 100 * v["frac"], ".0f"),
              v["verdict"], "yes" if doc["table2"]["within_interval"][f] else "no", doc["table2"]["point"][f])

@@ -29,9 +29,9 @@ within = |diff| <= 2 diff_sd (None without sd).
 import numpy as np
 import pandas as pd
 
-from core import names
+from core import names, reference
 from core.jsonio import read_json
-from core.layout import REFERENCE_DIR
+from core.layout import reference_dir
 from core.names import FACTORS, TESTS
 
 POINTS = ("low", "table2", "high")
@@ -163,26 +163,26 @@ def rig_check(runs, references=None):
     return {"rigs": rigs}, points.merge(per_rig, on="rig")
 
 
-def reference_runs(shape):
-    """The paper-size reference runs of `shape` kept in reference/ (<rig>_<point>_s<shape>/, more
-    seeds as <rig>_<point>_s<shape>_seed<k>/): one dict each, {"rig", "point", "seed", "aor_deg",
-    "factors": {factor: value}} (from the run's params.json and result.json)."""
-    out = []
+def reference_runs(cfg, shape):
+    """The paper-size reference runs of `shape` kept in the study's reference folder (<rig>_<point>_s<shape>/,
+    more seeds as <rig>_<point>_s<shape>_seed<k>/) of the study's material (core.reference.usable): one dict
+    each, {"rig", "point", "seed", "aor_deg", "factors": {factor: value}} (from params.json and result.json)."""
+    top, out = reference_dir(cfg), []
     for rig in TESTS:
         for point in POINTS:
             stem = f"{rig}_{point}_s{shape}"
-            for folder in [REFERENCE_DIR / stem, *sorted(REFERENCE_DIR.glob(stem + "_seed*"))]:
-                if (folder / names.RESULT).is_file():
-                    params = read_json(folder / names.PARAMS)["params"]
-                    out.append({"rig": rig, "point": point, "seed": int(params["seed"]),
-                                "aor_deg": read_json(folder / names.RESULT)["aor_deg"],
-                                "factors": {f: float(params[f]) for f in FACTORS}})
+            found = [d for d in [top / stem, *sorted(top.glob(stem + "_seed*"))] if (d / names.RESULT).is_file()]
+            for folder in reference.usable(cfg, found):
+                params = read_json(folder / names.PARAMS)["params"]
+                out.append({"rig": rig, "point": point, "seed": int(params["seed"]),
+                            "aor_deg": read_json(folder / names.RESULT)["aor_deg"],
+                            "factors": {f: float(params[f]) for f in FACTORS}})
     return out
 
 
-def references(shape):
+def references(cfg, shape):
     """{rig: {point: [aor_deg of each seed]}} of the paper-size reference runs of `shape` (reference_runs)."""
     out = {}
-    for run in reference_runs(shape):
+    for run in reference_runs(cfg, shape):
         out.setdefault(run["rig"], {}).setdefault(run["point"], []).append(run["aor_deg"])
     return out

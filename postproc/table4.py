@@ -3,8 +3,9 @@ pile mass, the lab angle ([lab] pile_aor_deg), the paper's DEM ([paper_dem] pile
 (mean over the runs' seeds, each the silhouette angle as poured), the seed sd (2 runs or more), the
 relative errors against the lab, and whether every run's pile was a heap (measure.angles).
 
-Runs: every folder under `folder` (default reference/table4/, where finished and checkpointed pile
-runs are committed) holding a params.json of rig "pile" and a sound result.json. A run's speed is
+Runs: every folder under `folder` (default table4/ of the study's reference folder, where finished and
+checkpointed pile runs are committed) holding a params.json of rig "pile" and a sound result.json, of
+the study's material (core.reference.usable). A run's speed is
 its stream's (the auger run that recorded it); its parameter set, the corn-corn and corn-plate
 friction it was run with.
 """
@@ -12,23 +13,26 @@ from pathlib import Path
 
 import numpy as np
 
-from core import layout, names, result_schema
+from core import layout, names, reference, result_schema
 from core.jsonio import read_json
 from postproc.html import para, table
 from postproc.report_data import Missing
 
-TABLE4_DIR = layout.REFERENCE_DIR / "table4"
 SET_KEYS = ("cc_stat", "cc_roll", "cp_stat", "cp_roll")     # what sets a pile apart besides its speed and seed
 
 
-def pile_runs(folder=TABLE4_DIR):
-    """[(params, result)] of the finished pile runs in the folders under `folder` (sorted by path)."""
-    out = []
-    for path in sorted(Path(folder).glob(f"**/{names.RESULT}")):
-        doc = read_json(path.with_name(names.PARAMS)) if path.with_name(names.PARAMS).is_file() else None
-        if doc and doc.get("rig") == "pile":
-            out.append((doc["params"], result_schema.load("pile", path)))
-    return out
+def table4_dir(cfg):
+    """The committed pile runs' folder: table4/ of the study's reference folder."""
+    return layout.reference_dir(cfg) / "table4"
+
+
+def pile_runs(cfg, folder=None):
+    """[(params, result)] of the finished pile runs of the study's material in the folders under `folder`
+    (default table4_dir), sorted by path."""
+    found = [p.parent for p in sorted(Path(folder or table4_dir(cfg)).glob(f"**/{names.RESULT}"))
+             if (p.parent / names.PARAMS).is_file() and read_json(p.parent / names.PARAMS).get("rig") == "pile"]
+    return [(read_json(d / names.PARAMS)["params"], result_schema.load("pile", d / names.RESULT))
+            for d in reference.usable(cfg, found)]
 
 
 def layout_rows(cfg, runs):
@@ -54,9 +58,11 @@ def layout_rows(cfg, runs):
     return rows
 
 
-def section(study, folder=TABLE4_DIR):
-    """The report section: Table 4 from the pile runs under `folder`; Missing when there are none."""
-    runs = pile_runs(folder)
+def section(study, folder=None):
+    """The report section: Table 4 from the pile runs under `folder` (default table4_dir); Missing when
+    there are none."""
+    folder = folder or table4_dir(study.cfg)
+    runs = pile_runs(study.cfg, folder)
     if not runs:
         raise Missing(f"no pile runs under {folder}")
     rows = layout_rows(study.cfg, runs)

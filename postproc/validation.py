@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from core import layout, names, result_schema
+from core import layout, names, reference, result_schema
 from core.jsonio import read_json
 
 
@@ -38,14 +38,16 @@ def spread(results, key="aor_deg"):
             "n": len(values), "replicates_deg": values}
 
 
-def committed_twins(profile, shape, rpm):
+def committed_twins(cfg, profile, shape, rpm):
     """The LIGGGHTS twins of the full-size auger at `rpm` committed by ./study crosscheck (Table 2's
-    parameters: reference/crosscheck/<profile>_s<shape>/liggghts_<rpm>_seed<k>/): {mass_flow_kg_s
+    parameters: <reference folder>/crosscheck/<profile>_s<shape>/liggghts_<rpm>_seed<k>/, those of the
+    study's material, core.reference.usable): {mass_flow_kg_s
     (mean), sd_kg_s (None for one), n, seeds, source}, None without any. They check the model against
     another code, not the calibration, so the default run does not make them."""
-    found = sorted((layout.REFERENCE_DIR / "crosscheck" / f"{profile}_s{shape}").glob(f"liggghts_{rpm}_seed*"))
-    flows = {f.name.rsplit("seed", 1)[1]: read_json(f / names.RESULT)["mass_flow_kg_s"] for f in found
-             if f.name.rsplit("seed", 1)[1].isdigit() and (f / names.RESULT).is_file()}
+    found = [f for f in sorted((layout.reference_dir(cfg) / "crosscheck" / f"{profile}_s{shape}").glob(
+        f"liggghts_{rpm}_seed*")) if f.name.rsplit("seed", 1)[1].isdigit() and (f / names.RESULT).is_file()]
+    flows = {f.name.rsplit("seed", 1)[1]: read_json(f / names.RESULT)["mass_flow_kg_s"]
+             for f in reference.usable(cfg, found)}
     if not flows:
         return None
     v = list(flows.values())
@@ -105,7 +107,7 @@ def summarise(cfg, root, shape, optimum, verify=None):
             "pile_aor_deg": ours, "pile_masses_kg": sorted(float(m) for m in ours), "piles": pile_facts(r["piles"]),
             "lab_pile_aor_deg": lab_pile, "paper_pile_aor_deg": dict(zip(lab_masses, paper["pile_aor_deg"][rpm])),
             "pile_rel_err_pct": {m: rel_err_pct(ours.get(m), lab_pile[m]) for m in lab_masses},
-            "run_dir": f"validation/auger_{rpm}", "liggghts_committed": committed_twins(root.name, shape, rpm)}
+            "run_dir": f"validation/auger_{rpm}", "liggghts_committed": committed_twins(cfg, root.name, shape, rpm)}
     slow, fast = rpms[0], rpms[-1]
     low, high = auger[slow]["mass_flow_kg_s"], auger[fast]["mass_flow_kg_s"]
     ratio = {"ours": high / low if low else None,

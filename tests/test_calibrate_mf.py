@@ -14,6 +14,8 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT, study
+from core import config, reference
+from core.params import material_hash
 
 SMOKE_BUCKET = "bucket = { length_mm = 125.0, width_mm = 60.0, height_mm = 100.0, fill_height_mm = 100.0, time_cap_s = 3.0 }"
 SMOKE_ANCHOR = ("anchor = { cylinder_diameter_mm = 110.0, cylinder_height_mm = 85.0, fill_height_mm = 85.0, "
@@ -38,6 +40,7 @@ def test_two_fidelity_rounds_commit_runs_and_resume_on_a_new_machine(tmp_path, c
         p = study("run-one", rig, "--profile", "quick", "--shape", "1", *TABLE2, "--out",
                   campaign / f"{rig}_table2_s1", env=env)
         assert p.returncode == 0, p.stdout + p.stderr
+        reference.record(campaign / f"{rig}_table2_s1", material_hash(config.load(cfg)))   # as analyses.material_record
     args = ["calibrate", "--profile", "quick", "--shape", "1", "--low-fidelity", "smoke", "--campaign", str(campaign),
             "--budget", "4", "--batch", "1", "--jobs", "2"]
     proc = subprocess.Popen([str(ROOT / "study"), *args], env=dict(os.environ, **env), cwd=ROOT, start_new_session=True,

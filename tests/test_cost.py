@@ -3,7 +3,8 @@ import json
 
 import pytest
 
-from core import config
+from core import config, reference
+from core.params import material_hash
 from doe import cost
 
 
@@ -12,20 +13,21 @@ def cfg():
     return config.load()
 
 
-def write_reference(folder, profile, cpu_s):
+def write_reference(cfg, folder, profile, cpu_s):
     folder.mkdir(parents=True)
     (folder / "params.json").write_text(json.dumps({"explicit": {"profile": profile, "shape": 2}}))
     (folder / "result.json").write_text(json.dumps({"cpu_s": cpu_s}))
+    reference.record(folder, material_hash(cfg))
 
 
-def test_reference_runs_give_measured_over_estimated(cfg, tmp_path, monkeypatch):
-    monkeypatch.setattr(cost, "REFERENCE_DIR", tmp_path)
+def test_reference_runs_give_measured_over_estimated(cfg, tmp_path):
+    cfg["study"]["reference_dir"] = str(tmp_path)
     assert cost.reference_ratios(cfg, 2) == {}
     est = {t: cost.run_core_hours(cfg, "paper", t, 2) * 3600.0 for t in ("bucket", "anchor")}
-    write_reference(tmp_path / "bucket_table2_s2", "paper", 2.0 * est["bucket"])
-    write_reference(tmp_path / "bucket_high_s2", "paper", 3.0 * est["bucket"])
-    write_reference(tmp_path / "anchor_table2_s2", "paper", 1.5 * est["anchor"])
-    write_reference(tmp_path / "anchor_table2_s5", "paper", 99.0 * est["anchor"])   # another shape: not read
+    write_reference(cfg, tmp_path / "bucket_table2_s2", "paper", 2.0 * est["bucket"])
+    write_reference(cfg, tmp_path / "bucket_high_s2", "paper", 3.0 * est["bucket"])
+    write_reference(cfg, tmp_path / "anchor_table2_s2", "paper", 1.5 * est["anchor"])
+    write_reference(cfg, tmp_path / "anchor_table2_s5", "paper", 99.0 * est["anchor"])   # another shape: not read
     ratios = cost.reference_ratios(cfg, 2)
     assert ratios == pytest.approx({"bucket": 2.5, "anchor": 1.5})
     lhs, seq = cost.calibration_core_hours(cfg, "paper", 2)

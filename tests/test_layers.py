@@ -2,7 +2,8 @@
 
     core (config, schema, names, parameters)  <  physics, geometry, measure (surface profile, angles, mass
     flow, MSE)  <  postproc (analysis and report)  <  runs  <  doe  <  bench  <  export (the calibrated
-    material for other codes)  <  cli;  yade_scripts (the YADE child) may import core, physics, geometry
+    material for other codes)  <  cli  <  analyses (of the kept reference runs: they may import anything
+    below them, nothing imports them);  yade_scripts (the YADE child) may import core, physics, geometry
     and measure, and nothing imports it (runs starts it by path)."""
 import ast
 import importlib
@@ -13,7 +14,8 @@ import pytest
 
 from conftest import ROOT
 
-LAYER = {"core": 0, "physics": 1, "geometry": 1, "measure": 1, "postproc": 2, "runs": 3, "doe": 4, "bench": 5, "export": 6, "cli": 7}
+LAYER = {"core": 0, "physics": 1, "geometry": 1, "measure": 1, "postproc": 2, "runs": 3, "doe": 4, "bench": 5, "export": 6, "cli": 7,
+         "analyses": 8}
 CHILD = "yade_scripts"
 CHILD_MAY_IMPORT = {"core", "physics", "geometry", "measure"}
 PACKAGES = (*LAYER, CHILD)

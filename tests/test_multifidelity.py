@@ -111,7 +111,7 @@ def test_resumed_rounds_give_the_same_records():
 
 def _low_gp(fn, n=40, seed=0):
     X = pd.DataFrame(np.random.default_rng(seed).uniform(*np.array(list(BOUNDS.values())).T, (n, 4)), columns=F)
-    return sequential._models(X, {"y": fn(X)}, BOUNDS, seed, {"y": 0.3})["y"]
+    return sequential.fit_models(X, {"y": fn(X)}, BOUNDS, seed, {"y": 0.3})["y"]
 
 
 def _linear(X):

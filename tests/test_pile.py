@@ -12,7 +12,7 @@ import pytest
 
 from conftest import run_rig, study
 from test_result_schema import GOOD, RUN
-from core import config, params as P
+from core import config, params as P, reference
 from physics import stream
 from measure import angles
 
@@ -205,7 +205,8 @@ def test_table4_layout_of_pile_runs(tmp_path):
         write_json(tmp_path / f"r{seed}" / "params.json", {"rig": "pile", "params": params})
         write_json(tmp_path / f"r{seed}" / "result.json", {**GOOD_PILE, "stream_rpm": 250.0, "piles": {
             m: {**GOOD_PILE["piles"]["0.1"], **v} for m, v in piles.items()}})
-    rows = table4.layout_rows(CFG, table4.pile_runs(tmp_path))
+        reference.record(tmp_path / f"r{seed}", P.material_hash(CFG))
+    rows = table4.layout_rows(CFG, table4.pile_runs(CFG, tmp_path))
     ten, twenty = rows[0], rows[1]
     assert (ten["rpm"], ten["mass_kg"], ten["lab_deg"], ten["paper_dem_deg"]) == ("250", 10.0, lab[0], paper[0])
     assert ten["ours_deg"] == 23.0 and ten["seed_sd_deg"] == pytest.approx(np.sqrt(2)) and ten["n_runs"] == 2

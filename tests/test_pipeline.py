@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT
+from core import config
 from postproc.rig_check import reference_runs
 
 
@@ -72,7 +73,7 @@ def test_run_all_smoke_lhs_chain_produces_a_complete_report(tmp_path, config_cop
         assert key in summary
     bridge = summary["scale_bridge"]      # the best shape's, or the shape of the reference runs when it lost
     seeds = {}
-    for r in reference_runs(bridge["shape"]):                             # reference/: the mean of each point's seeds
+    for r in reference_runs(config.load(path), bridge["shape"]):                             # reference/: the mean of each point's seeds
         seeds.setdefault((r["rig"], r["point"]), []).append(r["aor_deg"])
     refs = {k: sum(v) / len(v) for k, v in seeds.items()}
     assert refs and {(b["rig"], b["point"]): b["paper_deg"] for b in bridge["runs"]} == pytest.approx(refs)

@@ -1,10 +1,13 @@
 """The report's "At the paper's scale" from a campaign's calibrate.json (doe.calibrate_mf.summary of
 synthetic two-fidelity rounds): set, set check with its interval, Table 2 against the set, the
 full-size seed noise pooled from the seeds of one point, cost."""
+from types import SimpleNamespace
+
 import numpy as np
 import pandas as pd
 
-from core import config, jsonio
+from core import config, jsonio, reference
+from core.params import material_hash
 from core.names import FACTORS
 from doe import calibrate_mf
 from postproc import report_paper_scale
@@ -21,15 +24,17 @@ def high_table():
     return pd.DataFrame(rows)
 
 
-def test_paper_scale_reads_the_committed_campaign(tmp_path, monkeypatch):
+def test_paper_scale_reads_the_committed_campaign(tmp_path):
     cfg = config.load()
     records = two_fidelity(2)
     low = pd.DataFrame({"cpu_s": [360.0] * 10})
     doc = calibrate_mf.summary(cfg, "paper", "quick", 2, records, SEED_SD, SEED_SD, high_table(), low, 14, 25.0)
-    path = tmp_path / "calibrate.json"
+    cfg["study"]["reference_dir"] = str(tmp_path)
+    path = report_paper_scale.campaign_file(cfg)
+    path.parent.mkdir(parents=True)
     jsonio.write_json(path, doc)
-    monkeypatch.setattr(report_paper_scale, "campaign_file", lambda shape=2: path)
-    out = report_paper_scale.summary()
+    reference.record(path.parent, material_hash(cfg))
+    out = report_paper_scale.summary(cfg)
     last = records[-1]
     assert out["points"] == last["points"] and out["set_check"]["matched"] == last["check"]["matched"]
     assert {f: out["set"][f]["lo"] for f in FACTORS} == last["set"]["lo"]
@@ -37,14 +42,15 @@ def test_paper_scale_reads_the_committed_campaign(tmp_path, monkeypatch):
     assert out["seed_noise"]["dof"] == {"bucket_aor_deg": 2, "anchor_aor_deg": 2}
     assert out["cost_core_h"]["high"] == 6.0 and out["cost_core_h"]["low"] == 1.0
     assert out["table2"]["point"] == TABLE2 and isinstance(out["table2"]["in_set"], bool)
-    html = report_paper_scale.section(None)
+    html = report_paper_scale.section(SimpleNamespace(cfg=cfg))
     assert f"{last['check']['matched']} of {last['check']['checked']} points" in html
     assert ("inside" if out["table2"]["in_set"] else "outside") + " the full-size set" in html
     assert np.isfinite(out["cost_core_h"]["lhs_estimate"]) and out["cost_core_h"]["lhs_estimate"] > 0
 
 
-def test_no_campaign_is_a_missing_part(tmp_path, monkeypatch):
-    monkeypatch.setattr(report_paper_scale, "campaign_file", lambda shape=2: tmp_path / "none.json")
-    assert report_paper_scale.summary() is None
+def test_no_campaign_is_a_missing_part(tmp_path):
+    cfg = config.load()
+    cfg["study"]["reference_dir"] = str(tmp_path)
+    assert report_paper_scale.summary(cfg) is None
     from postproc.report_data import Missing, attempt
-    assert isinstance(attempt(report_paper_scale.section, None), Missing)
+    assert isinstance(attempt(report_paper_scale.section, SimpleNamespace(cfg=cfg)), Missing)

@@ -166,13 +166,18 @@ def test_more_paper_seeds_resolve_the_rise_and_tighten_the_bridge():
 
 
 def test_reference_runs_read_every_seed_of_a_point(tmp_path, monkeypatch):
+    from core import config, reference
+    from core.params import material_hash
     from postproc import rig_check as rc
-    monkeypatch.setattr(rc, "REFERENCE_DIR", tmp_path)
+    cfg = config.load()
+    cfg["study"]["reference_dir"] = str(tmp_path)
     params = {"cc_stat": 0.55, "cc_roll": 0.1, "ca_stat": 0.55, "ca_roll": 0.1}
     for name, seed, angle in (("anchor_high_s2", 1, 34.5), ("anchor_high_s2_seed2", 2, 36.5),
                               ("anchor_high_s5", 1, 99.0), ("anchor_table2_s2_seed3", 3, 30.0)):
         (tmp_path / name).mkdir()
         (tmp_path / name / "params.json").write_text(json.dumps({"params": {**params, "seed": seed}}))
         (tmp_path / name / "result.json").write_text(json.dumps({"aor_deg": angle}))
-    assert rc.references(2) == {"anchor": {"table2": [30.0], "high": [34.5, 36.5]}}
-    assert [r["seed"] for r in rc.reference_runs(2)] == [3, 1, 2] and rc.reference_runs(2)[0]["factors"] == params
+        reference.record(tmp_path / name, material_hash(cfg))
+    assert rc.references(cfg, 2) == {"anchor": {"table2": [30.0], "high": [34.5, 36.5]}}
+    runs = rc.reference_runs(cfg, 2)
+    assert [r["seed"] for r in runs] == [3, 1, 2] and runs[0]["factors"] == params

@@ -176,7 +176,7 @@ def test_propose_spreads_a_batch_away_from_the_runs():
     assert list(new.columns) == F and len(new) == 5
     assert ((new >= LO) & (new <= HI)).all().all()
     pd.testing.assert_frame_equal(new, sequential.propose(X, Y, TARGETS, SEED_SD, BOUNDS, q=5, seed=2))
-    w = sequential._relevance(sequential._models(X, Y, BOUNDS, 2, SEED_SD), X, BOUNDS)  # the distance propose spreads by
+    w = sequential._relevance(sequential.fit_models(X, Y, BOUNDS, 2, SEED_SD), X, BOUNDS)  # the distance propose spreads by
     unit = (new.to_numpy() - LO) / (HI - LO) * w
     others = np.vstack([unit, (X.to_numpy() - LO) / (HI - LO) * w])
     dist = np.linalg.norm(unit[:, None] - others[None], axis=2)
