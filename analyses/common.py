@@ -11,7 +11,7 @@ from core import config, layout, names, reference
 from core.schema import ConfigError
 from core.jsonio import read_json
 from core.names import FACTORS
-from core.versions import git_commit
+from core.versions import versions
 from doe import sequential
 from postproc import surrogates
 from postproc.analysis import factor_bounds
@@ -73,10 +73,11 @@ def paired(cfg, folder, pattern):
 
 
 def write(path, module, text):
-    """Print `text` and write it to `path` below a first line naming the analysis and the project commit."""
+    """Print `text` and write it to `path` below a first line naming the analysis and the project commit (as it
+    was when the process first asked: core.versions)."""
     print(text)
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(f"# python3 -m {module} at project commit {git_commit()}\n{text}\n")
+    Path(path).write_text(f"# python3 -m {module} at project commit {versions()['project']}\n{text}\n")
 
 
 def seed_sd(cfg):

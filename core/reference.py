@@ -2,7 +2,7 @@
 belongs to, so that a study of another grain (another config) does not use them.
 
 material.json = {"material_hash": core.params.material_hash of the config the run was made with,
-"tables": the tables hashed, "project": the commit that recorded it[, "made_with": how that config
+"tables": the tables hashed, "project": the commit that recorded it (core.versions, once per process)[, "made_with": how that config
 differed from the study's it is filed under]}. params.json and result.json stay as the run wrote them.
 """
 import copy
@@ -12,13 +12,13 @@ from core import names
 from core.jsonio import read_json, write_json
 from core.names import DEFAULT_ROLLING, DEFAULT_WALL_SPIN, PAIRS, SUFFIX
 from core.params import MATERIAL_TABLES, material_hash
-from core.versions import git_commit
+from core.versions import versions
 
 
 def record(folder, digest, made_with=None):
     """Write folder/material.json with the material hash `digest` (and `made_with`: the differences
     from the study's config, see made_with())."""
-    doc = {"material_hash": digest, "tables": list(MATERIAL_TABLES), "project": git_commit()}
+    doc = {"material_hash": digest, "tables": list(MATERIAL_TABLES), "project": versions()["project"]}
     write_json(Path(folder) / names.MATERIAL, {**doc, **({"made_with": made_with} if made_with else {})})
 
 

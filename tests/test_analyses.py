@@ -28,11 +28,11 @@ def test_a_cheap_analysis_gives_its_committed_output(name):
 
 def test_an_analysis_writes_its_output_with_the_commit(tmp_path, capsys):
     from analyses import seed_noise
-    from core.versions import git_commit
+    from core.versions import versions
     out = tmp_path / "noise.txt"
     seed_noise.main(["--out", str(out)])
     first, *rest = out.read_text().splitlines()
-    assert first == f"# python3 -m analyses.seed_noise at project commit {git_commit()}"
+    assert first == f"# python3 -m analyses.seed_noise at project commit {versions()['project']}"
     assert rest == seed_noise.report(CFG).splitlines() and "pooled sd 2.09 deg" in capsys.readouterr().out
 
 
