@@ -102,3 +102,10 @@ def gp_models(cfg, design, seed, sds, discrepancy=False):
             m.discrepancy_sd = surrogates.discrepancy_sd(*surrogates.cv_predictions("gp", X, Y[r], 5, seed, bounds,
                                                                                     sds[r]), sds[r])
     return models
+
+
+def run(name, doc, out, report, argv=None):
+    """The main() of analysis `name` (analyses.<module>) whose report(cfg) gives its text: the command line
+    (arguments(doc, out)), then write()."""
+    cfg, args = arguments(doc, out, argv)
+    write(args.out, name, report(cfg))

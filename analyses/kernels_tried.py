@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from sklearn.gaussian_process import kernels
 
-from analyses.common import CALIBRATE_VS_LHS, angle, arguments, comparison, factors, runs, write
+from analyses.common import CALIBRATE_VS_LHS, angle, comparison, factors, run, runs
 from core.names import FACTORS
 from postproc import surrogates
 from postproc.analysis import factor_bounds
@@ -66,8 +66,7 @@ def report(cfg):
 
 
 def main(argv=None):
-    cfg, args = arguments(__doc__, OUT, argv)
-    write(args.out, "analyses.kernels_tried", report(cfg))
+    run("analyses.kernels_tried", __doc__, OUT, report, argv)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ seed_sd_deg.
 import numpy as np
 from scipy import stats
 
-from analyses.common import CALIBRATE_VS_LHS, angle, arguments, comparison, runs, write
+from analyses.common import CALIBRATE_VS_LHS, angle, comparison, run, runs
 from core.names import TESTS
 
 OUT = CALIBRATE_VS_LHS / "replicates" / "seed_noise.txt"
@@ -50,8 +50,7 @@ def report(cfg):
 
 
 def main(argv=None):
-    cfg, args = arguments(__doc__, OUT, argv)
-    write(args.out, "analyses.seed_noise", report(cfg))
+    run("analyses.seed_noise", __doc__, OUT, report, argv)
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ seed sd^2), one new run); per design, how many of its points match both bands as
 import numpy as np
 import pandas as pd
 
-from analyses.common import CALIBRATE_VS_LHS, angle, arguments, comparison, half_bands, runs, seed_sd, write
+from analyses.common import CALIBRATE_VS_LHS, angle, comparison, half_bands, run, runs, seed_sd
 from doe import calibrate
 
 OUT = CALIBRATE_VS_LHS / "set_check" / "check.txt"
@@ -47,8 +47,7 @@ def report(cfg):
 
 
 def main(argv=None):
-    cfg, args = arguments(__doc__, OUT, argv)
-    write(args.out, "analyses.set_check", report(cfg))
+    run("analyses.set_check", __doc__, OUT, report, argv)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ run, and the set's verdict against the measured one at those runs).
 import numpy as np
 import pandas as pd
 
-from analyses.common import CALIBRATE_VS_LHS, arguments, gp_models, half_bands, paired, seed_sd, write
+from analyses.common import CALIBRATE_VS_LHS, gp_models, half_bands, paired, run, seed_sd
 from core.names import FACTORS
 from doe import calibrate, sequential
 from postproc.analysis import factor_bounds
@@ -80,8 +80,7 @@ def report(cfg):
 
 
 def main(argv=None):
-    cfg, args = arguments(__doc__, OUT, argv)
-    write(args.out, "analyses.sets_vs_all", report(cfg))
+    run("analyses.sets_vs_all", __doc__, OUT, report, argv)
 
 
 if __name__ == "__main__":
