@@ -55,13 +55,12 @@ def liggghts(cfg, profile, ours, out):
         material, ours["dt_s"], ours["settled"]["steps"], out / "liggghts")
 
 
-def measured_core_hours(cfg, rate):
+def measured_core_hours(cfg, rate, costs):
     """{test: {shape: core-h per run}} of the paper design, its share of a shared fill included:
-    measured paper runs (results/paper/cost.csv) where they exist, else the doe.cost estimate
+    measured paper runs (`costs`: results/paper/cost.csv) where they exist, else the doe.cost estimate
     at `rate` (sphere-steps/s/core); and the source of each."""
     import pandas as pd
 
-    costs = layout.results_dir("paper") / "cost.csv"
     measured = pd.read_csv(costs) if costs.is_file() else pd.DataFrame(columns=["test", "shape", "cpu_h_mean"])
     points = cfg["profiles"]["paper"]["doe_points"]
     out, source = {}, {}
@@ -88,8 +87,9 @@ def bench_run(cfg, out, profile, timeout, **extra):
     return read_json(out / names.RESULT)
 
 
-def run_bench(cfg, out, steps, timeout, profile="paper"):
-    """Run all parts on the `profile` bucket (paper: the full rig); write and return bench.json.
+def run_bench(cfg, out, steps, timeout, profile, costs):
+    """Run all parts on the `profile` bucket (paper: the full rig); write and return out/bench.json
+    (costs: the paper profile's cost.csv, measured_core_hours).
 
     The bed is timed twice: in the process that poured it ("poured", how a run with doe.fill =
     "per_run" runs) and in a fresh process that loaded it ("from_fill", a run from a shared fill).
@@ -106,7 +106,7 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
     settled = ours["settled"]["sphere_steps_per_s"]
     st = ours["settled"]
     settled_wall = 0.5 * (st["spheres_start"] + st["spheres_end"]) * st["steps"] / st["wall_s"]
-    per_run, source = measured_core_hours(cfg, settled)
+    per_run, source = measured_core_hours(cfg, settled, costs)
     design = cfg["profiles"]["paper"]["doe_points"] * sum(h for t in per_run.values() for h in t.values())
     fill_cpu = {k: r["cpu_s"] - r["settled"]["cpu_s"] - r["discharge"]["cpu_s"]
                 for k, r in (("poured", poured), ("from_fill", from_fill))}
@@ -131,5 +131,5 @@ def run_bench(cfg, out, steps, timeout, profile="paper"):
         "poured": poured, "from_fill": from_fill, "bare": bare,
         "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
         "versions": {**versions(), "yade": poured["versions"]["yade"]}}
-    write_json(out / "bench.json", result)
+    write_json(out / layout.BENCH_JSON, result)
     return result

@@ -1,7 +1,7 @@
 """`./study calibrate`: the sequential calibration's command, its defaults from the profile."""
 import os
 
-from core import config, layout
+from core import config
 from core.schema import ConfigError
 from cli import multifidelity
 from cli.common import backend_options, check_shape_and_seeds, make_runner, owned
@@ -17,10 +17,11 @@ def calibrate_defaults(cfg, args):
         if getattr(args, key) is None:
             setattr(args, key, seq[key])
 
-def cmd_calibrate(cfg, args):
+def cmd_calibrate(study, args):
+    cfg = study.config
     calibrate_defaults(cfg, args)
     if args.low_fidelity:
-        return multifidelity.cmd_calibrate(cfg, args)
+        return multifidelity.cmd_calibrate(study, args)
     from doe import calibrate, study_progress
     from doe.density import profile_density
     check_shape_and_seeds(cfg, args, seeds=False)
@@ -29,8 +30,7 @@ def cmd_calibrate(cfg, args):
                               ("--check", args.check, 0)):
         if value < least:
             raise ConfigError(key, value, f"an integer >= {least}")
-    top = layout.results_dir(args.profile)
-    root = top / layout.CALIBRATE
+    top, root = study.paths.root, study.paths.calibrate
     density = profile_density(cfg, args.profile, args.shape, top)
     workers = args.jobs or os.cpu_count() or 1
     rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, make_runner(cfg, args), density,
@@ -47,7 +47,7 @@ def cmd_calibrate(cfg, args):
     print(f"[calibrate] {len(records)} rounds, {last['points']} points ({2 * last['points']} runs), "
           f"{'converged' if last['converged'] else 'budget spent'}; calibrated set: "
           + ", ".join(f"{f} [{last['set']['lo'][f]:.3g}, {last['set']['hi'][f]:.3g}]" for f in last["set"]["lo"])
-          + f" -> {root / 'rounds.csv'}")
+          + f" -> {study.paths.rounds_csv}")
     if versus:
         n = versus["points_to_lhs_tightness"]
         print(f"[calibrate] the {versus['lhs_points']}-point Latin hypercube in {top} keeps "

@@ -4,19 +4,19 @@ import os
 import sys
 from pathlib import Path
 
-from core import layout
 from export import FORMATS, render
 
 
-def cmd_export(cfg, args):
+def cmd_export(study, args):
     from export import material
-    root = layout.results_dir(args.profile)
-    point = material.read_point(cfg, root / layout.VALIDATION / layout.POINT)   # bad input stops here
+    cfg, paths = study.config, study.paths
+    root = paths.root
+    point = material.read_point(cfg, paths.point_json)   # bad input stops here
     if point["config_hash"] != cfg["_hash"]:
         print(f"export: the point was chosen with config {point['config_hash']}, this config is {cfg['_hash']}: "
               "the pairs, materials and template are this config's", file=sys.stderr)
     text = render(args.format, material.build(cfg, args.profile, root, point))
-    out = Path(args.out) if args.out else root / layout.EXPORT / FORMATS[args.format][2]
+    out = Path(args.out) if args.out else paths.export / FORMATS[args.format][2]
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
     tmp.write_text(text)

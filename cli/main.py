@@ -8,7 +8,8 @@ from pathlib import Path
 
 from cli import calibration, export, pipeline, side, tools
 from cli.common import EXIT_BAD_INPUT
-from core import config, layout, names
+from core import layout, names
+from core.study import Study
 from core.schema import ConfigError
 
 INTERRUPTED = "the runs in flight are stopped and not counted"
@@ -35,21 +36,26 @@ def build_parser():
     return ap
 
 
+def sources(args):
+    """(config file or None for config/study.toml, results root) of --config / --results, else
+    $STUDY_CONFIG / $STUDY_RESULTS: the only place the study reads them."""
+    cfg = Path(args.config).resolve() if args.config else os.environ.get("STUDY_CONFIG") or None
+    results = Path(args.results).resolve() if args.results else Path(os.environ.get("STUDY_RESULTS") or
+                                                                      layout.DEFAULT_RESULTS)
+    return cfg, results
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
-    if args.config:
-        os.environ["STUDY_CONFIG"] = str(Path(args.config).resolve())
-    if args.results:
-        os.environ["STUDY_RESULTS"] = str(Path(args.results).resolve())
+    cfg_path, results = sources(args)
     from core.result_schema import BadResult
     from runs.launch import RunFailed
     from runs.lock import LockHeld
     try:
-        layout.check_paths(getattr(args, "out", None))
+        layout.check_paths(results, getattr(args, "out", None))
         if getattr(args, "jobs", None) is not None and args.jobs < 1:
             raise ConfigError("--jobs", args.jobs, "an integer >= 1 (runs at a time)")
-        cfg = config.load()
-        return args.func(cfg, args)
+        return args.func(Study.open(cfg_path, results, getattr(args, "profile", None)), args)
     except KeyboardInterrupt:
         print(f"[{args.cmd}] interrupted: {args.interrupted}", file=sys.stderr)
         return 130
@@ -67,6 +73,6 @@ def main(argv=None):
         print(f"study {args.cmd}: {e}", file=sys.stderr)
         return 1
     except OSError as e:          # a full or read-only disk, an unreachable scheduler: one line, no traceback
-        where = "" if e.filename else f" (in {layout.results_dir(getattr(args, 'profile', ''))})"
+        where = "" if e.filename else f" (in {results / getattr(args, 'profile', '')})"
         print(f"study {args.cmd}: {e}{where}", file=sys.stderr)
         return 1

@@ -22,10 +22,11 @@ def add_options(s):
                    f"full-size runs, the committed references included (default {CORE_HOURS:g})")
 
 
-def cmd_calibrate(cfg, args):
+def cmd_calibrate(study, args):
     from cli.common import check_shape_and_seeds, make_runner, owned
-    from doe import calibrate, calibrate_mf, committed, multifidelity
+    from doe import calibrate, calibrate_mf, committed, cost, multifidelity
     from doe.density import profile_density
+    cfg, paths = study.config, study.paths
     check_shape_and_seeds(cfg, args, seeds=False)
     from core.names import PROFILES
     if args.low_fidelity not in PROFILES or args.low_fidelity == args.profile:
@@ -34,11 +35,10 @@ def cmd_calibrate(cfg, args):
     for key, value, least in (("--batch", q, 1), ("--budget", args.budget, 1), ("--core-hours", args.core_hours, 0)):
         if value < least or value != value:
             raise ConfigError(key, value, f"a number >= {least}")
-    top = layout.results_dir(args.profile)
-    root = top / calibrate_mf.DIR
+    top, root = paths.root, paths.calibrate_mf
     campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(args.profile, args.shape)
-    low, low_table = calibrate_mf.low_data(cfg, args.low_fidelity, args.shape)
-    low_top = layout.results_dir(args.low_fidelity)
+    low_top = paths.sibling(args.low_fidelity).root
+    low, low_table = calibrate_mf.low_data(cfg, args.low_fidelity, args.shape, low_top)
     density = profile_density(cfg, args.profile, args.shape, top)
     command = "./study " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "./study calibrate"
     rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command,
@@ -61,16 +61,16 @@ def cmd_calibrate(cfg, args):
             state=rounds.state(), afford=calibrate_mf.affordable(cfg, args.profile, args.shape, campaign,
                                                                  args.core_hours))
         high = calibrate_mf.high_table(cfg, args.profile, args.shape, campaign)
-        calibrate_mf.rounds_table(records).to_csv(root / "rounds.csv", index=False)
+        calibrate_mf.rounds_table(records).to_csv(root / layout.ROUNDS_CSV, index=False)
         doc = calibrate_mf.summary(cfg, args.profile, args.low_fidelity, args.shape, records, sds, sds_low, high,
-                                   low_table, args.budget, args.core_hours)
+                                   low_table, args.budget, args.core_hours, cost.throughput(paths.bench_json))
         for where in (root, campaign):                     # the campaign's copy feeds ./study report
-            jsonio.write_json(where / "calibrate.json", doc)
+            jsonio.write_json(where / layout.CALIBRATE_JSON, doc)
     last, check, spent = records[-1], doc["set_check"], doc["cost_core_h"]
     print(f"[calibrate] {len(records)} rounds, {last['points']} full-size points, "
           f"{'done (set check passed, set converged)' if last['done'] else 'stopped by the budget'}; forms "
           f"{last['forms']}; set: " + ", ".join(f"{f} [{last['set']['lo'][f]:.3g}, {last['set']['hi'][f]:.3g}]"
                                                  for f in FACTORS)
           + f"; set check {check['matched']} of {check['checked']}; full-size {spent['high']:.1f} core-h "
-          f"({spent['high_runs']} runs), low {spent['low']:.1f} core-h -> {root / 'calibrate.json'}")
+          f"({spent['high_runs']} runs), low {spent['low']:.1f} core-h -> {root / layout.CALIBRATE_JSON}")
     return 0

@@ -11,7 +11,8 @@ CHAINS = {"lhs": ("design", "run", "collect", "analyze", "validate", "report"),
           "sequential": ("calibrate", "collect", "analyze", "validate", "report")}   # ./run_all.sh's steps
 
 
-def cmd_check_config(cfg, args):
+def cmd_check_config(study, args):
+    cfg = study.config
     prof = cfg["profiles"][args.profile]
     if args.chain:
         print(" ".join(CHAINS[prof["calibration"]]))
@@ -24,22 +25,25 @@ def cmd_check_config(cfg, args):
             print(f"  {rig} scaled: " + ", ".join(f"{k} {a} -> {b}" for k, (a, b) in notes.items()))
     return 0
 
-def cmd_design(cfg, args):
+def cmd_design(study, args):
+    cfg = study.config
     from doe import cost, design
     from doe.density import profile_density
-    root = layout.results_dir(args.profile)
+    paths = study.paths
+    root = paths.root
     for shape in cfg["profiles"][args.profile]["shapes"]:     # bad input first: the lock below makes the folder
         profile_density(cfg, args.profile, shape, root)
     with owned(root, "./study design"):
         dsg, tables = design.write(cfg, args.profile, root)
-    print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {root / 'design.csv'}")
+    print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {paths.design_csv}")
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
     reps = config.replicates(cfg, args.profile)
     runs = sum(len(rows) for rows in tables.values())
     print(f"tables: {len(tables)}, {runs} runs ({len(dsg)} points + {reps} replicates at the centre per test and "
           f"shape){fills} -> {root / layout.BATCH}")
-    per_run, total = cost.design_core_hours(cfg, args.profile)
-    print(f"estimated cost ({cost.throughput():.2g} sphere-steps/s/core; "
+    rate = cost.throughput(paths.bench_json)
+    per_run, total = cost.design_core_hours(cfg, args.profile, rate)
+    print(f"estimated cost ({rate:.2g} sphere-steps/s/core; "
           "per run: its share of a shared fill included):")
     for (test, shape), h in per_run.items():
         print(f"  {test:6s} {shape:>2}-sphere: {h:6.3f} core-h per run x {len(dsg) + reps} "
@@ -50,8 +54,8 @@ def cmd_design(cfg, args):
     verify = reps * sum(max(h for (t, _), h in per_run.items() if t == test) for test in {t for t, _ in per_run})
     print(f"  then ./study validate: {reps} verification runs per test at the optimum, at most {verify:.2f} core-h, "
           "and the auger (not estimated here: README, Validation, gives its measured CPU time per speed)")
-    paper = cost.paper_calibration(cfg, 2, workers=(cores, 16, 64))
-    write_json(root / layout.COST_ESTIMATE, {"profile": args.profile, "config_hash": cfg["_hash"], "total_core_h": total,
+    paper = cost.paper_calibration(cfg, 2, workers=(cores, 16, 64), rate=rate)
+    write_json(paths.cost_estimate, {"profile": args.profile, "config_hash": cfg["_hash"], "total_core_h": total,
                                              "per_run_core_h": {f"{t}_s{s}": h for (t, s), h in per_run.items()},
                                              "paper_calibration": paper})
     for label, key in (("estimated", "estimated"), ("scaled by the reference runs", "scaled_by_reference_runs")):
@@ -64,18 +68,20 @@ def cmd_design(cfg, args):
     if paper["reference_ratios"]:
         print("  paper-size reference runs (reference/, CPU time as measured, on a machine that may have been "
               "shared): measured / estimated " + ", ".join(f"{t} {r:.2f}x" for t, r in paper["reference_ratios"].items()))
-    print(f"  -> {root / layout.COST_ESTIMATE}")
+    print(f"  -> {paths.cost_estimate}")
     return 0
 
-def cmd_run(cfg, args):
+def cmd_run(study, args):
+    cfg = study.config
     from doe import design
     from runs import runners
-    root = layout.results_dir(args.profile)
+    paths = study.paths
+    root = paths.root
     jobs = load_jobs(root)
     design.check_study(cfg, args.profile, root, jobs)
     runner = make_runner(cfg, args)
     with owned(root, "./study run"):
-        runners.reuse_finished(cfg, jobs, root / layout.CALIBRATE / layout.RUNS)
+        runners.reuse_finished(cfg, jobs, paths.calibrate / layout.RUNS)
         failed = runners.run_design(cfg, jobs, runner, cfg["runner"]["retries"])
     if failed:
         print(f"[run] {len(failed)} runs FAILED after {cfg['runner']['retries']} retries (logs kept):", file=sys.stderr)
@@ -85,11 +91,13 @@ def cmd_run(cfg, args):
     print("[run] all runs done")
     return 0
 
-def cmd_collect(cfg, args):
+def cmd_collect(study, args):
+    cfg = study.config
     from doe import collect
-    root = layout.results_dir(args.profile)
-    jobs = load_jobs(layout.tables_dir(cfg, args.profile))
-    collect.check_study(cfg, args.profile, jobs)
+    paths = study.paths
+    root = paths.root
+    jobs = load_jobs(study.tables_dir)
+    collect.check_study(study, jobs)
     runs, missing = collect.collect(cfg, jobs, root)
     if missing and not args.allow_missing:
         runs_n = sum(not j.is_fill for j in jobs)
@@ -99,17 +107,19 @@ def cmd_collect(cfg, args):
         return 1
     costs = collect.cost_table(runs, collect.fill_cpu_hours(cfg, jobs))
     collect.write(root, runs, costs)
-    print(f"collect: {len(runs)} runs -> {root / 'runs.csv'}")
+    print(f"collect: {len(runs)} runs -> {paths.runs_csv}")
     if collect.fallbacks(runs):
         print("collect: anchor runs with sides that fell back to the default angle (left out of their aor_deg "
               "and MSE; aor_sides_measured): " + ", ".join(collect.fallbacks(runs)))
     print(costs.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     return 0
 
-def cmd_analyze(cfg, args):
+def cmd_analyze(study, args):
+    cfg = study.config
     from postproc import analysis
-    root = layout.results_dir(args.profile)
-    need(root / layout.RUNS_CSV, args.profile, "collect")
+    paths = study.paths
+    root = paths.root
+    need(paths.runs_csv, args.profile, "collect")
     summary, shapes, models = analysis.analyze(cfg, root)
     print(shapes[["shape", "bucket_p20", "anchor_p20", "cpu_h_per_sim", "score", "best"]].to_string(index=False))
     for test in ("bucket", "anchor"):
@@ -120,30 +130,33 @@ def cmd_analyze(cfg, args):
     opt = ", ".join(f"{k} {v:.4g}" for k, v in summary["optimum"].items())
     d = summary["desirability"]
     how = summary["method"] if d is None else f"desirability {d:.3f}"
-    print(f"optimum ({how}): {opt} -> {root / 'analysis'}")
+    print(f"optimum ({how}): {opt} -> {paths.analysis}")
     return 0
 
-def validation_point(cfg, args, root):
+def validation_point(study):
     """(shape, point {factor: value}, rule, calibrated set {lo, hi} or None, verification folders or None)
     the validation runs at: the sequential calibration's chosen point, or the Latin hypercube's optimum."""
     from doe import freshness, validate
-    if cfg["profiles"][args.profile]["calibration"] == "sequential":
-        need(root / layout.CALIBRATE / "calibrate.json", args.profile, "calibrate")
-        freshness.check_calibration(root)
-        cal = read_json(root / layout.CALIBRATE / "calibrate.json")
+    cfg, paths = study.config, study.paths
+    if cfg["profiles"][study.profile]["calibration"] == "sequential":
+        need(paths.calibrate_json, study.profile, "calibrate")
+        freshness.check_calibration(paths.root)
+        cal = read_json(paths.calibrate_json)
         point, rule, verify = validate.sequential_point(cfg, cal)
         empty = any(v is None for v in cal["set"]["lo"].values())
         return cal["shape"], point, rule, None if empty else {k: cal["set"][k] for k in ("lo", "hi")}, verify
-    need(root / layout.ANALYSIS / "optimum.json", args.profile, "analyze")
-    freshness.check_analysis(root)
-    opt = read_json(root / layout.ANALYSIS / "optimum.json")
+    need(paths.optimum_json, study.profile, "analyze")
+    freshness.check_analysis(paths.root)
+    opt = read_json(paths.optimum_json)
     return opt["best_shape"], opt["optimum"], f"the desirability optimum of ./study analyze ({opt['method']})", None, None
 
-def cmd_validate(cfg, args):
+def cmd_validate(study, args):
+    cfg = study.config
     from doe import study_progress, validate
     from postproc import validation
-    root = layout.results_dir(args.profile)
-    shape, point, rule, cal_set, verify = validation_point(cfg, args, root)
+    paths = study.paths
+    root = paths.root
+    shape, point, rule, cal_set, verify = validation_point(study)
     specs = validate.run_specs(cfg, args.profile, point, shape, cfg["doe"]["seed"], root, verify=verify is None)
     jobs, log = args.jobs or os.cpu_count() or 1, (lambda m: print(m, flush=True))
     log(f"[validate] {shape}-sphere at " + ", ".join(f"{k} {v:.4g}" for k, v in point.items()) + f": {rule}")
@@ -152,13 +165,13 @@ def cmd_validate(cfg, args):
         codes = validate.run_all(cfg, root, specs, jobs, log)
     failed = [n for n, c in codes.items() if c != 0]
     if failed:
-        print(f"[validate] FAILED: {', '.join(failed)} (logs in {root / 'validation'})", file=sys.stderr)
+        print(f"[validate] FAILED: {', '.join(failed)} (logs in {paths.validation})", file=sys.stderr)
         return 1
     verify_dirs = {t: [f] for t, f in verify.items()} if verify else None
     summary = validation.summarise(cfg, root, shape, point, verify_dirs)
-    write_json(root / layout.VALIDATION / "point.json", {"shape": shape, "point": point, "rule": rule, "set": cal_set,
+    write_json(paths.point_json, {"shape": shape, "point": point, "rule": rule, "set": cal_set,
                                                          "config_hash": cfg["_hash"]})
-    write_json(root / layout.VALIDATION / "validation.json", {**summary, "rule": rule})
+    write_json(paths.validation_json, {**summary, "rule": rule})
     v = summary["verification"]
     print(f"verification ({shape}-sphere): bucket {v['bucket']['aor_deg']:.1f} deg "
           f"(lab {v['bucket']['lab_deg']}, paper DEM {v['bucket']['paper_dem_deg']}), anchor "
@@ -169,11 +182,13 @@ def cmd_validate(cfg, args):
               f"pile AOR {a['pile_aor_deg']}")
     return 0
 
-def cmd_report(cfg, args):
+def cmd_report(study, args):
+    cfg = study.config
     from doe.freshness import check_report_inputs
     from postproc.report import build_report
-    root = layout.results_dir(args.profile)
-    need(root / layout.RUNS_CSV, args.profile, "collect")
+    paths = study.paths
+    root = paths.root
+    need(paths.runs_csv, args.profile, "collect")
     check_report_inputs(cfg, args.profile, root)
     print(f"report: {build_report(cfg, root)}")
     return 0

@@ -17,40 +17,41 @@ def run_checked(cfg, root, jobs_n, label):
     with owned(root, f"./study {label}"):
         return jobs, runners.run_design(cfg, jobs, runners.LocalRunner(jobs_n, Limits.of(cfg)), cfg["runner"]["retries"])
 
-def side_study(cfg, args, study, label):
-    """Write a side study's tables under results/<profile>/<label> (study: doe.fill_bias or
-    doe.rig_check), run them (run_checked) and write their angles to runs.csv there; returns
-    (root, angles DataFrame, failed jobs)."""
+def side_study(study, args, side, root, label):
+    """Write a side study's tables under `root` (side: doe.fill_bias or doe.rig_check), run them
+    (run_checked) and write their angles to runs.csv there; returns (angles DataFrame, failed jobs)."""
     from doe.density import profile_density
+    cfg = study.config
     check_shape_and_seeds(cfg, args)
-    root = layout.results_dir(args.profile) / label.replace("-", "_")
-    density = profile_density(cfg, args.profile, args.shape, layout.results_dir(args.profile))
-    study.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
+    density = profile_density(cfg, args.profile, args.shape, study.paths.root)
+    side.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
     jobs, failed = run_checked(cfg, root, args.jobs, label)
-    runs = study.angles(cfg, jobs)
+    runs = side.angles(cfg, jobs)
     runs.to_csv(root / layout.RUNS_CSV, index=False)
-    return root, runs, failed
+    return runs, failed
 
-def cmd_fill_bias(cfg, args):
+def cmd_fill_bias(study, args):
     from doe import fill_bias
-    root, runs, failed = side_study(cfg, args, fill_bias, "fill-bias")
+    paths = study.paths
+    runs, failed = side_study(study, args, fill_bias, paths.fill_bias, "fill-bias")
     verdict = fill_bias.verdict(runs)
-    verdict.to_csv(root / "fill_bias.csv", index=False)
+    verdict.to_csv(paths.fill_bias_csv, index=False)
     print(verdict.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-    print(f"fill-bias: {root / 'fill_bias.csv'}" + (f"; {len(failed)} runs FAILED" if failed else ""))
+    print(f"fill-bias: {paths.fill_bias_csv}" + (f"; {len(failed)} runs FAILED" if failed else ""))
     return 1 if failed else 0
 
-def cmd_rig_check(cfg, args):
+def cmd_rig_check(study, args):
     from doe import rig_check
     from postproc.rig_check import references, rig_check as verdicts
-    root, runs, failed = side_study(cfg, args, rig_check, "rig-check")
+    cfg, paths = study.config, study.paths
+    runs, failed = side_study(study, args, rig_check, paths.rig_check, "rig-check")
     result, table = verdicts(runs, references(args.shape))
-    write_json(root / "rig_check.json", {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
+    write_json(paths.rig_check_json, {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
                                          "points": rig_check.points(cfg), **result})
-    table.to_csv(root / "rig_check.csv", index=False)
+    table.to_csv(paths.rig_check_csv, index=False)
     print(table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     passed = all(r["verdicts"]["pass"] for r in result["rigs"].values())
-    print(f"rig-check: {'PASS' if passed else 'FAIL'} -> {root / 'rig_check.json'}"
+    print(f"rig-check: {'PASS' if passed else 'FAIL'} -> {paths.rig_check_json}"
           + (f"; {len(failed)} runs FAILED" if failed else ""))
     return 0 if passed and not failed else 1
 
@@ -62,12 +63,12 @@ def run_named(cfg, root, docs, jobs, label):
         return run_many(docs, root, Limits.of(cfg), root, jobs or os.cpu_count() or 1, label,
                         log=lambda m: print(m, flush=True))
 
-def cmd_auger_assumptions(cfg, args):
+def cmd_auger_assumptions(study, args):
     import pandas as pd
     from doe import auger_assumptions as aa
     from core import result_schema
     from runs import folder
-    root = layout.results_dir(args.profile) / "auger_assumptions"
+    cfg, root = study.config, study.paths.auger_assumptions
     rpms = [f"{r:g}" for r in args.rpm] if args.rpm else None
     docs = aa.docs(cfg, args.profile, args.shape, args.only, rpms)
     codes = run_named(cfg, root, docs, args.jobs, "auger-assumptions")
@@ -75,26 +76,26 @@ def cmd_auger_assumptions(cfg, args):
     results = {n: result_schema.load("auger", root / n / names.RESULT) for n, doc in every.items()
                if codes.get(n) == 0 or (n not in codes and folder.current(root / n, doc["physics_hash"]))}
     rows = pd.DataFrame(aa.table(cfg, args.profile, results))
-    rows.to_csv(root / "assumptions.csv", index=False)
+    rows.to_csv(study.paths.assumptions_csv, index=False)
     print(rows.drop(columns="what").to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     failed = sorted(n for n, c in codes.items() if c != 0)
-    print(f"auger-assumptions: {root / 'assumptions.csv'}" + (f"; FAILED: {', '.join(failed)}" if failed else ""))
+    print(f"auger-assumptions: {study.paths.assumptions_csv}" + (f"; FAILED: {', '.join(failed)}" if failed else ""))
     return 1 if failed else 0
 
-def cmd_crosscheck(cfg, args):
+def cmd_crosscheck(study, args):
     from bench import crosscheck_runs as cr
     from postproc.validation import speeds
-    root = layout.results_dir(args.profile) / "crosscheck"
+    cfg, root = study.config, study.paths.crosscheck
     rpms = args.rpm or [float(r) for r in speeds(cfg)]
     docs = cr.docs(cfg, args.profile, args.shape, rpms, sorted(set(args.seeds)), parse_sets(args.set))
     with owned(root, "./study crosscheck"):
         yade, lig, failed = cr.run(cfg, root, docs, args.jobs or os.cpu_count() or 1,
                                    log=lambda m: print(m, flush=True))
     summary = cr.compare(docs, yade, lig)
-    write_json(root / "crosscheck.json", {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
+    write_json(study.paths.crosscheck_json, {"profile": args.profile, "shape": args.shape, "seeds": sorted(set(args.seeds)),
                                           "sets": args.set or [], "rpm": summary})
     print("\n".join(cr.lines(summary)))
-    print(f"crosscheck: {root / 'crosscheck.json'}" + (f"; FAILED: {', '.join(failed)}" if failed else ""))
+    print(f"crosscheck: {study.paths.crosscheck_json}" + (f"; FAILED: {', '.join(failed)}" if failed else ""))
     return 1 if failed else 0
 
 

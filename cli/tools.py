@@ -3,12 +3,13 @@ import json
 import sys
 from pathlib import Path
 
-from core import config, layout, names
+from core import config, names
 from core.jsonio import read_json
 from core.schema import ConfigError
 from cli.common import owned, parse_sets, sets_option, shape_option
 
-def cmd_clumps(cfg, args):
+def cmd_clumps(study, args):
+    cfg = study.config
     from geometry import export, meshes
     from physics import clumps
     rows = [clumps.describe(cfg, s) for s in sorted(cfg["clumps"], key=int)]
@@ -35,7 +36,8 @@ def cmd_clumps(cfg, args):
         print(f"meshes written to {args.export}/clump_<n>.stl|vtk")
     return 0
 
-def cmd_run_one(cfg, args):
+def cmd_run_one(study, args):
+    cfg = study.config
     from core.params import child_input
     from runs import folder, procs
     from runs.launch import run_one
@@ -65,21 +67,24 @@ def cmd_run_one(cfg, args):
     print(json.dumps({k: v for k, v in res.items() if not isinstance(v, (list, dict))}, indent=1))
     return 0
 
-def cmd_density(cfg, args):
+def cmd_density(study, args):
+    cfg = study.config
     from doe import density
     target = args.target or cfg["kernel"]["loose_fill_bulk_density_kg_m3"]
     shapes = [args.shape] if args.shape else cfg["profiles"][args.profile]["shapes"]
-    root = layout.results_dir(args.profile)
+    root = study.paths.root
     with owned(root, "./study density"):
         density.adjust(cfg, args.profile, shapes, target, root, log=lambda m: print(m, flush=True))
     return 0
 
-def cmd_bench(cfg, args):
+def cmd_bench(study, args):
+    cfg = study.config
     from bench import rates as bench
-    out = layout.results_dir("bench")
+    out = study.paths.bench
     print(f"bench: {args.profile}-scale 2-sphere bucket, {args.steps} steps settled + {args.steps} discharging "
           f"(the fill comes first: minutes at paper scale) -> {out}", flush=True)
-    r = bench.run_bench(cfg, out, args.steps, cfg["runner"]["run_timeout_s"], args.profile)
+    r = bench.run_bench(cfg, out, args.steps, cfg["runner"]["run_timeout_s"], args.profile,
+                        study.paths.sibling("paper").cost_csv)
     rate = r["sphere_steps_per_s_core"]
     print(f"ours      {rate['settled']:.3g} sphere-steps/s/core settled, {rate['discharge']:.3g} discharging "
           f"({r['bed']['spheres']} spheres, dt {r['bed']['dt_s']:.3g} s, doe.fill = {r['fill']})")
@@ -97,7 +102,7 @@ def cmd_bench(cfg, args):
         print(f"{test}: " + ", ".join(f"{s}-sphere {h:.3f} core-h ({r['core_h_source'][f'{test}_{s}']})"
                                       for s, h in per.items()))
     print(f"paper design: {r['paper_design_core_h']:.0f} core-h = {r['paper_design_h_on_2_cores']:.0f} h on 2 cores, "
-          f"{r['paper_design_h_on_64_cores']:.1f} h on 64 -> {out / 'bench.json'}")
+          f"{r['paper_design_h_on_64_cores']:.1f} h on 64 -> {study.paths.bench_json}")
     return 0
 
 

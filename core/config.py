@@ -1,6 +1,5 @@
 """Load and check config/study.toml (one config, checked at start-up)."""
 import hashlib
-import os
 import tomllib
 from pathlib import Path
 
@@ -15,10 +14,10 @@ CONFIG_PATH = CONFIG_DIR / "study.toml"
 def load(path=None):
     """Return the checked config as a dict; raise ConfigError naming the bad key.
 
-    path: default $STUDY_CONFIG, else config/study.toml. Relative data files
-    named in it (lab.bucket_profile_csv) are looked up next to it.
+    path: default config/study.toml (cli.main reads --config or $STUDY_CONFIG). Relative data
+    files named in it (lab.bucket_profile_csv) are looked up next to it.
     """
-    path = Path(path or os.environ.get("STUDY_CONFIG") or CONFIG_PATH).resolve()
+    path = Path(path or CONFIG_PATH).resolve()
     if not path.is_file():
         raise ConfigError("--config", str(path), "an existing TOML file")
     try:

@@ -1,26 +1,106 @@
-"""Where a study's files live: results/<profile>/ and its sub-folders (one definition)."""
-import os
+"""Where a study's files live: results/<profile>/ and its sub-folders, every file name once (the names
+of a run folder's own files are core.names'); Paths names them for one results folder."""
+from dataclasses import dataclass
 from pathlib import Path
 
 from core.config import ROOT
 from core.schema import ConfigError
 
+DEFAULT_RESULTS = ROOT / "results"   # the results root without --results or $STUDY_RESULTS
 RUNS = "runs"                # one folder per design run: runs/<run_id>/
 BATCH = "batch"              # yade-batch tables (batch/fills: shared fills)
 FILLS = "fills"
 ANALYSIS = "analysis"
 VALIDATION = "validation"
 POINT = "point.json"         # validation/point.json: the point ./study validate ran at (shape, point, rule, set)
+VALIDATION_JSON = "validation.json"
 EXPORT = "export"            # ./study export: the calibrated material for other DEM codes
 REPORT = "report"
+INDEX_HTML = "index.html"
+SUMMARY_JSON = "summary.json"
 CALIBRATE = "calibrate"      # ./study calibrate: its batch/, runs/, rounds.csv, calibrate.json
+CALIBRATE_MF = "calibrate_mf"        # ./study calibrate --low-fidelity: the same files
+CALIBRATE_JSON = "calibrate.json"
+ROUNDS_CSV = "rounds.csv"
+ROUNDS_JSON = "rounds.json"          # a two-fidelity campaign's rounds (its folder, doe.calibrate_mf)
+SEED_SD_JSON = "seed_sd.json"        # a calibration's seed-to-seed sd, fixed at its first start
 LOGS = "logs"
+RUNNER = ".runner"           # a results folder's runner state: its lock and the processes it started
+LOCK_JSON, CHILDREN_JSON = "lock.json", "children.json"
+WALL_LOG = "wall.log"        # ./run_all.sh: '<invocation> <epoch s> <event>' at its start and after each step
 RUNS_CSV = "runs.csv"
 DESIGN_CSV = "design.csv"
 COST_CSV = "cost.csv"
 COST_RECORD = "cost.made_from.json"  # {"runs.csv": sha256} of the runs.csv cost.csv was made from (core.provenance)
 COST_ESTIMATE = "cost_estimate.json"   # ./study design's estimate, the paper-scale calibration both ways
+DENSITY = "density"          # ./study density: density/density.json
+DENSITY_JSON = "density.json"
+BENCH = "bench"              # ./study bench: results/bench/bench.json (beside the profiles' folders)
+BENCH_JSON = "bench.json"
+MSE_CSV, SHAPES_CSV, PROFILES_CSV, NOISE_CSV = "mse.csv", "shapes.csv", "profiles.csv", "noise.csv"   # analysis/
+METAMODELS_JSON, OPTIMUM_JSON, CALIBRATION_JSON = "metamodels.json", "optimum.json", "calibration.json"
+SAMPLES_CSV = "desirability_samples.csv"
+RIG_CHECK, FILL_BIAS = "rig_check", "fill_bias"            # side studies: <name>/<name>.json|csv, runs.csv
+AUGER_ASSUMPTIONS, ASSUMPTIONS_CSV = "auger_assumptions", "assumptions.csv"
+CROSSCHECK, CROSSCHECK_JSON = "crosscheck", "crosscheck.json"
 REFERENCE_DIR = ROOT / "reference"   # tracked paper-size reference runs, <rig>_<point>_s<shape>/ (reference/README.md)
+
+
+def _at(*parts: str) -> property:
+    """The property naming root/<parts> of a Paths."""
+    return property(lambda self: self.root.joinpath(*parts))
+
+
+@dataclass(frozen=True)
+class Paths:
+    """The files of one results folder, root = <results root>/<profile>."""
+    root: Path
+
+    def sibling(self, profile: str) -> "Paths":
+        """The results folder of another profile (or of ./study bench) under the same results root."""
+        return Paths(self.root.parent / profile)
+
+    def analysis_csv(self, name: str) -> Path:
+        """analysis/<name>.csv (the calibration's tables: calibrated_set, surrogates, sobol, pareto)."""
+        return self.root / ANALYSIS / f"{name}.csv"
+
+    runs = _at(RUNS)
+    batch = _at(BATCH)
+    runs_csv = _at(RUNS_CSV)
+    design_csv = _at(DESIGN_CSV)
+    cost_csv = _at(COST_CSV)
+    cost_estimate = _at(COST_ESTIMATE)
+    density_json = _at(DENSITY, DENSITY_JSON)
+    bench = property(lambda self: self.root.parent / BENCH)     # results/bench: ./study bench's folder
+    bench_json = property(lambda self: self.root.parent / BENCH / BENCH_JSON)
+    analysis = _at(ANALYSIS)
+    mse_csv = _at(ANALYSIS, MSE_CSV)
+    shapes_csv = _at(ANALYSIS, SHAPES_CSV)
+    profiles_csv = _at(ANALYSIS, PROFILES_CSV)
+    metamodels_json = _at(ANALYSIS, METAMODELS_JSON)
+    optimum_json = _at(ANALYSIS, OPTIMUM_JSON)
+    calibration_json = _at(ANALYSIS, CALIBRATION_JSON)
+    validation = _at(VALIDATION)
+    validation_json = _at(VALIDATION, VALIDATION_JSON)
+    point_json = _at(VALIDATION, POINT)
+    calibrate = _at(CALIBRATE)
+    calibrate_json = _at(CALIBRATE, CALIBRATE_JSON)
+    rounds_csv = _at(CALIBRATE, ROUNDS_CSV)
+    calibrate_mf = _at(CALIBRATE_MF)
+    rig_check = _at(RIG_CHECK)
+    rig_check_json = _at(RIG_CHECK, f"{RIG_CHECK}.json")
+    rig_check_csv = _at(RIG_CHECK, f"{RIG_CHECK}.csv")
+    fill_bias = _at(FILL_BIAS)
+    fill_bias_csv = _at(FILL_BIAS, f"{FILL_BIAS}.csv")
+    auger_assumptions = _at(AUGER_ASSUMPTIONS)
+    assumptions_csv = _at(AUGER_ASSUMPTIONS, ASSUMPTIONS_CSV)
+    crosscheck = _at(CROSSCHECK)
+    crosscheck_json = _at(CROSSCHECK, CROSSCHECK_JSON)
+    report = _at(REPORT)
+    index_html = _at(REPORT, INDEX_HTML)
+    summary_json = _at(REPORT, SUMMARY_JSON)
+    export = _at(EXPORT)
+    wall_log = _at(LOGS, WALL_LOG)
 
 
 def run_dir(top, row):
@@ -30,25 +110,18 @@ def run_dir(top, row):
     return Path(top) / (rel if isinstance(rel, str) and rel else f"{RUNS}/{row['run_id']}")
 
 
-def tables_dir(cfg, profile):
-    """The folder whose batch/ tables hold the runs a profile's analysis counts: results/<profile>/calibrate
-    for a profile calibrating sequentially ([profiles.P] calibration) once ./study calibrate wrote its tables,
-    else results/<profile> (the Latin hypercube of ./study design, which any profile may run)."""
-    top = results_dir(profile)
+def tables_dir(cfg, profile, top):
+    """The folder whose batch/ tables hold the runs a profile's analysis counts: `top`/calibrate (top =
+    results/<profile>) for a profile calibrating sequentially ([profiles.P] calibration) once ./study
+    calibrate wrote its tables, else `top` (the Latin hypercube of ./study design, which any profile may run)."""
     sequential = cfg["profiles"][profile]["calibration"] == "sequential"
     return top / CALIBRATE if sequential and (top / CALIBRATE / BATCH).is_dir() else top
 
 
-def results_dir(profile):
-    """results/<profile>, or $STUDY_RESULTS/<profile> (tests and users who keep results elsewhere)."""
-    return Path(os.environ.get("STUDY_RESULTS") or ROOT / "results") / profile
-
-
-def check_paths(out=None):
+def check_paths(results, out=None):
     """ConfigError naming the first path the YADE children cannot use: the project folder, the
-    results root and `out` (run-one's --out) must be printable ASCII, since YADE's table reader
-    decodes ASCII only (UnicodeDecodeError on a run folder named in a table). Spaces are allowed."""
-    results = Path(os.environ.get("STUDY_RESULTS") or ROOT / "results")
+    results root `results` and `out` (run-one's --out) must be printable ASCII, since YADE's table
+    reader decodes ASCII only (UnicodeDecodeError on a run folder named in a table). Spaces are allowed."""
     for key, path in (("project folder", ROOT), ("--results (or $STUDY_RESULTS)", results), ("--out", out)):
         if path is not None and not (str(path).isascii() and str(path).isprintable()):
             raise ConfigError(key, str(path), "a path of printable ASCII characters (YADE's table reader "

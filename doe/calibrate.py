@@ -36,7 +36,6 @@ from runs.launch import RunFailed
 from runs.tables import write_table
 
 RESPONSE = {test: f"{test}_aor_deg" for test in TESTS}
-SEED_SD_JSON = "seed_sd.json"
 
 
 def targets(cfg):
@@ -51,12 +50,12 @@ def seed_sd(cfg, profile, top, root):
     pooled replicate sd, committed with their reference data); else the replicates of ./study
     analyze under `top` (analysis/calibration.json) when they exist, else the lab sd (a
     conservative stand-in); then fixed in seed_sd.json."""
-    fixed = Path(root) / SEED_SD_JSON
+    fixed = Path(root) / layout.SEED_SD_JSON
     if fixed.is_file():
         doc = jsonio.read_json(fixed)
         return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
     given = (config.sequential(cfg, profile) or {}).get("seed_sd_deg")
-    path = Path(top) / layout.ANALYSIS / "calibration.json"
+    path = layout.Paths(Path(top)).calibration_json
     noise = jsonio.read_json(path)["noise"] if path.is_file() else {}
     sds = {r: (noise.get(r) or {}).get("sd") for r in RESPONSE.values()}
     source = f"replicates ({path})"
@@ -180,7 +179,7 @@ def check_tables(root, jobs):
     """Every table the calibration in `root` ran (rounds.csv: both rigs per round; calibrate.json: the
     set check's) is among the tables of `jobs` with its number of runs: ConfigError naming the first
     missing or short one (./study collect counts no calibration that lost runs)."""
-    cal, path = Path(root) / "calibrate.json", Path(root) / "rounds.csv"
+    cal, path = Path(root) / layout.CALIBRATE_JSON, Path(root) / layout.ROUNDS_CSV
     if not cal.is_file() or not path.is_file():
         raise ConfigError(str(path if cal.is_file() else cal), "missing", "the files of a finished ./study calibrate: "
                           "run ./study calibrate first")
@@ -213,11 +212,11 @@ def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=N
     records = sequential.run_rounds(evaluate, bounds, targets(cfg), sds, n_init, q, budget, cfg["doe"]["seed"])
     versus = versus_lhs(records, lhs, targets(cfg), sds, bounds, cfg["doe"]["seed"])
     checked = set_check(records, targets(cfg), sds, bounds, cfg["doe"]["seed"], check, check_evaluate) if check else None
-    atomic.write_csv(Path(root) / "rounds.csv", rounds_table(records))
+    atomic.write_csv(Path(root) / layout.ROUNDS_CSV, rounds_table(records))
     last = records[-1]
-    made_from = provenance.record(Path(root).parent, [f"{layout.CALIBRATE}/rounds.csv",
+    made_from = provenance.record(Path(root).parent, [f"{layout.CALIBRATE}/{layout.ROUNDS_CSV}",
                                                       *([layout.RUNS_CSV] if versus else [])])
-    jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
+    jsonio.write_json(Path(root) / layout.CALIBRATE_JSON, jsonio.nan_to_null(
         {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "made_from": made_from,
          "shape": shape, "budget": budget,
          "batch": q, "n_init": n_init, "seed_sd": sds,

@@ -34,9 +34,6 @@ from runs import folder, runners
 from runs.launch import RunFailed
 from runs.tables import write_table
 
-DIR = "calibrate_mf"
-ROUNDS_JSON = "rounds.json"
-SEED_SD_JSON = "seed_sd.json"
 POLL_S = 15.0
 SEED_OFFSET = 1000
 
@@ -58,11 +55,10 @@ def reference_folders(shape, campaign):
     return refs + own
 
 
-def low_data(cfg, low_profile, shape):
-    """({response: (X, y)}, committed.runs_table) of the low-fidelity runs (module doc); ConfigError
-    without 3 runs on each rig."""
+def low_data(cfg, low_profile, shape, top):
+    """({response: (X, y)}, committed.runs_table) of the low-fidelity runs (module doc) under `top`
+    (results/<low_profile>); ConfigError without 3 runs on each rig."""
     from core.schema import ConfigError
-    top = layout.results_dir(low_profile)
     found = [d for base in (top / layout.CALIBRATE / layout.RUNS, top / layout.RUNS) if base.is_dir()
              for d in sorted(base.iterdir())]
     found += [p.parent for p in sorted(layout.REFERENCE_DIR.glob(f"*/{low_profile}_s{shape}/**/{names.RESULT}"))]
@@ -76,7 +72,7 @@ def low_data(cfg, low_profile, shape):
 
 def high_seed_sd(cfg, campaign, round0):
     """({response: full-size seed sd [deg]}, source) (module doc)."""
-    fixed = Path(campaign) / SEED_SD_JSON
+    fixed = Path(campaign) / layout.SEED_SD_JSON
     if fixed.is_file():
         doc = jsonio.read_json(fixed)
         return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
@@ -98,7 +94,7 @@ class Rounds:
         self.campaign, self.runner, self.command, self.density, self.log = Path(campaign), runner, command, density, log
 
     def plan(self):
-        path = self.campaign / ROUNDS_JSON
+        path = self.campaign / layout.ROUNDS_JSON
         return jsonio.read_json(path)["rounds"] if path.is_file() else []
 
     def _seeds(self, points, r):
@@ -108,7 +104,7 @@ class Rounds:
         seeds = [self.cfg["doe"]["seed"] + SEED_OFFSET + 100 * r + i for i in range(len(points))]
         rounds = [*self.plan(), {"round": r, "points": points.to_dict("records"), "seeds": seeds}]
         self.campaign.mkdir(parents=True, exist_ok=True)
-        jsonio.write_json(self.campaign / ROUNDS_JSON, {"profile": self.profile, "shape": self.shape, "rounds": rounds})
+        jsonio.write_json(self.campaign / layout.ROUNDS_JSON, {"profile": self.profile, "shape": self.shape, "rounds": rounds})
         return seeds
 
     def name(self, test, r, i):
@@ -194,13 +190,13 @@ def rounds_table(records):
                          for r in records])
 
 
-def summary(cfg, profile, low_profile, shape, records, sds, sds_low, high, low, budget, core_hours):
+def summary(cfg, profile, low_profile, shape, records, sds, sds_low, high, low, budget, core_hours, rate=None):
     """calibrate.json of the two-fidelity calibration; high / low: committed.runs_table of the full-size
-    and the low-fidelity runs (their cpu_s: the cost). Beside the last round: where the paper's Table 2
+    and the low-fidelity runs (their cpu_s: the cost); rate: doe.cost's throughput (the LHS's estimate). Beside the last round: where the paper's Table 2
     optimum lies relative to the set (multifidelity.at_point), the full-size seed noise (pooled sd of
     the points run at 2+ seeds, degrees of freedom) and every round's rounds.csv row."""
     last = records[-1]
-    lhs, _ = calibration_core_hours(cfg, profile, shape)
+    lhs, _ = calibration_core_hours(cfg, profile, shape, rate=rate)
     noise, dof = committed.pooled_seed_sd(committed.points(high))
     table2 = {f: float(v) for f, v in cfg["paper_dem"]["optimum"].items()}
     spent = {"high": float(high["cpu_s"].sum()) / 3600.0, "high_runs": len(high),

@@ -35,11 +35,11 @@ def anchor_sides(res):
             "aor_deg": res["aor_deg"] if full else sum(sides.values()) / len(sides)}
 
 
-def check_study(cfg, profile, jobs):
-    """The tables of `jobs` (layout.tables_dir) are the profile's whole study: the calibration's
+def check_study(study, jobs):
+    """The tables of `jobs` (study.tables_dir) are the profile's whole study: the calibration's
     (doe.calibrate.check_tables) where ./study calibrate wrote them, else design.csv's
     (doe.design.check_study); ConfigError naming the first missing table or bad row."""
-    root = layout.tables_dir(cfg, profile)
+    cfg, profile, root = study.config, study.profile, study.tables_dir
     sequential = cfg["profiles"][profile]["calibration"] == "sequential"
     if not jobs and sequential:
         raise ConfigError("--profile", profile, f"a profile with tables in {root / layout.BATCH}: "

@@ -8,7 +8,7 @@ cost = sphere-seconds simulated / dt / throughput, with
     bucket: 0.5 s of outflow with all of them and the rest of the discharge (2.5 s in all at
             100 mm fill height, scaled with sqrt(height)) with the 35 % left in the box,
     anchor: the lift ((fill + clearance) / speed) with all spheres, 0.5 s settling of the heap,
-  throughput = YADE sphere-steps per second per core (results/bench/bench.json when it exists).
+  throughput = YADE sphere-steps per second per core (`rate`: throughput(results/bench/bench.json)).
 The constants are what the quick runs showed; `./study collect` reports the measured cost.
 """
 import json
@@ -17,7 +17,7 @@ import math
 from core.config import replicates, rig_values
 from core.jsonio import read_json
 from core.names import PARAMS, RESULT, TESTS
-from core.layout import REFERENCE_DIR, results_dir
+from core.layout import REFERENCE_DIR
 from physics import clumps, elastic
 from physics.fill import kernel_count
 
@@ -29,9 +29,9 @@ OUTFLOW_S = 0.5
 RETAINED = 0.35
 
 
-def throughput():
-    """Measured sphere-steps per second per core if `./study bench` ran, else the default."""
-    bench = results_dir("bench") / "bench.json"
+def throughput(bench):
+    """Measured sphere-steps per second per core in ./study bench's bench.json (layout.Paths.bench_json)
+    if it ran, else the default."""
     if bench.is_file():
         value = json.loads(bench.read_text()).get("sphere_steps_per_s_core", {}).get("settled")
         if value:
@@ -40,7 +40,8 @@ def throughput():
 
 
 def core_hours(cfg, profile, test, shape, rate=None):
-    """Estimated core-hours of (one fill, one run after the fill)."""
+    """Estimated core-hours of (one fill, one run after the fill) at `rate` sphere-steps/s/core
+    (None: DEFAULT_THROUGHPUT)."""
     r = rig_values(cfg, test, profile)
     tpl = clumps.template(cfg, shape)
     corn = cfg["materials"]["corn"]
@@ -54,7 +55,7 @@ def core_hours(cfg, profile, test, shape, rate=None):
     else:
         fill = math.pi * (r["cylinder_diameter_mm"] / 2) ** 2 * r["fill_height_mm"] * 1e-9
         t = (r["fill_height_mm"] + r["lift_clearance_mm"]) * 1e-3 / r["lift_speed_m_s"] + 0.5
-    per_s = kernel_count(fill, vol) * len(tpl) / dt / (rate or throughput()) / 3600.0
+    per_s = kernel_count(fill, vol) * len(tpl) / dt / (rate or DEFAULT_THROUGHPUT) / 3600.0
     return FILL_S * per_s, t * per_s
 
 
@@ -66,11 +67,10 @@ def run_core_hours(cfg, profile, test, shape, rate=None):
     return fill + run
 
 
-def design_core_hours(cfg, profile):
+def design_core_hours(cfg, profile, rate=None):
     """{(test, shape): core-hours per run} and the total over the design and its replicates (shared
-    fills included)."""
+    fills included), at `rate` (core_hours)."""
     prof = cfg["profiles"][profile]
-    rate = throughput()
     per_run = {(t, s): run_core_hours(cfg, profile, t, s, rate) for t in TESTS for s in prof["shapes"]}
     return per_run, sum(per_run.values()) * (prof["doe_points"] + replicates(cfg, profile))
 
@@ -78,39 +78,39 @@ def design_core_hours(cfg, profile):
 SEQUENTIAL_BUDGET = 16            # ./study calibrate --budget default [design points]
 
 
-def calibration_core_hours(cfg, profile, shape, budget=SEQUENTIAL_BUDGET, scale=None):
+def calibration_core_hours(cfg, profile, shape, budget=SEQUENTIAL_BUDGET, scale=None, rate=None):
     """(Latin hypercube of the profile's doe_points, sequential calibration of `budget` points) core-hours
-    of one shape on both tests (doe.fill as configured); scale {test: factor} multiplies the estimate
-    of each test (reference_ratios)."""
-    rate = throughput()
+    of one shape on both tests (doe.fill as configured) at `rate` (core_hours); scale {test: factor}
+    multiplies the estimate of each test (reference_ratios)."""
     per_point = sum(run_core_hours(cfg, profile, t, shape, rate) * (scale or {}).get(t, 1.0) for t in TESTS)
     return per_point * cfg["profiles"][profile]["doe_points"], per_point * budget
 
 
 
-def paper_calibration(cfg, shape=2, workers=(16, 64)):
+def paper_calibration(cfg, shape=2, workers=(16, 64), rate=None):
     """Paper-scale calibration of one shape on both tests, both ways: {"lhs_points", "sequential_budget",
     "estimated": {"lhs_core_h", "sequential_core_h"}, "scaled_by_reference_runs": the same with
     reference_ratios applied (None without reference runs), "reference_ratios", "workers"}; wall time
-    on N workers = core-h / N (one run per worker, the runs many more than N)."""
+    on N workers = core-h / N (one run per worker, the runs many more than N); at `rate` (core_hours)."""
     def both(scale):
-        lhs, seq = calibration_core_hours(cfg, "paper", shape, scale=scale)
+        lhs, seq = calibration_core_hours(cfg, "paper", shape, scale=scale, rate=rate)
         return {"lhs_core_h": lhs, "sequential_core_h": seq}
-    ratios = reference_ratios(cfg, shape)
+    ratios = reference_ratios(cfg, shape, rate)
     return {"shape": shape, "lhs_points": cfg["profiles"]["paper"]["doe_points"], "sequential_budget": SEQUENTIAL_BUDGET,
             "estimated": both(None), "scaled_by_reference_runs": both(ratios) if ratios else None,
             "reference_ratios": ratios, "workers": list(workers)}
 
 
-def reference_ratios(cfg, shape):
+def reference_ratios(cfg, shape, rate=None):
     """{test: measured / estimated core-hours} of the `shape` reference runs kept in reference/ (their
     mean over the points run; tests without one are left out): how far the estimate is off at paper
-    scale. Measured = the run's cpu_s, which counts a shared machine's contention too."""
+    scale (estimated at `rate`, core_hours). Measured = the run's cpu_s, which counts a shared machine's
+    contention too."""
     out = {}
     for test in TESTS:
         runs = sorted(REFERENCE_DIR.glob(f"{test}_*_s{shape}"))
         ratios = [read_json(d / RESULT)["cpu_s"] / 3600.0
-                  / run_core_hours(cfg, read_json(d / PARAMS)["explicit"]["profile"], test, shape)
+                  / run_core_hours(cfg, read_json(d / PARAMS)["explicit"]["profile"], test, shape, rate)
                   for d in runs if (d / RESULT).is_file()]
         if ratios:
             out[test] = sum(ratios) / len(ratios)

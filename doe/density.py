@@ -10,7 +10,7 @@ adjusted density and the bulk density it reached. A profile uses it when its
 """
 from pathlib import Path
 
-from core import names
+from core import layout, names
 from core.jsonio import read_json, write_json
 from core.params import child_input
 from core.schema import ConfigError
@@ -31,7 +31,8 @@ def fill(cfg, profile, shape, density, out):
 def adjust(cfg, profile, shapes, target, root, log=print):
     """Adjusted particle density per shape for bulk density `target` [kg/m3]; writes density.json."""
     rho = cfg["materials"]["corn"]["density_kg_m3"]
-    out, table = Path(root) / "density", {}
+    paths, table = layout.Paths(Path(root)), {}
+    out = paths.density_json.parent
     for shape in shapes:
         first = fill(cfg, profile, shape, rho, out / f"s{shape}_table3")
         adjusted = rho * target / first["fill_bulk_density_kg_m3"]
@@ -43,7 +44,7 @@ def adjust(cfg, profile, shapes, target, root, log=print):
         log(f"[density] {shape}-sphere: fill {first['fill_bulk_density_kg_m3']:.0f} kg/m3 at {rho:.0f}; "
             f"adjusted particle density {adjusted:.0f} kg/m3 -> fill {check['fill_bulk_density_kg_m3']:.0f} "
             f"(target {target:.0f})")
-    write_json(out / "density.json", table)
+    write_json(paths.density_json, table)
     return table
 
 
@@ -52,7 +53,7 @@ def profile_density(cfg, profile, shape, root):
     else the adjusted one from density.json (ConfigError if `./study density` has not run)."""
     if cfg["profiles"][profile]["particle_density"] == "table3":
         return None
-    path = Path(root) / "density" / "density.json"
+    path = layout.Paths(Path(root)).density_json
     table = read_json(path) if path.is_file() else {}
     if str(shape) not in table:
         raise ConfigError(f"profiles.{profile}.particle_density", "adjusted",

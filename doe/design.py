@@ -147,7 +147,7 @@ def check_tables(cfg, profile, root, jobs):
     design, expected = tables(cfg, profile, root)
     written = Path(root) / layout.DESIGN_CSV
     if not written.is_file() or not pd.read_csv(written).equals(design):
-        raise ConfigError(str(written), "design.csv", "the design of the current config: run ./study design")
+        raise ConfigError(str(written), layout.DESIGN_CSV, "the design of the current config: run ./study design")
     by_table = {}
     for j in jobs:
         by_table.setdefault(j.table, []).append(j)

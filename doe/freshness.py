@@ -37,7 +37,7 @@ def check_analysis(root):
 
 def check_calibration(root):
     """Stale unless calibrate/calibrate.json (when there) goes with the rounds.csv (and runs.csv) of now."""
-    cal = _read(Path(root) / layout.CALIBRATE / "calibrate.json")
+    cal = _read(layout.Paths(Path(root)).calibrate_json)
     if cal is not None:
         _raise(provenance.stale(cal.get("made_from"), root, "calibrate/", f"calibrate --shape {cal['shape']}"))
 
@@ -45,24 +45,26 @@ def check_calibration(root):
 def current_point(cfg, profile, root):
     """(shape, {factor: value}) ./study validate runs at now, None when its input is absent."""
     if cfg["profiles"][profile]["calibration"] == "sequential":
-        cal = _read(Path(root) / layout.CALIBRATE / "calibrate.json")
+        cal = _read(layout.Paths(Path(root)).calibrate_json)
         return None if cal is None else (cal["shape"], sequential_point(cfg, cal)[0])
-    opt = _read(Path(root) / layout.ANALYSIS / "optimum.json")
+    opt = _read(layout.Paths(Path(root)).optimum_json)
     return None if opt is None else (opt["best_shape"], opt["optimum"])
 
 
 def check_validation(cfg, profile, root):
     """Stale unless validation/validation.json (when there) was made at current_point."""
-    v = _read(Path(root) / layout.VALIDATION / "validation.json")
+    paths = layout.Paths(Path(root))
+    v = _read(paths.validation_json)
     if v is None:
         return
-    point = _read(Path(root) / layout.VALIDATION / layout.POINT)
+    point = _read(paths.point_json)
     if point is not None and (point["shape"] != v["shape"] or point["point"] != v["optimum"]):
         _raise(f"validation/{layout.POINT} and validation.json name other points (an interrupted ./study "
                "validate): run ./study validate")
     now = current_point(cfg, profile, root)
     if now is None or now[0] != v["shape"] or any(abs(now[1][f] - v["optimum"][f]) > TOLERANCE for f in FACTORS):
-        source = "calibrate.json" if cfg["profiles"][profile]["calibration"] == "sequential" else "analysis/optimum.json"
+        source = (layout.CALIBRATE_JSON if cfg["profiles"][profile]["calibration"] == "sequential"
+                  else f"{layout.ANALYSIS}/{layout.OPTIMUM_JSON}")
         _raise(f"validation/ was made at another parameter point than {source} gives: run ./study validate")
 
 

@@ -142,19 +142,19 @@ def analyze(cfg, root):
 def _analyze(cfg, root, runs, out):
     """analyze() writing into the folder `out`."""
     errors = run_errors(cfg, root, runs)
-    errors.to_csv(out / "mse.csv", index=False)
+    errors.to_csv(out / layout.MSE_CSV, index=False)
     design = errors[~calibration.is_replicate(errors["point"])]   # the paper's method: the design points only
     shapes, best = compare_shapes(cfg, design)
-    shapes.to_csv(out / "shapes.csv", index=False)
+    shapes.to_csv(out / layout.SHAPES_CSV, index=False)
     models = fit_metamodels(cfg, design)
-    jsonio.write_json(out / "metamodels.json", {str(s): {t: m.to_dict() for t, m in tm.items()}
+    jsonio.write_json(out / layout.METAMODELS_JSON, {str(s): {t: m.to_dict() for t, m in tm.items()}
                                                for s, tm in models.items()})
     an, bounds = cfg["analysis"], factor_bounds(cfg)
     chosen = [models[best]["bucket"], models[best]["anchor"]]
     opt = desirability.optimize(chosen, bounds, n=an["n_random"], seed=an["seed"])
-    opt["samples"].to_csv(out / "desirability_samples.csv", index=False)
+    opt["samples"].to_csv(out / layout.SAMPLES_CSV, index=False)
     prof = desirability.profiles(chosen, opt["best"], bounds, targets=opt["targets"])
-    pd.concat([df.assign(factor=f) for f, df in prof.items()]).to_csv(out / "profiles.csv", index=False)
+    pd.concat([df.assign(factor=f) for f, df in prof.items()]).to_csv(out / layout.PROFILES_CSV, index=False)
     identified = any(m.terms for m in chosen)
     best_point = opt["best"] if identified else best_observed(design[design["shape"] == best])
     calib, tables = calibration.calibrate(cfg, errors, best, bounds, reference_runs(best))
@@ -166,7 +166,7 @@ def _analyze(cfg, root, runs, out):
             calib["bridge_shape"] = shape
     for name, table in tables.items():
         table.to_csv(out / f"{name}.csv", index=False)
-    calibration.noise_table(errors).to_csv(out / "noise.csv", index=False)
+    calibration.noise_table(errors).to_csv(out / layout.NOISE_CSV, index=False)
     free = opt["free_factors"] if identified else list(FACTORS)
     summary = {"best_shape": best, "optimum": {k: float(v) for k, v in best_point.items()},
                "method": "desirability on the meta-models" if identified
@@ -181,6 +181,6 @@ def _analyze(cfg, root, runs, out):
                "optimum_in_calibrated_set": calibration.in_set(calib, best_point),
                "targets": {k: [float(a), float(b)] for k, (a, b) in opt["targets"].items()},
                "n_random": an["n_random"], "seed": an["seed"]}
-    jsonio.write_json(out / "calibration.json", jsonio.nan_to_null(calib))
-    jsonio.write_json(out / "optimum.json", summary)
+    jsonio.write_json(out / layout.CALIBRATION_JSON, jsonio.nan_to_null(calib))
+    jsonio.write_json(out / layout.OPTIMUM_JSON, summary)
     return summary, shapes, models

@@ -35,7 +35,7 @@ from core.jsonio import write_json
 from core.names import SCALED_RIGS, TESTS
 from core.versions import versions
 from postproc.html import CSS, esc
-from postproc.report_data import Study, cost, cpu_hours, provenance
+from postproc.report_data import ReportInputs, cost, cpu_hours, provenance
 from postproc.report_figures import draw_figures, figures_section
 from postproc import report_calibration, report_headline, report_paper_scale
 from postproc.report_sections import SECTIONS, header, scale_statement, section
@@ -131,23 +131,23 @@ def summary(study, info, drawn):
 def build_report(cfg, root):
     """Write root/report/index.html (PNG figures beside it) and root/report/summary.json for the
     results folder root = results/<profile>; return the path of index.html."""
-    study = Study(cfg, root)
+    study = ReportInputs(cfg, root)
     out = atomic.aside(study.root / layout.REPORT)
     try:
         _write(cfg, study, out)
         atomic.swap_dir(out, study.root / layout.REPORT)
     finally:
         shutil.rmtree(out, ignore_errors=True)
-    return study.root / layout.REPORT / "index.html"
+    return study.paths.index_html
 
 
 def made_from(root):
     """summary.json's made_from: {file: sha256} of the inputs a report is made from (core.provenance)."""
-    root = Path(root)
-    analysis = sorted(p.relative_to(root) for p in (root / layout.ANALYSIS).glob("*") if p.is_file())
-    return record(root, [layout.RUNS_CSV, layout.COST_CSV, layout.DESIGN_CSV, *analysis,
-                         f"{layout.VALIDATION}/validation.json", f"{layout.VALIDATION}/{layout.POINT}",
-                         f"{layout.CALIBRATE}/calibrate.json", f"{layout.CALIBRATE}/rounds.csv"])
+    paths = layout.Paths(Path(root))
+    analysis = sorted(p for p in paths.analysis.glob("*") if p.is_file())
+    files = (paths.runs_csv, paths.cost_csv, paths.design_csv, *analysis, paths.validation_json, paths.point_json,
+             paths.calibrate_json, paths.rounds_csv)
+    return record(paths.root, [p.relative_to(paths.root) for p in files])
 
 
 def _write(cfg, study, out):
@@ -167,5 +167,5 @@ def _write(cfg, study, out):
     page = (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{esc(cfg['study']['name'])}"
             f" ({esc(study.profile)})</title>\n<style>{CSS}</style></head>\n<body>\n{body}{figures_section(drawn)}"
             "</body></html>\n")
-    (out / "index.html").write_text(page, encoding="utf-8")
-    write_json(out / "summary.json", summary(study, info, drawn))
+    (out / layout.INDEX_HTML).write_text(page, encoding="utf-8")
+    write_json(out / layout.SUMMARY_JSON, summary(study, info, drawn))

@@ -12,16 +12,12 @@ from measure import angles
 from postproc import analysis
 from postproc.html import fmt
 
-FILES = {"runs": "runs.csv", "cost": "cost.csv", "design": "design.csv", "errors": "analysis/mse.csv",
-         "shapes": "analysis/shapes.csv", "profiles": "analysis/profiles.csv",
-         "metamodels": "analysis/metamodels.json", "optimum": "analysis/optimum.json",
-         "validation": "validation/validation.json", "calibration": "analysis/calibration.json",
-         "calibrated_set": "analysis/calibrated_set.csv", "surrogates": "analysis/surrogates.csv",
-         "sobol": "analysis/sobol.csv", "pareto": "analysis/pareto.csv", "rig_check": "rig_check/rig_check.json",
-         "assumptions": "auger_assumptions/assumptions.csv", "crosscheck": "crosscheck/crosscheck.json",
-         "cost_estimate": "cost_estimate.json", "calibrate": "calibrate/calibrate.json", "rounds": "calibrate/rounds.csv",
-         "point": "validation/point.json"}
-WALL_LOG = "logs/wall.log"    # ./run_all.sh: '<invocation> <epoch s> <event>' at its start and after each step
+FILES = {"runs": "runs_csv", "cost": "cost_csv", "design": "design_csv", "errors": "mse_csv", "shapes": "shapes_csv",
+         "profiles": "profiles_csv", "metamodels": "metamodels_json", "optimum": "optimum_json",
+         "validation": "validation_json", "calibration": "calibration_json", "cost_estimate": "cost_estimate",
+         "rig_check": "rig_check_json", "assumptions": "assumptions_csv", "crosscheck": "crosscheck_json",
+         "calibrate": "calibrate_json", "rounds": "rounds_csv", "point": "point_json"}   # {name: layout.Paths property}
+TABLES = ("calibrated_set", "surrogates", "sobol", "pareto")      # analysis/<name>.csv (layout.Paths.analysis_csv)
 
 class Missing(Exception):
     """Input files of a report part are absent; the message names them."""
@@ -32,21 +28,26 @@ def read_file(path):
         return None
     return pd.read_csv(path) if path.suffix == ".csv" else read_json(path)
 
-class Study:
-    """A results folder (root = results/<profile>), its parsed FILES and the config."""
+class ReportInputs:
+    """A results folder (root = results/<profile>, its layout.Paths `paths`), its parsed FILES and
+    TABLES (`files`) and the config."""
 
     def __init__(self, cfg, root):
-        self.cfg, self.root, self.profile = cfg, Path(root), Path(root).name
+        self.cfg, self.paths = cfg, layout.Paths(Path(root))
+        self.root, self.profile = self.paths.root, self.paths.root.name
         if self.profile not in cfg["profiles"]:
             raise ValueError(f"{self.root}: folder name {self.profile!r} is not a profile of the config")
-        self.files = {name: read_file(self.root / rel) for name, rel in FILES.items()}
+        self.where = {**{n: getattr(self.paths, p) for n, p in FILES.items()},
+                      **{n: self.paths.analysis_csv(n) for n in TABLES}}
+        self.files = {name: read_file(path) for name, path in self.where.items()}
         if self.files["runs"] is None:
-            raise FileNotFoundError(f"{self.root / FILES['runs']} not found: run and collect the DOE first")
+            raise FileNotFoundError(f"{self.where['runs']} not found: run and collect the DOE first")
 
     def need(self, name):
-        """The parsed file `name` of FILES; raises Missing if it is absent."""
+        """The parsed file `name` of FILES or TABLES; raises Missing if it is absent."""
         if self.files[name] is None:
-            raise Missing("validation not run" if name == "validation" else f"{FILES[name]} not found")
+            raise Missing("validation not run" if name == "validation"
+                          else f"{self.where[name].relative_to(self.root)} not found")
         return self.files[name]
 
     def run_file(self, entry, name):
@@ -94,7 +95,7 @@ def cpu_hours(study):
 def wall_seconds(root):
     """Wall time [s] of the ./run_all.sh invocations logged in root/logs/wall.log: per invocation its last
     logged step minus its start (so up to the start of the step running now), summed; None without the log."""
-    path = Path(root) / WALL_LOG
+    path = layout.Paths(Path(root)).wall_log
     if not path.is_file():
         return None
     spans = {}

@@ -1,4 +1,4 @@
-"""The report's figures: each drawn from a report_data.Study into a PNG (FIGURES, in page order)."""
+"""The report's figures: each drawn from a report_data.ReportInputs into a PNG (FIGURES, in page order)."""
 from functools import partial
 
 import pandas as pd
@@ -26,7 +26,7 @@ def _fig_bucket(study, path):
 
 def _fig_anchor(study, path):
     entry = study.need("validation")["verification"]["anchor"]
-    centers, radii = particles(study.run_file(entry, "particles.vtk"))
+    centers, radii = particles(study.run_file(entry, names.SNAPSHOT))
     return figures.anchor_heap(centers * 1e3, radii * 1e3, entry, path)
 
 def _fig_auger(study, path):

@@ -1,4 +1,4 @@
-"""The report's sections: each renders HTML from a report_data.Study (SECTIONS, in page order)."""
+"""The report's sections: each renders HTML from a report_data.ReportInputs (SECTIONS, in page order)."""
 
 from core import config
 from core.jsonio import read_json
@@ -85,7 +85,7 @@ def open_numbers(study):
         ["Test", "Shape", "Runs", "Mean fill density (kg/m³)", "Min", "Max"],
         [(t, s, int(r["size"]), r["mean"], r["min"], r["max"]) for (t, s), r in fills.iterrows()],
         "Bulk density of the rig fills reached (runs.csv fill_bulk_density_kg_m3)")
-    adjusted = study.root / "density" / "density.json"
+    adjusted = study.paths.density_json
     if adjusted.is_file():
         rows = [(s, d["table3_particle_density_kg_m3"], d["table3_fill_bulk_density_kg_m3"], d["target_bulk_density_kg_m3"],
                  d["adjusted_particle_density_kg_m3"], d["adjusted_fill_bulk_density_kg_m3"])

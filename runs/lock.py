@@ -12,9 +12,10 @@ import socket
 import time
 from pathlib import Path
 
+from core import layout
 from core.atomic import pid_alive
 
-LOCK = Path(".runner") / "lock.json"
+LOCK = Path(layout.RUNNER) / layout.LOCK_JSON
 READ_TRIES = 10               # an empty lock file may be being written: read it again, 0.05 s apart
 
 

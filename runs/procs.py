@@ -26,11 +26,12 @@ import time
 from functools import partial
 from pathlib import Path
 
+from core import layout
 from runs.proctable import boot_id as _boot, live_groups as _live_groups, processes as _processes, stat as _stat
 
 EXIT_TIMEOUT = 124            # exit code of a child killed for running out of time
 GRACE_S = 5.0                 # [s] from SIGTERM to SIGKILL
-REGISTRY = Path(".runner") / "children.json"
+REGISTRY = Path(layout.RUNNER) / layout.CHILDREN_JSON
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 PR_SET_PDEATHSIG = 1
 

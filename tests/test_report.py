@@ -13,7 +13,7 @@ from scipy.stats import beta
 
 from postproc.html import fmt
 from postproc.report import build_report
-from postproc.report_data import Study, pile_curves
+from postproc.report_data import ReportInputs, pile_curves
 from core import config, jsonio
 
 FACTORS = ("cc_stat", "cc_roll", "ca_stat", "ca_roll")
@@ -170,7 +170,7 @@ def test_report_with_validation_matches_validation_json(tmp_path, cfg):
     assert "Mass flow of the full-size auger" in page and "steady when the rate over the last 0.5 s" in page
     assert table_starting(page, "Verification")[0][3] == "Paper DEM (deg)"
     assert "validation not run" not in page
-    curves = pile_curves(Study(cfg, root), v["auger"]["250"])      # snapshot keys '10' vs '10.0' in validation.json
+    curves = pile_curves(ReportInputs(cfg, root), v["auger"]["250"])      # snapshot keys '10' vs '10.0' in validation.json
     label = f"10 kg: ours 21.0°, lab {cfg['lab']['pile_aor_deg']['250'][0]}°"
     assert len(curves) == 4 and max(curves[label][1]) == pytest.approx(40.0, abs=4.0)   # cone height 40 mm
 
@@ -271,7 +271,7 @@ def test_an_empty_calibrated_set_names_the_closest_sampled_set(tmp_path, cfg):
            "surrogates": {"bucket_aor_deg": {"discrepancy_sd": 0.9}, "anchor_aor_deg": {"discrepancy_sd": 5.0},
                           "bucket_mse_mm2": {"discrepancy_sd": 210.0}}}
     jsonio.write_json(root / "analysis/calibration.json", cal)
-    study = Study(cfg, root)
+    study = ReportInputs(cfg, root)
     section = html.unescape(calibrated_section(study))
     assert "cross-validation shows). No parameter set matches both lab angles" in section and "OUTSIDE" not in section
     assert "cc_stat 0.1, cc_roll 0, ca_stat 0.12, ca_roll 0.08" in section
@@ -281,7 +281,7 @@ def test_an_empty_calibrated_set_names_the_closest_sampled_set(tmp_path, cfg):
     assert "cross-validation): bucket angle (deg) 0.9, anchor angle (deg) 5." in top and "210" not in top
     cal.update(calibrated_set_size=5, calibrated_set_acceptance=0.01)      # a set: no such sentence
     jsonio.write_json(root / "analysis/calibration.json", cal)
-    section = html.unescape(calibrated_section(Study(cfg, root)))
+    section = html.unescape(calibrated_section(ReportInputs(cfg, root)))
     assert "closest sampled set" not in section and "cross-validation shows). The desirability optimum lies" in section
 
 

@@ -16,6 +16,7 @@ Run: ./study run-one anchor --shape 2 --profile quick --out DIR
 import numpy as np
 from yade import O, TranslationEngine
 
+from core import names
 from geometry import export, rigs
 from physics import fill
 from measure import angles, mse, surface
@@ -133,7 +134,7 @@ class Anchor(scene.Rig):
 
     def save(self, result):
         """Particle and rig VTK files, result.json."""
-        bed.snapshot(self.scene.out / "particles.vtk", self.heap)
+        bed.snapshot(self.scene.out / names.SNAPSHOT, self.heap)
         for name, mesh in self.parts.items():
             export.write_mesh(self.scene.out / f"geometry_{name}.vtk", *mesh)
         return super().save(result)

@@ -16,6 +16,7 @@ Run: ./study run-one bucket --shape 2 --profile quick --set cc_stat=0.3 --out DI
 import numpy as np
 from yade import O, TranslationEngine
 
+from core import names
 from geometry import export, rigs
 from physics import fill
 from measure import angles, mse, surface
@@ -125,10 +126,10 @@ class Bucket(scene.Rig):
     def save(self, result):
         """profile.csv, particle and rig VTK files, result.json."""
         out = self.scene.out
-        np.savetxt(out / "profile.csv", np.column_stack([result["profile_x_mm"], result["profile_h_mm"],
+        np.savetxt(out / names.PROFILE_CSV, np.column_stack([result["profile_x_mm"], result["profile_h_mm"],
                                                          result["profile_lab_mm"]]),
                    delimiter=",", header="x_mm,h_sim_mm,h_lab_mm", comments="", fmt="%.3f")
-        bed.snapshot(out / "particles.vtk", self.kernels)
+        bed.snapshot(out / names.SNAPSHOT, self.kernels)
         for name, mesh in self.parts.items():
             export.write_mesh(out / f"geometry_{name}.vtk", *mesh)
         return super().save(result)
