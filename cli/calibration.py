@@ -2,6 +2,7 @@
 import os
 
 from core import config
+from core.problem import CalibrationProblem
 from core.schema import ConfigError
 from cli import multifidelity
 from cli.common import backend_options, check_shape_and_seeds, make_runner, owned
@@ -40,9 +41,9 @@ def cmd_calibrate(study, args):
         sds, source = calibrate.seed_sd(cfg, args.profile, top, root)
         print(f"[calibrate] {args.shape}-sphere, {args.init} initial points, batches of {q}, budget {args.budget} "
               f"points (each run on both rigs); seed sd from {source}", flush=True)
-        records, versus, checked = calibrate.calibrate(cfg, args.profile, args.shape, args.budget, q, args.init,
-                                                       root, rounds, sds, calibrate.lhs_runs(top, args.shape),
-                                                       args.check, rounds.check)
+        records, versus, checked = calibrate.calibrate(
+            study, CalibrationProblem.of(cfg, sds), args.shape, rounds, n_init=args.init, q=q, budget=args.budget,
+            lhs=calibrate.lhs_runs(top, args.shape), check=args.check, check_evaluate=rounds.check)
     last = records[-1]
     print(f"[calibrate] {len(records)} rounds, {last['points']} points ({2 * last['points']} runs), "
           f"{'converged' if last['converged'] else 'budget spent'}; calibrated set: "

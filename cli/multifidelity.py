@@ -6,6 +6,7 @@ from pathlib import Path
 
 from core import jsonio, layout
 from core.names import FACTORS
+from core.problem import CalibrationProblem
 from core.schema import ConfigError
 
 CORE_HOURS = 25.0   # default --core-hours: the cost target for the full-size runs (round 0 included)
@@ -43,7 +44,6 @@ def cmd_calibrate(study, args):
     command = "./study " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "./study calibrate"
     rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command,
                                  density, log=lambda m: print(m, flush=True))
-    bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
     round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(args.shape, campaign),
                                                    args.profile, args.shape))
     if round0.empty:
@@ -56,13 +56,13 @@ def cmd_calibrate(study, args):
               f"sd from {source_low}), high {args.profile} ({len(round0)} committed points; seed sd: {source}); "
               f"batches of {q}, budget {args.budget} points / {args.core_hours:g} core-h; campaign {campaign}",
               flush=True)
-        records = multifidelity.run_rounds(
-            rounds, low, round0, bounds, calibrate.targets(cfg), sds, sds_low, q, args.budget, cfg["doe"]["seed"],
-            state=rounds.state(), afford=calibrate_mf.affordable(cfg, args.profile, args.shape, campaign,
-                                                                 args.core_hours))
+        problem = CalibrationProblem.of(cfg, sds)
+        afford = calibrate_mf.affordable(cfg, args.profile, args.shape, campaign, args.core_hours)
+        records = multifidelity.run_rounds(rounds, low, round0, problem, sds_low, q, args.budget, state=rounds.state(),
+                                           afford=afford)
         high = calibrate_mf.high_table(cfg, args.profile, args.shape, campaign)
         calibrate_mf.rounds_table(records).to_csv(root / layout.ROUNDS_CSV, index=False)
-        doc = calibrate_mf.summary(cfg, args.profile, args.low_fidelity, args.shape, records, sds, sds_low, high,
+        doc = calibrate_mf.summary(cfg, args.profile, args.low_fidelity, args.shape, records, problem, sds_low, high,
                                    low_table, args.budget, args.core_hours, cost.throughput(paths.bench_json))
         for where in (root, campaign):                     # the campaign's copy feeds ./study report
             jsonio.write_json(where / layout.CALIBRATE_JSON, doc)

@@ -22,11 +22,11 @@ batch/<test>_s<shape>_check_r<rr>.table, runs <test>_s<shape>_check_r<rr>_<i>).
 from collections import Counter
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from core import atomic, config, jsonio, layout, names, provenance
 from core.names import FACTORS, TESTS
+from core.problem import RESPONSE, targets
 from core.schema import ConfigError
 from core.versions import versions
 from doe import sequential
@@ -34,15 +34,6 @@ from doe.design import DECIMALS, run_row
 from runs import runners
 from runs.launch import RunFailed
 from runs.tables import write_table
-
-RESPONSE = {test: f"{test}_aor_deg" for test in TESTS}
-
-
-def targets(cfg):
-    """{response: (lab mean, lab sd)} [deg] of the two angles."""
-    lab = cfg["lab"]
-    return {RESPONSE[t]: (lab[f"{t}_aor_deg"], lab[f"{t}_aor_sd_deg"]) for t in TESTS}
-
 
 def seed_sd(cfg, profile, top, root):
     """({response: seed-to-seed sd [deg]}, where from) for the calibration in `root`: the one fixed
@@ -83,15 +74,15 @@ def lhs_runs(top, shape):
     return points.reset_index(drop=True), {RESPONSE[t]: wide[t].to_numpy() for t in TESTS}
 
 
-def versus_lhs(records, lhs, targets_, sds, bounds, seed):
-    """The rounds against the Latin hypercube's calibrated set (GP surrogates, the same seed sd):
+def versus_lhs(records, lhs, problem):
+    """The rounds against the Latin hypercube's calibrated set (GP surrogates, the same problem):
     {"lhs_points", "lhs_set" (sequential.set_size), "points_to_lhs_tightness": fewest points from
     which on every round's set is not empty and keeps no more of the box than the LHS's
     (acceptance, the set's volume), None if the last round's does not}; None without LHS points."""
     if lhs is None:
         return None
     X, Y = lhs
-    lhs_set = sequential.set_size(X, Y, targets_, sds, bounds, seed)
+    lhs_set = sequential.set_size(X, Y, problem)
     ok = [(r["points"], 0 < r["set"]["acceptance"] <= lhs_set["acceptance"]) for r in records]
     reached = [n for i, (n, _) in enumerate(ok) if all(good for _, good in ok[i:])]
     return {"lhs_points": len(X), "lhs_set": lhs_set, "points_to_lhs_tightness": min(reached, default=None)}
@@ -153,24 +144,23 @@ class Rounds:
         return out
 
 
-def set_check(records, targets_, sds, bounds, seed, m, evaluate):
+def set_check(records, problem, m, evaluate):
     """The last round's calibrated set checked on the rigs: its first m sampled points (uniform over
     the set: sequential.set_points with the last round's seed) run by evaluate(points) -> {response:
-    (m,) angles [deg]}. A point matches when every measured angle lies within lab +- K sqrt(lab sd^2
-    + seed sd^2), the band the set is defined by (a run's own seed noise included). Returns
+    (m,) angles [deg]}. A point matches when problem.matches its measured angles: within lab +- k
+    sqrt(lab sd^2 + seed sd^2), the band the set is defined by (a run's own seed noise included). Returns
     {"checked": points run, "matched": how many match, "points": [{factor: value, response: measured,
     "pred_<response>": the set's GP mean, "match": bool}]}; an empty set runs nothing."""
-    runs = pd.concat([r["new"] for r in records], ignore_index=True)
-    points = sequential.set_points(runs[list(bounds)], {r: runs[r].to_numpy() for r in targets_}, targets_, sds,
-                                   bounds, sequential.round_seed(seed, records[-1]["round"])).head(m)
+    runs, factors, responses = pd.concat([r["new"] for r in records], ignore_index=True), problem.factors, problem.responses
+    last = problem.reseeded(sequential.round_seed(problem.seed, records[-1]["round"]))
+    points = sequential.set_points(runs[factors], {r: runs[r].to_numpy() for r in responses}, last).head(m)
     if points.empty:
         return {"checked": 0, "matched": 0, "points": []}
-    points = points.assign(**{f: points[f].round(DECIMALS) for f in bounds}).reset_index(drop=True)
-    measured = evaluate(points[list(bounds)])
-    match = np.all([np.abs(np.asarray(measured[r], dtype=float) - lab) <= sequential.K * np.hypot(lab_sd, sds[r])
-                    for r, (lab, lab_sd) in targets_.items()], axis=0)
-    rows = [{**{f: float(points[f][i]) for f in bounds}, **{r: float(measured[r][i]) for r in targets_},
-             **{f"pred_{r}": float(points[f"pred_{r}"][i]) for r in targets_}, "match": bool(match[i])}
+    points = points.assign(**{f: points[f].round(DECIMALS) for f in factors}).reset_index(drop=True)
+    measured = evaluate(points[factors])
+    match = problem.matches(measured)
+    rows = [{**{f: float(points[f][i]) for f in factors}, **{r: float(measured[r][i]) for r in responses},
+             **{f"pred_{r}": float(points[f"pred_{r}"][i]) for r in responses}, "match": bool(match[i])}
             for i in range(len(points))]
     return {"checked": len(rows), "matched": int(match.sum()), "points": rows}
 
@@ -204,22 +194,23 @@ def rounds_table(records):
                           "acceptance": r["set"]["acceptance"], "converged": r["converged"]} for r in records])
 
 
-def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=None, check=0, check_evaluate=None):
-    """Run the rounds, then the set check of `check` points (set_check, run by check_evaluate), write
-    rounds.csv and calibrate.json under `root` (versus_lhs with lhs = lhs_runs(...)); returns
-    (records, versus_lhs, set_check or None)."""
-    bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
-    records = sequential.run_rounds(evaluate, bounds, targets(cfg), sds, n_init, q, budget, cfg["doe"]["seed"])
-    versus = versus_lhs(records, lhs, targets(cfg), sds, bounds, cfg["doe"]["seed"])
-    checked = set_check(records, targets(cfg), sds, bounds, cfg["doe"]["seed"], check, check_evaluate) if check else None
-    atomic.write_csv(Path(root) / layout.ROUNDS_CSV, rounds_table(records))
+def calibrate(study, problem, shape, evaluate, *, n_init, q, budget, lhs=None, check=0, check_evaluate=None):
+    """Run the rounds of `problem` (evaluate(points), n_init initial points, then batches of q up to
+    `budget` points: sequential.run_rounds), then the set check of `check` points (set_check, run by
+    check_evaluate); write rounds.csv and calibrate.json in study.paths.calibrate (versus_lhs with lhs =
+    lhs_runs(...)); returns (records, versus_lhs, set_check or None)."""
+    records = sequential.run_rounds(evaluate, problem, n_init, q, budget)
+    versus = versus_lhs(records, lhs, problem)
+    checked = set_check(records, problem, check, check_evaluate) if check else None
+    paths = study.paths
+    atomic.write_csv(paths.rounds_csv, rounds_table(records))
     last = records[-1]
-    made_from = provenance.record(Path(root).parent, [f"{layout.CALIBRATE}/{layout.ROUNDS_CSV}",
-                                                      *([layout.RUNS_CSV] if versus else [])])
-    jsonio.write_json(Path(root) / layout.CALIBRATE_JSON, jsonio.nan_to_null(
-        {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "made_from": made_from,
-         "shape": shape, "budget": budget,
-         "batch": q, "n_init": n_init, "seed_sd": sds,
+    made_from = provenance.record(paths.root, [paths.rounds_csv.relative_to(paths.root),
+                                               *([layout.RUNS_CSV] if versus else [])])
+    jsonio.write_json(paths.calibrate_json, jsonio.nan_to_null(
+        {"profile": study.profile, "config_hash": study.config["_hash"], "versions": versions(),
+         "made_from": made_from, "shape": shape, "budget": budget,
+         "batch": q, "n_init": n_init, "seed_sd": problem.seed_sd,
          "round": last["round"], "runs": last["points"] * len(TESTS), "points": last["points"],
          "converged": last["converged"],
          "best": last["best"], "set": last["set"], "versus_lhs": versus, "set_check": checked}))

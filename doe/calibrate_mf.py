@@ -27,7 +27,7 @@ from core import jsonio, layout, names
 from core.names import FACTORS, TESTS
 from core.versions import git_commit, versions
 from doe import committed, multifidelity
-from doe.calibrate import RESPONSE, targets
+from core.problem import RESPONSE, targets
 from doe.cost import calibration_core_hours
 from doe.design import DECIMALS, run_row
 from runs import folder, runners
@@ -190,9 +190,11 @@ def rounds_table(records):
                          for r in records])
 
 
-def summary(cfg, profile, low_profile, shape, records, sds, sds_low, high, low, budget, core_hours, rate=None):
-    """calibrate.json of the two-fidelity calibration; high / low: committed.runs_table of the full-size
-    and the low-fidelity runs (their cpu_s: the cost); rate: doe.cost's throughput (the LHS's estimate). Beside the last round: where the paper's Table 2
+def summary(cfg, profile, low_profile, shape, records, problem, sds_low, high, low, budget, core_hours, rate=None):
+    """calibrate.json of the two-fidelity calibration of `problem` (core.problem.CalibrationProblem, the
+    full-size seed sd; sds_low the reduced rigs'); high / low: committed.runs_table of the full-size
+    and the low-fidelity runs (their cpu_s: the cost); rate: doe.cost's throughput (the LHS's estimate).
+    Beside the last round: where the paper's Table 2
     optimum lies relative to the set (multifidelity.at_point), the full-size seed noise (pooled sd of
     the points run at 2+ seeds, degrees of freedom) and every round's rounds.csv row."""
     last = records[-1]
@@ -203,9 +205,9 @@ def summary(cfg, profile, low_profile, shape, records, sds, sds_low, high, low, 
              "low": float(low["cpu_s"].sum()) / 3600.0, "low_runs": len(low), "budget": core_hours}
     return jsonio.nan_to_null({
         "profile": profile, "low_fidelity": low_profile, "config_hash": cfg["_hash"], "versions": versions(),
-        "shape": shape, "budget_points": budget, "seed_sd": sds, "seed_sd_low": sds_low, "rounds": len(records),
+        "shape": shape, "budget_points": budget, "seed_sd": problem.seed_sd, "seed_sd_low": sds_low, "rounds": len(records),
         "points": last["points"], "done": last["done"], "converged": last["converged"], "set": last["set"],
         "forms": last["forms"], "cv": last["cv"], "set_check": last["check"],
-        "table2": multifidelity.at_point(last["models"], table2, targets(cfg), sds, last["set"]),
+        "table2": multifidelity.at_point(last["models"], table2, problem, last["set"]),
         "seed_noise": {"sd": noise, "dof": dof}, "cost_core_h": {**spent, "lhs_estimate": lhs},
         "rounds_table": rounds_table(records).to_dict("records")})

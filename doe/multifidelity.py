@@ -14,6 +14,8 @@ Stop after the round whose check passes (>= CHECK_K of CHECK_M match) and whose 
 afford(q) says the next round costs too much.
 Units as doe.sequential: factors in their own units, angles in deg.
 """
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 from scipy.stats import binomtest
@@ -26,56 +28,50 @@ CHECK_M, CHECK_K = 6, 5   # set check: the last 6 points drawn from the sets tha
 ROUND = sequential.ROUND
 
 
-def low_models(low, bounds, seed_sd_low, seed=0):
-    """{response: GP surrogate of the low-fidelity runs} (doe.sequential's GP, noise floor at seed_sd_low)."""
-    return {r: sequential._models(X[list(bounds)], {r: y}, bounds, seed, seed_sd_low)[r] for r, (X, y) in low.items()}
+def low_models(low, problem):
+    """{response: GP surrogate of the low-fidelity runs} (doe.sequential's GP, noise floor at problem.seed_sd:
+    the reduced rigs')."""
+    return {r: sequential._models(X[problem.factors], {r: y}, problem)[r] for r, (X, y) in low.items()}
 
 
-def high_models(lows, runs, bounds, seed_sd, seed):
+def high_models(lows, runs, problem):
     """({response: TwoFidelity fitted to the runs with that response measured}, {response: LOO table
     rows}) of the high-fidelity runs (factor columns, response columns; NaN where a rig was not run)."""
     models, cv = {}, {}
     for r, low in lows.items():
         rows = runs[np.isfinite(runs[r].to_numpy(dtype=float))]
-        models[r], table = multifidelity.fit(low, rows[list(bounds)], rows[r].to_numpy(dtype=float), seed_sd[r], seed)
+        models[r], table = multifidelity.fit(low, rows[problem.factors], rows[r].to_numpy(dtype=float),
+                                             problem.seed_sd[r], problem.seed)
         cv[r] = table.to_dict("records")
     return models, cv
 
 
-def matches(measured, targets, seed_sd):
-    """(n,) True where every measured response lies within lab +- K sqrt(lab_sd^2 + seed_sd^2)."""
-    return np.all([np.abs(np.asarray(measured[r], dtype=float) - lab) <= sequential.K * np.hypot(lab_sd, seed_sd[r])
-                   for r, (lab, lab_sd) in targets.items()], axis=0)
-
-
-def set_check(models, runs, targets, seed_sd, m=CHECK_M, k=CHECK_K):
+def set_check(models, runs, problem, m=CHECK_M, k=CHECK_K):
     """The full-size set check from the rounds' own runs: of the points drawn from the sets (round >= 1)
-    that the current set keeps (sequential.z_max <= K), the last m; {"checked", "matched", "ci95"
-    (Clopper-Pearson interval of the match rate), "passed" (m checked, >= k matched), "points"
-    (their factors, measured angles, round, match)}."""
-    drawn = runs[(runs[ROUND] >= 1) & np.all([np.isfinite(runs[r].to_numpy(dtype=float)) for r in targets], axis=0)]
-    kept = drawn[sequential.z_max(models, drawn, targets, seed_sd) <= sequential.K].tail(m) if len(drawn) else drawn
-    hit = matches({r: kept[r] for r in targets}, targets, seed_sd) if len(kept) else np.zeros(0, bool)
+    that the current set keeps (sequential.z_max <= problem.k), the last m; a point matches when
+    problem.matches its measured angles; {"checked", "matched", "ci95" (Clopper-Pearson interval of
+    the match rate), "passed" (m checked, >= k matched), "points" (their factors, measured angles,
+    round, match)}."""
+    responses = problem.responses
+    drawn = runs[(runs[ROUND] >= 1) & np.all([np.isfinite(runs[r].to_numpy(dtype=float)) for r in responses], axis=0)]
+    kept = drawn[sequential.z_max(models, drawn, problem) <= problem.k].tail(m) if len(drawn) else drawn
+    hit = problem.matches({r: kept[r] for r in responses}) if len(kept) else np.zeros(0, bool)
     ci = binomtest(int(hit.sum()), len(kept)).proportion_ci(0.95) if len(kept) else None
     return {"checked": len(kept), "matched": int(hit.sum()), "ci95": [ci.low, ci.high] if ci else None,
             "passed": len(kept) >= m and int(hit.sum()) >= k,
             "points": kept.assign(match=hit).to_dict("records")}
 
 
-def calibrated(models, targets, seed_sd, bounds, seed):
-    """calibrated_set of the two-fidelity models with doe.sequential's k and sample size."""
-    return calibrated_set(models, targets, seed_sd, bounds, k=sequential.K, seed=seed)
-
-
-def propose(models, runs, targets, seed_sd, bounds, q, seed, kept=None):
+def propose(models, runs, problem, q, kept=None):
     """q points (factor DataFrame) drawn uniformly from the current calibrated set (kept: its sample,
-    calibrated(...)["accepted"], in drawn order), each farther than sequential.RADIUS from the others
-    and the runs (relevance-weighted unit coordinates, radius halved where crowded); an empty set:
-    doe.sequential's acquisition over the box."""
+    calibrated_set(models, problem)["accepted"], in drawn order), each farther than sequential.RADIUS from
+    the others and the runs (relevance-weighted unit coordinates, radius halved where crowded); an empty
+    set: doe.sequential's acquisition over the box."""
+    bounds = problem.bounds
     X = runs[list(bounds)]
-    kept = calibrated(models, targets, seed_sd, bounds, seed)["accepted"] if kept is None else kept
+    kept = calibrated_set(models, problem)["accepted"] if kept is None else kept
     if len(kept) < q:
-        return sequential._propose(models, X, targets, seed_sd, bounds, q, seed)
+        return sequential._propose(models, X, problem, q)
     w = sequential._relevance(models, X, bounds)
     cand = kept[list(bounds)]
     picked = sequential._spread(-np.arange(len(cand), dtype=float), sequential._unit(cand, bounds) * w,
@@ -83,25 +79,26 @@ def propose(models, runs, targets, seed_sd, bounds, q, seed, kept=None):
     return cand.iloc[picked].reset_index(drop=True)
 
 
-def _record(r, runs, new, models, cv, targets, seed_sd, bounds, seed, history):
-    out = calibrated(models, targets, seed_sd, bounds, seed)
+def _record(r, runs, new, models, cv, problem, history):
+    out = calibrated_set(models, problem)
     size = sequential.size_of(out)
-    check = set_check(models, runs, targets, seed_sd)
+    check = set_check(models, runs, problem)
     converged = sequential.converged([*history, size])
     return {"round": r, "points": len(runs), "new": new, "set": size, "forms": {k: next(
         row["form"] for row in rows if row["best"]) for k, rows in cv.items()}, "cv": cv, "check": check,
         "converged": converged, "done": converged and check["passed"], "models": models, "kept": out["accepted"]}
 
 
-def at_point(models, point, targets, seed_sd, kept):
+def at_point(models, point, problem, kept):
     """Where a point (e.g. the paper's Table 2 optimum) lies relative to the set: per response the
     two-fidelity mean, sd and z = (mean - lab) / sqrt(lab_sd^2 + seed_sd^2 + sd^2); "in_set" (every
-    |z| <= K) and, per factor, whether its value lies within the set's interval (kept: set_size)."""
+    |z| <= problem.k) and, per factor, whether its value lies within the set's interval (kept: set_size)."""
     X = pd.DataFrame([point])
-    out = {"point": dict(point), "in_set": bool(sequential.z_max(models, X, targets, seed_sd)[0] <= sequential.K)}
-    for r, (lab, lab_sd) in targets.items():
+    out = {"point": dict(point), "in_set": bool(sequential.z_max(models, X, problem)[0] <= problem.k)}
+    for r, (lab, lab_sd) in problem.targets.items():
         mean, sd = (float(v[0]) for v in models[r].predict(X[models[r].factors], return_std=True))
-        out[r] = {"pred": mean, "sd": sd, "z": (mean - lab) / float(np.sqrt(lab_sd ** 2 + seed_sd[r] ** 2 + sd ** 2))}
+        z = (mean - lab) / float(np.sqrt(lab_sd ** 2 + problem.seed_sd[r] ** 2 + sd ** 2))
+        out[r] = {"pred": mean, "sd": sd, "z": z}
     out["within_interval"] = {f: bool(kept["lo"][f] <= v <= kept["hi"][f]) for f, v in point.items()}
     return out
 
@@ -119,31 +116,29 @@ def _round(r, state, evaluate, points, responses):
     return pts.assign(**{name: np.asarray(out[name], dtype=float) for name in responses}, **{ROUND: r})
 
 
-def run_rounds(evaluate, low, high, bounds, targets, seed_sd, seed_sd_low, q, budget, seed, state=None,
-               afford=None):
+def run_rounds(evaluate, low, high, problem, seed_sd_low, q, budget, state=None, afford=None):
     """Run the two-fidelity rounds (module doc); one record per round, round 0 the given high runs.
 
     evaluate(points, r) -> {response: (n,)} runs round r's points at full size (factor DataFrame);
     high: DataFrame of the high-fidelity runs so far (factor and response columns, NaN where a rig
-    was not run); targets {response: (lab, lab sd)}, seed_sd / seed_sd_low {response: sd} of the
-    full-size / reduced rigs; budget: most high points, round 0 included; afford(q) -> bool, optional:
+    was not run); problem: core.problem.CalibrationProblem with the full-size rigs' seed_sd, seed_sd_low
+    {response: sd} the reduced rigs'; budget: most high points, round 0 included; afford(q) -> bool, optional:
     False stops before a round. Resuming: state = the rounds' rows (factor columns, ROUND, responses
     where known); a round in it is not proposed again and evaluated only where a response is missing.
     Record: {"round", "points" (high points so far), "new" (the round's rows), "set"
     (sequential.set_size's dict), "forms" {response: chosen form}, "cv" {response: LOO rows},
     "check" (set_check), "converged" (set moved < 10 % twice), "done" (converged and check passed),
     "models" {response: the round's TwoFidelity}, "kept" (the set's sample, calibrated()["accepted"])}."""
-    responses, factors = list(targets), list(bounds)
-    lows = low_models(low, bounds, seed_sd_low, seed)
+    responses, factors = problem.responses, problem.factors
+    lows = low_models(low, replace(problem, seed_sd=seed_sd_low))
     runs = new = high[factors + [r for r in responses]].assign(**{ROUND: 0}).reset_index(drop=True)
     records = []
     while True:
-        r, s = len(records), sequential.round_seed(seed, len(records))
-        models, cv = high_models(lows, runs, bounds, seed_sd, s)
-        records.append(_record(r, runs, new, models, cv, targets, seed_sd, bounds, s, [x["set"] for x in records]))
+        r, p = len(records), problem.reseeded(sequential.round_seed(problem.seed, len(records)))
+        models, cv = high_models(lows, runs, p)
+        records.append(_record(r, runs, new, models, cv, p, [x["set"] for x in records]))
         take = min(q, budget - len(runs))
         if records[-1]["done"] or take <= 0 or (afford is not None and not afford(take)):
             return records
-        new = _round(r + 1, state, evaluate, lambda: propose(models, runs, targets, seed_sd, bounds, take, s, records[-1]["kept"]),
-                     responses)
+        new = _round(r + 1, state, evaluate, lambda: propose(models, runs, p, take, records[-1]["kept"]), responses)
         runs = pd.concat([runs, new], ignore_index=True)

@@ -15,7 +15,7 @@ from scipy.stats import norm
 
 from doe.design import sample
 from postproc import surrogates
-from postproc.calibrated_set import K, calibrated_set
+from postproc.calibrated_set import calibrated_set
 
 RADIUS = 0.15        # batch rule: least distance of a proposed point to the others and to the runs (see propose)
 N_CANDIDATES = 4000  # uniform candidates scored per proposal
@@ -28,45 +28,44 @@ def _unit(X, bounds):
     return (X[list(bounds)].to_numpy(dtype=float) - lo) / (hi - lo)
 
 
-def _models(X, Y, bounds, seed, seed_sd):
-    """{response: GP surrogate} of Y {response: (n,)} at X; seed seeds the optimizer restarts; each
-    GP's white noise starts at the response's seed_sd and may not fall below half of it
+def _models(X, Y, problem):
+    """{response: GP surrogate} of Y {response: (n,)} at X; problem.seed seeds the optimizer restarts; each
+    GP's white noise starts at the response's problem.seed_sd and may not fall below half of it
     (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed noise and
     pins the calibrated set to it (synthetic study, tests/test_sequential.py)."""
-    return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), bounds, seed, noise_sd=seed_sd[r])
-            for r, y in Y.items()}
+    return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), problem.bounds, problem.seed,
+                              noise_sd=problem.seed_sd[r]) for r, y in Y.items()}
 
 
-def _bands(models, X, targets, seed_sd):
+def _bands(models, X, problem):
     """Per response: (GP mean (n,), its sd (n,), lab mean, s) with s = sqrt(lab_sd^2 + seed_sd^2)."""
     for r, model in models.items():
         mu, sd = model.predict(X[model.factors], return_std=True)
-        lab, lab_sd = targets[r]
-        yield mu, sd, lab, np.hypot(lab_sd, seed_sd[r])
+        lab, lab_sd = problem.targets[r]
+        yield mu, sd, lab, np.hypot(lab_sd, problem.seed_sd[r])
 
 
-def match_probability(models, X, targets, seed_sd, k=K):
+def match_probability(models, X, problem):
     """Probability p (n,) that every response's mean at X lies within its lab target band.
 
-    Band of response r: lab_r +- k s_r, s_r = sqrt(lab_sd_r^2 + seed_sd_r^2) (response units), the
+    Band of response r: lab_r +- k s_r (k = problem.k), s_r = sqrt(lab_sd_r^2 + seed_sd_r^2) (response units), the
     true calibrated set's band; the mean response is the GP posterior N(mu_r, sd_r^2), independent
     between responses: p = prod_r [Phi((lab_r + k s_r - mu_r) / sd_r) - Phi((lab_r - k s_r - mu_r) / sd_r)]."""
-    p = np.ones(len(X))
-    for mu, sd, lab, s in _bands(models, X, targets, seed_sd):
+    p, k = np.ones(len(X)), problem.k
+    for mu, sd, lab, s in _bands(models, X, problem):
         sd = np.maximum(sd, 1e-9 * s)  # a zero sd makes p a step at the band edges
         p *= norm.cdf((lab + k * s - mu) / sd) - norm.cdf((lab - k * s - mu) / sd)
     return p
 
 
-def z_max(models, X, targets, seed_sd):
+def z_max(models, X, problem):
     """(n,) largest |z_r| over the responses, z_r = (mu_r - lab_r) / sqrt(s_r^2 + sd_r^2) as in
     calibrated_set (restated for given points: calibrated_set draws its own), which keeps X where
     z_max <= k; the smallest z_max is the best match."""
-    return np.max([np.abs(mu - lab) / np.hypot(s, sd) for mu, sd, lab, s in _bands(models, X, targets, seed_sd)],
-                  axis=0)
+    return np.max([np.abs(mu - lab) / np.hypot(s, sd) for mu, sd, lab, s in _bands(models, X, problem)], axis=0)
 
 
-def acquisition(models, X, targets, seed_sd):
+def acquisition(models, X, problem):
     """Probability (n,) that the calibrated set's verdict at X is wrong: 1 - p where calibrated_set
     keeps X, p where it drops it (p = match_probability, the GPs' belief that X is in the true set).
 
@@ -75,8 +74,8 @@ def acquisition(models, X, targets, seed_sd):
     level-set ("straddle", Bryan et al. 2005) rule with the set's own verdict: it goes to the boundary as far as the surrogates know it
     (p near 1/2) and to places the set keeps only because the surrogates are unsure there (large
     sd widens calibrated_set's tolerance), which is what inflates the per-factor intervals."""
-    p = match_probability(models, X, targets, seed_sd)
-    return np.where(z_max(models, X, targets, seed_sd) <= K, 1.0 - p, p)
+    p = match_probability(models, X, problem)
+    return np.where(z_max(models, X, problem) <= problem.k, 1.0 - p, p)
 
 
 def _far(points, others, radius):
@@ -114,35 +113,35 @@ def _relevance(models, X, bounds, step=0.01):
     return np.max(weights, axis=0)
 
 
-def _propose(models, X, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
+def _propose(models, X, problem, q, n_candidates=N_CANDIDATES):
+    bounds = problem.bounds
     lo, hi = np.array(list(bounds.values()), dtype=float).T
-    cand = pd.DataFrame(np.random.default_rng(seed).uniform(lo, hi, (n_candidates, len(bounds))),
+    cand = pd.DataFrame(np.random.default_rng(problem.seed).uniform(lo, hi, (n_candidates, len(bounds))),
                         columns=list(bounds))
     w = _relevance(models, X, bounds)
-    picked = _spread(acquisition(models, cand, targets, seed_sd), _unit(cand, bounds) * w, _unit(X, bounds) * w,
-                     q, RADIUS)
+    picked = _spread(acquisition(models, cand, problem), _unit(cand, bounds) * w, _unit(X, bounds) * w, q, RADIUS)
     return cand.iloc[picked].reset_index(drop=True)
 
 
-def propose(X, Y, targets, seed_sd, bounds, q, seed, n_candidates=N_CANDIDATES):
-    """q new points (DataFrame, one column per factor of bounds, factor units) to run next.
+def propose(X, Y, problem, q, n_candidates=N_CANDIDATES):
+    """q new points (DataFrame, one column per factor of problem.bounds, factor units) to run next.
 
     X: DataFrame of the factor values run so far; Y: {response: (n,) measured values} (e.g.
-    "bucket_aor_deg", "anchor_aor_deg"); targets: {response: (lab mean, lab sd)}; seed_sd:
-    {response: replicate sd}; bounds: {factor: (lo, hi)}.
-    Acquisition: the probability that calibrated_set's verdict is wrong (see acquisition; k = 2)
-    under GP surrogates fitted to (X, Y), on n_candidates uniform points of numpy Generator(seed)
-    (seed also seeds the GP restarts).
+    "bucket_aor_deg", "anchor_aor_deg"); problem: core.problem.CalibrationProblem (targets, seed_sd
+    and bounds; its responses are Y's).
+    Acquisition: the probability that calibrated_set's verdict is wrong (see acquisition; k = problem.k)
+    under GP surrogates fitted to (X, Y), on n_candidates uniform points of numpy Generator(problem.seed)
+    (which also seeds the GP restarts).
     Batch: greedy by acquisition, each pick dropping the candidates within RADIUS of it; candidates
     within RADIUS of a run point are dropped first, so no run is repeated (RADIUS halved where the
     box has no room: _spread). Distances are in unit
     coordinates weighted by factor relevance (_relevance), so a batch does not spread along a
     factor the responses ignore (an inert ca_roll) instead of the active ones."""
-    return _propose(_models(X, Y, bounds, seed, seed_sd), X, targets, seed_sd, bounds, q, seed, n_candidates)
+    return _propose(_models(X, Y, problem), X, problem, q, n_candidates)
 
 
-def _set_size(models, targets, seed_sd, bounds, seed):
-    return size_of(calibrated_set(models, targets, seed_sd, bounds, k=K, seed=seed))
+def _set_size(models, problem):
+    return size_of(calibrated_set(models, problem))
 
 
 def size_of(out):
@@ -151,19 +150,19 @@ def size_of(out):
     return {**{c: table[c].to_dict() for c in ("lo", "hi", "frac")}, "acceptance": out["acceptance"]}
 
 
-def set_size(X, Y, targets, seed_sd, bounds, seed):
+def set_size(X, Y, problem):
     """Size of the calibrated set predicted by GP surrogates fitted to (X, Y) (arguments as propose).
 
     Returns {"lo": {factor: lo}, "hi": {factor: hi}, "frac": {factor: (hi - lo) / bound range},
-    "acceptance": kept fraction of calibrated_set's 20000 uniform points (Generator(seed))};
+    "acceptance": kept fraction of calibrated_set's 20000 uniform points (Generator(problem.seed))};
     lo, hi (factor units) are the 2.5 / 97.5 percentiles of the kept sets, nan if none is kept."""
-    return _set_size(_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, seed)
+    return _set_size(_models(X, Y, problem), problem)
 
 
-def set_points(X, Y, targets, seed_sd, bounds, seed):
+def set_points(X, Y, problem):
     """calibrated_set's kept sample behind set_size (same arguments, same GPs and sample): a DataFrame
     uniform over the calibrated set, columns the factors (factor units), pred_<r>, sd_<r>, z_<r>."""
-    return calibrated_set(_models(X, Y, bounds, seed, seed_sd), targets, seed_sd, bounds, k=K, seed=seed)["accepted"]
+    return calibrated_set(_models(X, Y, problem), problem)["accepted"]
 
 
 def _move(a, b):
@@ -210,44 +209,43 @@ def _round(r, done, evaluate, points, responses):
     return pts.assign(**{name: np.asarray(out[name], dtype=float) for name in responses}, **{ROUND: r})
 
 
-def _record(r, runs, new, models, targets, seed_sd, bounds, seed, history):
-    """Round record after the runs of round r (see run_rounds)."""
-    z = z_max(models, runs, targets, seed_sd)
+def _record(r, runs, new, models, problem, history):
+    """Round record after the runs of round r (see run_rounds; problem seeded for the round)."""
+    z = z_max(models, runs, problem)
     best = runs.iloc[[int(np.argmin(z))]]
-    size = _set_size(models, targets, seed_sd, bounds, seed)
-    return {"round": r, "points": len(runs), "new": new, "best": best[list(bounds)].iloc[0].to_dict(),
-            "best_z": float(z.min()), "best_match": float(match_probability(models, best, targets, seed_sd)[0]),
+    size = _set_size(models, problem)
+    return {"round": r, "points": len(runs), "new": new, "best": best[problem.factors].iloc[0].to_dict(),
+            "best_z": float(z.min()), "best_match": float(match_probability(models, best, problem)[0]),
             "set": size, "converged": converged([*history, size])}
 
 
-def run_rounds(evaluate, bounds, targets, seed_sd, n_init, q, budget, seed, state=None):
+def run_rounds(evaluate, problem, n_init, q, budget, state=None):
     """Run the sequential calibration; returns one record per round, round 0 the initial design.
 
     evaluate(points) -> {response: (n,) values} runs a DataFrame of points (factor columns of
-    bounds; the study's YADE runners, or a synthetic function in tests). Round 0 is
-    doe.design.sample(bounds, n_init, seed); round r + 1 is propose(runs of rounds 0..r, ...,
-    min(q, budget left), round_seed(seed, r)); it stops after the round that converged (default
-    rule) or spent the budget (total runs, round 0 included). targets and seed_sd as in propose,
-    their keys name the responses.
+    problem.bounds; the study's YADE runners, or a synthetic function in tests). Round 0 is
+    doe.design.sample(bounds, n_init, problem.seed); round r + 1 is propose(runs of rounds 0..r, problem
+    reseeded round_seed(seed, r), min(q, budget left)); it stops after the round that converged (default
+    rule) or spent the budget (total runs, round 0 included). problem as in propose, its targets name
+    the responses.
 
     Record: {"round": r, "points": runs so far, "new": the round's rows (factor columns, response
     columns, "round"), "best": {factor: value} of the best-matching run point (smallest z_max),
     "best_z": its z_max, "best_match": its match_probability, "set": set_size of the runs so far
     (per-factor lo, hi, frac; acceptance), "converged": bool}; everything random after round r is
-    seeded by round_seed(seed, r).
+    seeded by round_seed(problem.seed, r).
     Resuming: state = pd.concat of earlier records' "new"; its rounds count as run and are neither
     proposed nor evaluated again. A proposal depends only on the runs before it and on
     (seed, round), so a resumed run gives the records of an uninterrupted one."""
-    done, responses, factors = _state_rounds(state), list(targets), list(bounds)
-    runs = new = _round(0, done, evaluate, lambda: sample(bounds, n_init, seed)[factors], responses)
+    done, responses, factors = _state_rounds(state), problem.responses, problem.factors
+    runs = new = _round(0, done, evaluate, lambda: sample(problem.bounds, n_init, problem.seed)[factors], responses)
     records = []
     while True:
-        r, s = len(records), round_seed(seed, len(records))
-        models = _models(runs[factors], {name: runs[name] for name in responses}, bounds, s, seed_sd)
-        records.append(_record(r, runs, new, models, targets, seed_sd, bounds, s, [x["set"] for x in records]))
+        r, p = len(records), problem.reseeded(round_seed(problem.seed, len(records)))
+        models = _models(runs[factors], {name: runs[name] for name in responses}, p)
+        records.append(_record(r, runs, new, models, p, [x["set"] for x in records]))
         left = budget - len(runs)
         if records[-1]["converged"] or left <= 0:
             return records
-        new = _round(r + 1, done, evaluate,
-                     lambda: _propose(models, runs[factors], targets, seed_sd, bounds, min(q, left), s), responses)
+        new = _round(r + 1, done, evaluate, lambda: _propose(models, runs[factors], p, min(q, left)), responses)
         runs = pd.concat([runs, new], ignore_index=True)

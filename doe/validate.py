@@ -14,7 +14,8 @@ from pathlib import Path
 from core import config, layout
 from core.names import FACTORS, TESTS
 from core.params import child_input, steel_from_acrylic
-from doe.calibrate import check_tag, run_name, targets
+from core.problem import targets
+from doe.calibrate import check_tag, run_name
 from doe.density import profile_density
 from postproc.validation import speeds
 from runs.launch import run_many

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from core import atomic, jsonio, lab, layout, names, provenance, result_schema
+from core import atomic, jsonio, lab, layout, names, problem, provenance, result_schema
 from core.config import data_path
 from core.names import FACTORS, TESTS
 from measure import mse
@@ -95,14 +95,9 @@ def compare_shapes(cfg, errors):
     return table, best
 
 
-def factor_bounds(cfg):
-    """{factor: (low, high)} of the design space (doe.bounds)."""
-    return {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
-
-
 def fit_metamodels(cfg, errors):
     """{shape: {test: MetaModel}} by stepwise OLS on the four factors and their two-way interactions."""
-    an, bounds = cfg["analysis"], factor_bounds(cfg)
+    an, bounds = cfg["analysis"], problem.bounds(cfg)
     models = {}
     for (shape, test), g in errors.groupby(["shape", "test"]):
         df = g[list(FACTORS)].assign(**{RESPONSE[test]: g["mse"].to_numpy()})
@@ -149,7 +144,7 @@ def _analyze(cfg, root, runs, out):
     models = fit_metamodels(cfg, design)
     jsonio.write_json(out / layout.METAMODELS_JSON, {str(s): {t: m.to_dict() for t, m in tm.items()}
                                                for s, tm in models.items()})
-    an, bounds = cfg["analysis"], factor_bounds(cfg)
+    an, bounds = cfg["analysis"], problem.bounds(cfg)
     chosen = [models[best]["bucket"], models[best]["anchor"]]
     opt = desirability.optimize(chosen, bounds, n=an["n_random"], seed=an["seed"])
     opt["samples"].to_csv(out / layout.SAMPLES_CSV, index=False)

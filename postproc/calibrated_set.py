@@ -10,7 +10,6 @@ import numpy as np
 import pandas as pd
 
 PINNED, LOOSE = 0.25, 0.75  # interval / bound range below which a factor is pinned / loosely pinned
-K = 2.0                     # band half-width in combined sd: the one band factor of the study
 
 
 def verdict(frac):
@@ -35,13 +34,13 @@ def _factor_table(accepted, bounds, empty_verdict):
     return pd.DataFrame(rows, columns=["factor", "lo", "hi", "frac", "verdict", "text"])
 
 
-def calibrated_set(models, targets, seed_sd, bounds, n=20000, k=K, seed=0):
-    """Parameter sets matching every lab target within k combined sd.
+def calibrated_set(models, problem, n=20000):
+    """Parameter sets matching every lab target within problem.k combined sd.
 
     models: {response: surrogate} (e.g. "bucket", "anchor"), each with predict(X, return_std=True)
-    giving the mean response and its model sd (postproc.surrogates); targets: {response: (lab mean,
-    lab sd)}; seed_sd: {response: replicate sd}; all in response units. bounds: {factor: (lo, hi)};
-    n uniform points drawn with numpy Generator(seed).
+    giving the mean response and its model sd (postproc.surrogates); problem: core.problem's
+    CalibrationProblem (targets {response: (lab mean, lab sd)}, seed_sd {response: replicate sd}, in
+    response units; bounds {factor: (lo, hi)}); n uniform points drawn with numpy Generator(problem.seed).
 
     Returns a dict: accepted (DataFrame of the kept points: the factors, then pred_<r>, sd_<r> and
     z_<r> = (pred - lab) / combined sd per response), factors (DataFrame: factor, lo, hi, frac,
@@ -50,18 +49,19 @@ def calibrated_set(models, targets, seed_sd, bounds, n=20000, k=K, seed=0):
     the best the surrogates offer is, which matters most when the set is empty). With no point kept,
     every factor's verdict is "empty: no parameter set matches both targets" (or "... all targets"
     for other than two responses) and lo, hi, frac are nan."""
+    targets, seed_sd, bounds = problem.targets, problem.seed_sd, problem.bounds
     missing = sorted((set(models) - set(targets)) | (set(models) - set(seed_sd)))
     if missing:
         raise ValueError(f"no lab target or seed sd for responses {missing}")
     lo, hi = np.array(list(bounds.values()), dtype=float).T
-    sample = pd.DataFrame(np.random.default_rng(seed).uniform(lo, hi, size=(n, len(bounds))), columns=list(bounds))
+    sample = pd.DataFrame(np.random.default_rng(problem.seed).uniform(lo, hi, size=(n, len(bounds))), columns=list(bounds))
     keep = np.ones(n, dtype=bool)
     for r, model in models.items():
         pred, sd = model.predict(sample, return_std=True)
         lab, lab_sd = targets[r]
         sample[f"pred_{r}"], sample[f"sd_{r}"] = pred, sd
         sample[f"z_{r}"] = (pred - lab) / np.sqrt(lab_sd ** 2 + seed_sd[r] ** 2 + sd ** 2)
-        keep &= np.abs(sample[f"z_{r}"].to_numpy()) <= k
+        keep &= np.abs(sample[f"z_{r}"].to_numpy()) <= problem.k
     accepted = sample[keep].reset_index(drop=True)
     empty = "empty: no parameter set matches " + ("both targets" if len(models) == 2 else "all targets")
     worst = sample[[f"z_{r}" for r in models]].abs().max(axis=1)

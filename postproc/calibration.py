@@ -14,6 +14,7 @@ exactly (sd 0) add no seed noise anywhere, and cv_rmse_over_noise_sd is then nul
 import numpy as np
 import pandas as pd
 
+from core import problem
 from core.names import FACTORS
 from postproc import calibrated_set, noise, pareto, sensitivity, surrogates
 
@@ -121,16 +122,16 @@ def shape_bridge(cfg, errors, shape, bounds, references):
 def calibrate(cfg, errors, shape, bounds, references=()):
     """Everything of the module docstring for `shape`, and the predicted scale bridge to the
     paper-size `references` of `shape` (predicted_bridge); returns (calibration dict, {file: DataFrame})."""
-    an, lab = cfg["analysis"], cfg["lab"]
+    an = cfg["analysis"]
     data = response_data(errors, shape)
     sd = replicate_sd(errors, shape)
     chosen, comparison = surrogate_choice(cfg, data, sd, bounds)
     tables = {"surrogates": pd.DataFrame(comparison)}
-    targets = {"bucket_aor_deg": (lab["bucket_aor_deg"], lab["bucket_aor_sd_deg"]),
-               "anchor_aor_deg": (lab["anchor_aor_deg"], lab["anchor_aor_sd_deg"])}
+    targets = problem.targets(cfg)
     seed_sd = {r: v for r, v in finite_sd(sd).items() if r in targets}
-    cs = calibrated_set.calibrated_set({r: chosen[r] for r in targets}, targets, seed_sd, bounds,
-                                       n=an["n_random"] * 4, seed=an["seed"])
+    cs = calibrated_set.calibrated_set({r: chosen[r] for r in targets},
+                                       problem.CalibrationProblem(bounds, targets, seed_sd, an["seed"]),
+                                       n=an["n_random"] * 4)
     tables["calibrated_set"] = cs["accepted"].head(SAMPLE_ROWS)
     tables["calibrated_factors"] = cs["factors"]
     sobol = pd.concat([sensitivity.sobol_indices(chosen[r].predict, bounds, n=SOBOL_N, seed=an["seed"])

@@ -12,6 +12,7 @@ import pytest
 from conftest import ROOT, study
 from core import config, jsonio
 from core.names import FACTORS
+from core.problem import CalibrationProblem
 from doe import calibrate, sequential
 
 ARGS = ("calibrate", "--profile", "smoke", "--shape", "1", "--init", "3", "--batch", "2", "--budget", "5",
@@ -77,37 +78,36 @@ def test_versus_lhs_counts_the_points_from_which_on_the_set_is_as_tight(monkeypa
     monkeypatch.setattr(sequential, "set_size", lambda *args: {"acceptance": 0.15})
     records = [{"points": n, "set": {"acceptance": a}} for n, a in ((8, 0.3), (9, 0.1), (10, 0.2), (11, 0.1), (12, 0.05))]
     lhs = (pd.DataFrame({f: [0.2] * 27 for f in FACTORS}), {})
-    out = calibrate.versus_lhs(records, lhs, {}, {}, {}, 0)
+    none = CalibrationProblem({}, {}, {}, 0)
+    out = calibrate.versus_lhs(records, lhs, none)
     assert out["lhs_points"] == 27 and out["points_to_lhs_tightness"] == 11   # 9 was, 10 was not again
-    assert calibrate.versus_lhs(records[:3], lhs, {}, {}, {}, 0)["points_to_lhs_tightness"] is None
+    assert calibrate.versus_lhs(records[:3], lhs, none)["points_to_lhs_tightness"] is None
     empty = records + [{"points": 13, "set": {"acceptance": 0.0}}]                # no calibration, not a tight one
-    assert calibrate.versus_lhs(empty, lhs, {}, {}, {}, 0)["points_to_lhs_tightness"] is None
-    assert calibrate.versus_lhs(records, None, {}, {}, {}, 0) is None
+    assert calibrate.versus_lhs(empty, lhs, none)["points_to_lhs_tightness"] is None
+    assert calibrate.versus_lhs(records, None, none) is None
 
 
 def test_set_check_runs_points_of_the_set_and_counts_the_lab_matches():
-    cfg = config.load()
-    bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
-    targets = calibrate.targets(cfg)
-    sds = {"bucket_aor_deg": 1.5, "anchor_aor_deg": 2.5}
+    problem = CalibrationProblem.of(config.load(), {"bucket_aor_deg": 1.5, "anchor_aor_deg": 2.5}).reseeded(3)
+    targets = problem.targets
 
     def angles(points, shift=0.0):   # noise-free angles rising with friction, the lab inside the box
         x = points[list(FACTORS)].to_numpy()
         return {"bucket_aor_deg": 12 + 25 * x[:, 0] + 80 * x[:, 1] + 15 * x[:, 2] + shift,
                 "anchor_aor_deg": 14 + 30 * x[:, 0] + 120 * x[:, 1] + 2 * x[:, 2] + shift}
 
-    records = sequential.run_rounds(angles, bounds, targets, sds, 8, 2, 12, 3)
-    right = calibrate.set_check(records, targets, sds, bounds, 3, 5, angles)
+    records = sequential.run_rounds(angles, problem, 8, 2, 12)
+    right = calibrate.set_check(records, problem, 5, angles)
     assert right["checked"] == 5 and right["matched"] >= 4      # the rigs the GPs learned: the set's points match
     runs = pd.concat([r["new"] for r in records], ignore_index=True)
-    kept = sequential.set_points(runs[list(FACTORS)], {r: runs[r].to_numpy() for r in targets}, targets, sds, bounds,
-                                 sequential.round_seed(3, records[-1]["round"]))
+    kept = sequential.set_points(runs[list(FACTORS)], {r: runs[r].to_numpy() for r in targets},
+                                 problem.reseeded(sequential.round_seed(3, records[-1]["round"])))
     assert len(kept) > 5 and pd.DataFrame(right["points"])[list(FACTORS)].to_numpy() == pytest.approx(
         kept[list(FACTORS)].head(5).to_numpy(), abs=1e-6)           # the first points of the set the rounds report
-    biased = calibrate.set_check(records, targets, sds, bounds, 3, 5, lambda pts: angles(pts, shift=12.0))
+    biased = calibrate.set_check(records, problem, 5, lambda pts: angles(pts, shift=12.0))
     assert biased["checked"] == 5 and biased["matched"] == 0    # 12 deg off: beyond every band
     far = [{**r, "new": r["new"].assign(**{k: r["new"][k] + 40.0 for k in targets})} for r in records]
 
     def never(points):
         raise AssertionError("an empty set runs nothing")
-    assert calibrate.set_check(far, targets, sds, bounds, 3, 5, never) == {"checked": 0, "matched": 0, "points": []}
+    assert calibrate.set_check(far, problem, 5, never) == {"checked": 0, "matched": 0, "points": []}

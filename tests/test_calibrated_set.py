@@ -6,6 +6,7 @@ import pandas as pd
 import pytest
 
 from postproc import surrogates
+from core.problem import CalibrationProblem
 from postproc.calibrated_set import calibrated_set
 
 BOUNDS = {"a": (0.1, 0.5), "b": (0.0, 0.1), "c": (0.2, 0.6)}  # c has no effect on either angle
@@ -31,7 +32,7 @@ def experiment(rep, family="quadratic", n=5000):
     models = {r: surrogates.fit(family, DESIGN, y + rng.normal(0.0, SEED_SD, len(y)), BOUNDS, seed=rep)
               for r, y in runs.items()}
     targets = {r: (float(y[0] + rng.normal(0.0, LAB_SD)), LAB_SD) for r, y in angles(theta).items()}
-    out = calibrated_set(models, targets, {r: SEED_SD for r in runs}, BOUNDS, n=n, seed=rep)
+    out = calibrated_set(models, CalibrationProblem(BOUNDS, targets, {r: SEED_SD for r in runs}, rep), n=n)
     return theta.iloc[0], out
 
 
@@ -70,15 +71,15 @@ def exact_models():
 
 def test_k_widens_the_set():
     targets = {"bucket": (36.0, LAB_SD), "anchor": (26.0, LAB_SD)}
-    sizes = [calibrated_set(exact_models(), targets, {"bucket": SEED_SD, "anchor": SEED_SD}, BOUNDS, n=3000,
-                            k=k)["acceptance"] for k in (1.0, 2.0, 3.0)]
+    sizes = [calibrated_set(exact_models(), CalibrationProblem(BOUNDS, targets, {"bucket": SEED_SD, "anchor": SEED_SD},
+                                                               0, k), n=3000)["acceptance"] for k in (1.0, 2.0, 3.0)]
     assert 0 < sizes[0] < sizes[1] < sizes[2]
 
 
 def test_empty_set():
     models = exact_models()
-    out = calibrated_set(models, {"bucket": (80.0, 1.0), "anchor": (26.0, 1.0)},
-                         {"bucket": SEED_SD, "anchor": SEED_SD}, BOUNDS, n=2000)
+    out = calibrated_set(models, CalibrationProblem(BOUNDS, {"bucket": (80.0, 1.0), "anchor": (26.0, 1.0)},
+                                                    {"bucket": SEED_SD, "anchor": SEED_SD}, 0), n=2000)
     assert out["accepted"].empty and out["acceptance"] == 0.0
     assert (out["factors"]["verdict"] == "empty: no parameter set matches both targets").all()
     assert out["factors"][["lo", "hi", "frac"]].isna().all().all()
@@ -86,4 +87,4 @@ def test_empty_set():
     assert near["pred_bucket"] == pytest.approx(47.0, abs=0.5) and near["z_bucket"] < -2
     assert near["a"] == pytest.approx(BOUNDS["a"][1], abs=0.02) and near["b"] == pytest.approx(BOUNDS["b"][1], abs=0.005)
     with pytest.raises(ValueError, match="anchor"):
-        calibrated_set(models, {"bucket": (30.0, 1.0)}, {"bucket": SEED_SD, "anchor": SEED_SD}, BOUNDS)
+        calibrated_set(models, CalibrationProblem(BOUNDS, {"bucket": (30.0, 1.0)}, {"bucket": SEED_SD, "anchor": SEED_SD}, 0))

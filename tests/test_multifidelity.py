@@ -11,7 +11,8 @@ import pytest
 from doe import multifidelity as mf
 from doe import sequential
 from postproc import multifidelity as model
-from test_sequential import BOUNDS, F, LINEAR, SEED_SD, SEEDS, TARGETS, Problem, angles
+from core.problem import CalibrationProblem
+from test_sequential import BOUNDS, F, LINEAR, SEED_SD, SEEDS, TARGETS, Problem, angles, calibration
 
 LOW_BIAS = {"bucket_aor_deg": 4.0, "anchor_aor_deg": 3.0}   # deg
 TABLE2 = {"cc_stat": 0.169, "cc_roll": 0.0045, "ca_stat": 0.145, "ca_roll": 0.1}   # config [pairs]
@@ -31,7 +32,7 @@ LOW = Problem(low_angles)
 
 def low_data(seed):
     """The low-fidelity calibration's runs: doe.sequential's rounds on the reduced rigs (8 + 2 per round, <= 20)."""
-    recs = sequential.run_rounds(LOW.evaluator(1000 + seed), BOUNDS, TARGETS, SEED_SD, 8, 2, 20, 1000 + seed)
+    recs = sequential.run_rounds(LOW.evaluator(1000 + seed), calibration(1000 + seed), 8, 2, 20)
     runs = pd.concat([r["new"] for r in recs], ignore_index=True)
     return {r: (runs[F], runs[r].to_numpy()) for r in TARGETS}
 
@@ -44,8 +45,8 @@ def references(evaluate):
 
 def two_fidelity(seed, state=None, evaluate=None):
     high = LINEAR.evaluator(seed)
-    return mf.run_rounds(evaluate or (lambda points, r: high(points)), low_data(seed), references(high), BOUNDS,
-                         TARGETS, SEED_SD, SEED_SD, Q, BUDGET, seed, state=state)
+    return mf.run_rounds(evaluate or (lambda points, r: high(points)), low_data(seed), references(high),
+                         calibration(seed), SEED_SD, Q, BUDGET, state=state)
 
 
 def _repetition(seed):
@@ -87,7 +88,7 @@ def test_set_check_counts_points_of_the_rounds_in_the_final_set(study):
     check = last["check"]
     assert check["checked"] <= mf.CHECK_M and all(p[sequential.ROUND] >= 1 for p in check["points"])
     measured = pd.DataFrame(check["points"])
-    assert check["matched"] == int(mf.matches({r: measured[r] for r in TARGETS}, TARGETS, SEED_SD).sum())
+    assert check["matched"] == int(calibration(0).matches({r: measured[r] for r in TARGETS}).sum())
     assert check["passed"] == (check["checked"] == mf.CHECK_M and check["matched"] >= mf.CHECK_K)
     assert len(runs) == last["points"] and check["ci95"][0] <= check["matched"] / check["checked"] <= check["ci95"][1]
 
@@ -111,7 +112,7 @@ def test_resumed_rounds_give_the_same_records():
 
 def _low_gp(fn, n=40, seed=0):
     X = pd.DataFrame(np.random.default_rng(seed).uniform(*np.array(list(BOUNDS.values())).T, (n, 4)), columns=F)
-    return sequential._models(X, {"y": fn(X)}, BOUNDS, seed, {"y": 0.3})["y"]
+    return sequential._models(X, {"y": fn(X)}, CalibrationProblem(BOUNDS, {}, {"y": 0.3}, seed))["y"]
 
 
 def _linear(X):

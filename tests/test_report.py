@@ -298,6 +298,9 @@ def test_anchor_runs_whose_heap_never_stood_free_are_counted(tmp_path, cfg):
 
 
 def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path, cfg):
+    from core.layout import Paths
+    from core.problem import CalibrationProblem
+    from core.study import Study
     from doe import calibrate, cost
     from doe.design import sample
     root = tmp_path / "smoke"
@@ -313,8 +316,9 @@ def test_report_shows_the_sequential_rounds_beside_the_lhs_and_the_cost(tmp_path
     lhs_x = sample(bounds, 27, 3)[list(FACTORS)]
     sds = {"bucket_aor_deg": 1.5, "anchor_aor_deg": 2.5}
     (root / "calibrate").mkdir()
-    records, versus, checked = calibrate.calibrate(cfg, "smoke", 2, 12, 2, 8, root / "calibrate", evaluate, sds,
-                                                   (lhs_x, evaluate(lhs_x)), check=3, check_evaluate=evaluate)
+    records, versus, checked = calibrate.calibrate(Study(cfg, "smoke", Paths(root)), CalibrationProblem.of(cfg, sds), 2,
+                                                   evaluate, n_init=8, q=2, budget=12, lhs=(lhs_x, evaluate(lhs_x)),
+                                                   check=3, check_evaluate=evaluate)
     jsonio.write_json(root / "cost_estimate.json", {"paper_calibration": cost.paper_calibration(cfg)})
     page = html.unescape(build_report(cfg, root).read_text())
     rows = table_starting(page, "Calibrated set per round")

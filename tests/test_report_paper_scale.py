@@ -6,6 +6,7 @@ import pandas as pd
 
 from core import config, jsonio
 from core.names import FACTORS
+from core.problem import CalibrationProblem
 from doe import calibrate_mf
 from postproc import report_paper_scale
 from test_multifidelity import TABLE2, two_fidelity
@@ -25,7 +26,8 @@ def test_paper_scale_reads_the_committed_campaign(tmp_path, monkeypatch):
     cfg = config.load()
     records = two_fidelity(2)
     low = pd.DataFrame({"cpu_s": [360.0] * 10})
-    doc = calibrate_mf.summary(cfg, "paper", "quick", 2, records, SEED_SD, SEED_SD, high_table(), low, 14, 25.0)
+    doc = calibrate_mf.summary(cfg, "paper", "quick", 2, records, CalibrationProblem.of(cfg, SEED_SD), SEED_SD,
+                               high_table(), low, 14, 25.0)
     path = tmp_path / "calibrate.json"
     jsonio.write_json(path, doc)
     monkeypatch.setattr(report_paper_scale, "campaign_file", lambda shape=2: path)

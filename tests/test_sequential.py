@@ -3,6 +3,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from core.problem import K, CalibrationProblem
 from doe import sequential
 from doe.design import sample
 
@@ -13,6 +14,10 @@ TARGETS = {"bucket_aor_deg": (21.1, 1.5), "anchor_aor_deg": (29.8, 3.5)}  # lab 
 # the synthetic noise, deg: the quick rigs' seed sd, pooled over low corner, Table 2 and high corner
 # (reference/rig_check/quick_s2/rig_check.json: bucket 1.38, anchor 3.04)
 SEED_SD = {"bucket_aor_deg": 1.4, "anchor_aor_deg": 3.0}
+
+
+def calibration(seed):
+    return CalibrationProblem(BOUNDS, TARGETS, SEED_SD, seed)
 SEEDS = range(16)
 CORNER_SEEDS = range(8)
 N_INIT, Q, BUDGET = 8, 2, 20       # ./study calibrate's default start, batches of 2 (a 2-core machine)
@@ -57,7 +62,7 @@ class Problem:
 
     def in_true_set(self, X):
         """True where the noise-free angles match both targets within k = 2 combined sd."""
-        return np.all([np.abs(y - TARGETS[r][0]) <= sequential.K * np.hypot(TARGETS[r][1], SEED_SD[r])
+        return np.all([np.abs(y - TARGETS[r][0]) <= K * np.hypot(TARGETS[r][1], SEED_SD[r])
                        for r, y in self.angles(X).items()], axis=0)
 
     def interval_error(self, size):
@@ -73,11 +78,11 @@ class Problem:
         return min((n for i, (n, _) in enumerate(ok) if all(good for _, good in ok[i:])), default=np.inf)
 
     def rounds(self, seed):
-        return sequential.run_rounds(self.evaluator(seed), BOUNDS, TARGETS, SEED_SD, N_INIT, Q, BUDGET, seed)
+        return sequential.run_rounds(self.evaluator(seed), calibration(seed), N_INIT, Q, BUDGET)
 
     def lhs_set(self, n, seed):
         X = sample(BOUNDS, n, seed)[F]
-        return sequential.set_size(X, self.evaluator(seed)(X), TARGETS, SEED_SD, BOUNDS, seed)
+        return sequential.set_size(X, self.evaluator(seed)(X), calibration(seed))
 
 
 LINEAR, CORNER = Problem(angles), Problem(corner_angles)
@@ -146,7 +151,7 @@ def test_true_set_in_a_corner_is_found():
 
 
 def test_resumed_run_gives_the_same_records():
-    args = (BOUNDS, TARGETS, SEED_SD, 8, 3, 17, 5)
+    args = (calibration(5), 8, 3, 17)
     full = sequential.run_rounds(evaluator(5), *args)
     calls = []
 
@@ -166,17 +171,17 @@ def test_resumed_run_gives_the_same_records():
 def test_state_with_a_missing_round_is_refused():
     state = pd.DataFrame({**{f: [0.2] for f in F}, **{r: [25.0] for r in TARGETS}, sequential.ROUND: [1]})
     with pytest.raises(ValueError, match="without gaps"):
-        sequential.run_rounds(evaluator(0), BOUNDS, TARGETS, SEED_SD, 8, 3, 17, 0, state=state)
+        sequential.run_rounds(evaluator(0), calibration(0), 8, 3, 17, state=state)
 
 
 def test_propose_spreads_a_batch_away_from_the_runs():
     X = sample(BOUNDS, 10, 1)[F]
     Y = evaluator(1)(X)
-    new = sequential.propose(X, Y, TARGETS, SEED_SD, BOUNDS, q=5, seed=2)
+    new = sequential.propose(X, Y, calibration(2), q=5)
     assert list(new.columns) == F and len(new) == 5
     assert ((new >= LO) & (new <= HI)).all().all()
-    pd.testing.assert_frame_equal(new, sequential.propose(X, Y, TARGETS, SEED_SD, BOUNDS, q=5, seed=2))
-    w = sequential._relevance(sequential._models(X, Y, BOUNDS, 2, SEED_SD), X, BOUNDS)  # the distance propose spreads by
+    pd.testing.assert_frame_equal(new, sequential.propose(X, Y, calibration(2), q=5))
+    w = sequential._relevance(sequential._models(X, Y, calibration(2)), X, BOUNDS)  # the distance propose spreads by
     unit = (new.to_numpy() - LO) / (HI - LO) * w
     others = np.vstack([unit, (X.to_numpy() - LO) / (HI - LO) * w])
     dist = np.linalg.norm(unit[:, None] - others[None], axis=2)
