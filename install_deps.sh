@@ -7,7 +7,7 @@
 set -euo pipefail
 PKGS=(yade python3-numpy python3-pandas python3-statsmodels python3-scipy python3-matplotlib python3-pytest-xdist
       python3-meshio python3-pytest python3-distributed python3-sklearn python3-venv python3-multiprocess
-      liggghts time)
+      python3-mypy liggghts time)
 SALIB=1.4.8  # last SALib for pandas < 2 (Debian bookworm: numpy 1.24, scipy 1.10, pandas 1.5)
 VENV="$(dirname "$0")/.venv"
 missing=()

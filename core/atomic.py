@@ -7,11 +7,12 @@ import hashlib
 import os
 import shutil
 from pathlib import Path
+from typing import Any
 
 _AT_FDCWD, _RENAME_EXCHANGE = -100, 2          # linux/fcntl.h, linux/fs.h
 
 
-def write_text(path, text):
+def write_text(path: Path, text: str) -> Path:
     """Write `text` to `path` via a file of this process beside it and a rename: a reader sees the
     old file or the new one, never a part (a crash leaves at most the .tmp-<pid> file)."""
     path = Path(path)
@@ -24,23 +25,23 @@ def write_text(path, text):
     return path
 
 
-def write_csv(path, frame):
+def write_csv(path: Path, frame: Any) -> Path:
     """DataFrame `frame` to the CSV file `path` (no index), atomically as write_text."""
     return write_text(path, frame.to_csv(index=False))
 
 
-def sha256(path):
+def sha256(path: Path) -> str | None:
     """Hex sha256 of a file's bytes, None when it is absent."""
     path = Path(path)
     return hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
 
 
-def text_sha256(text):
+def text_sha256(text: str) -> str:
     """Hex sha256 of `text` as write_text stores it (UTF-8): the sha256 of that file."""
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def pid_alive(pid):
+def pid_alive(pid: int) -> bool:
     """Whether process `pid` runs on this host (one of another user counts as running)."""
     try:
         os.kill(pid, 0)
@@ -51,7 +52,7 @@ def pid_alive(pid):
     return True
 
 
-def aside(target):
+def aside(target: str | Path) -> Path:
     """A new empty folder <target>.tmp-<pid> beside `target` to write a step's files into (swap_dir
     then puts it in place); folders left so by dead processes are removed first."""
     target = Path(target)
@@ -78,7 +79,7 @@ def _exchange(a, b):
     raise OSError(err, os.strerror(err), str(b))
 
 
-def swap_dir(new, target):
+def swap_dir(new: str | Path, target: str | Path) -> Path:
     """Put the folder `new` (aside()) in place of `target` and remove the old one. Readers see the
     old folder or the new one: one atomic exchange where the filesystem has it, else the old one is
     renamed to <target>.old-<pid> first and restore() brings it back after a crash in between."""
@@ -95,7 +96,7 @@ def swap_dir(new, target):
     return target
 
 
-def restore(target):
+def restore(target: str | Path) -> Path:
     """Bring back a folder that a swap_dir interrupted between its two renames left at .old-<pid>."""
     target = Path(target)
     olds = sorted(target.parent.glob(f"{target.name}.old-*")) if target.parent.is_dir() else []

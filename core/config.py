@@ -2,6 +2,7 @@
 import hashlib
 import tomllib
 from pathlib import Path
+from typing import Any
 
 from core.names import PROFILES, SCALED_RIGS
 from core.schema import SPEC, ConfigError
@@ -9,9 +10,10 @@ from core.schema import SPEC, ConfigError
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG_DIR = ROOT / "config"
 CONFIG_PATH = CONFIG_DIR / "study.toml"
+Config = dict[str, Any]      # the checked config (load): study.toml's tables plus _dir, _path, _hash
 
 
-def load(path=None):
+def load(path: str | Path | None = None) -> Config:
     """Return the checked config as a dict; raise ConfigError naming the bad key.
 
     path: default config/study.toml (cli.main reads --config or $STUDY_CONFIG). Relative data
@@ -31,7 +33,7 @@ def load(path=None):
     return cfg
 
 
-def check(cfg):
+def check(cfg: Config) -> None:
     """Schema check plus the rules that relate several fields."""
     SPEC("", {k: v for k, v in cfg.items() if not k.startswith("_")})
     an = cfg["analysis"]
@@ -61,12 +63,12 @@ def check(cfg):
                           f"a CSV file relative to {cfg.get('_dir', CONFIG_DIR)}")
 
 
-def data_path(cfg, name):
+def data_path(cfg: Config, name: str) -> Path:
     """A data file named in the config, relative to the config's folder."""
     return Path(cfg.get("_dir", CONFIG_DIR)) / name
 
 
-def check_rig(cfg, key, r):
+def check_rig(cfg: Config, key: str, r: dict[str, Any]) -> None:
     """Geometric consistency of one rig's values `r` after overrides; errors name `key`.<field>
     (or the bare field when `key` is empty, as for run parameters)."""
     def name(field):
@@ -96,7 +98,7 @@ def check_rig(cfg, key, r):
                           f"a square that fits in the cylinder (< {r['cylinder_diameter_mm'] / 2 ** 0.5:.1f} mm)")
 
 
-def check_sequential(cfg, name, prof):
+def check_sequential(cfg: Config, name: str, prof: dict[str, Any]) -> None:
     """A profile calibrating sequentially has its `sequential` table, a clump template for its shape
     and a budget of at least its initial points."""
     seq, key = prof.get("sequential"), f"profiles.{name}.sequential"
@@ -110,25 +112,25 @@ def check_sequential(cfg, name, prof):
         raise ConfigError(f"{key}.budget", seq["budget"], f"an integer >= {key}.init ({seq['init']})")
 
 
-def sequential(cfg, profile):
+def sequential(cfg: Config, profile: str) -> dict[str, Any] | None:
     """The profile's sequential calibration settings {shape, init, budget, check[, seed_sd_deg,
     seed_sd_source]}, or None for a profile without them."""
     return cfg["profiles"][profile].get("sequential")
 
 
-def replicates(cfg, profile):
+def replicates(cfg: Config, profile: str) -> int:
     """Replicates at the design centre per test and shape of `profile` (its own value, else [doe])."""
     return cfg["profiles"][profile].get("replicates", cfg["doe"]["replicates"])
 
 
-def rig_values(cfg, rig, profile):
+def rig_values(cfg: Config, rig: str, profile: str) -> dict[str, Any]:
     """The rig's config values with the profile's overrides applied (no 'source')."""
     values = {k: v for k, v in cfg["rigs"][rig].items() if k != "source"}
     values.update(cfg["profiles"][profile].get(rig, {}))
     return values
 
 
-def scale_notes(cfg, rig, profile):
+def scale_notes(cfg: Config, rig: str, profile: str) -> dict[str, list[Any]]:
     """What the profile changed from the full-size rig: {key: [paper value, used value]}."""
     base = cfg["rigs"].get(rig, {})
     over = cfg["profiles"][profile].get(rig, {})

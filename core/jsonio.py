@@ -2,11 +2,12 @@
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 from core import atomic
 
 
-def write_json(path, obj):
+def write_json(path: str | Path, obj: Any) -> None:
     """Write `obj` as JSON via a file of this process beside it and a rename (core.atomic), so readers never see half a file."""
     atomic.write_text(path, json.dumps(obj, indent=1, default=_plain) + "\n")
 
@@ -18,11 +19,11 @@ def _plain(x):
     raise TypeError(f"not JSON serialisable: {type(x).__name__}")
 
 
-def read_json(path):
+def read_json(path: str | Path) -> Any:
     return json.loads(Path(path).read_text())
 
 
-def has_nan(obj):
+def has_nan(obj: Any) -> bool:
     """True if any number inside `obj` (nested dicts/lists) is NaN or infinite."""
     if isinstance(obj, float):
         return not math.isfinite(obj)
@@ -33,7 +34,7 @@ def has_nan(obj):
     return False
 
 
-def nan_to_null(obj):
+def nan_to_null(obj: Any) -> Any:
     """`obj` (nested dicts/lists) with NaN and infinite numbers replaced by None (JSON null)."""
     if isinstance(obj, float):
         return obj if math.isfinite(obj) else None

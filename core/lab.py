@@ -7,12 +7,14 @@
   interpolation on d at the rig's cell centres); a longer rig has no reference.
 - bucket_reference: that profile for a bucket rig of the config.
 """
+from pathlib import Path
+
 import numpy as np
 
-from core.config import data_path
+from core.config import Config, data_path
 
 
-def lab_profile(csv_path):
+def lab_profile(csv_path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Return (x_mm, h_mm) arrays from a CSV with header x_mm,h_mm and '#' comment lines."""
     with open(csv_path) as f:
         rows = [line for line in f if line.strip() and not line.lstrip().startswith("#")]
@@ -22,7 +24,8 @@ def lab_profile(csv_path):
     return data[:, 0], data[:, 1]
 
 
-def profile_for_rig(x_lab_mm, h_lab_mm, lab_length_mm, rig_length_mm, cell_mm):
+def profile_for_rig(x_lab_mm: np.ndarray, h_lab_mm: np.ndarray, lab_length_mm: float, rig_length_mm: float,
+                    cell_mm: float) -> tuple[np.ndarray, np.ndarray]:
     """Return (x_mm, h_mm) at the centres of the rig's cells [mm] (x from its back wall).
 
     Rig cells nearer the gate (or the wall) than the outermost lab cell centre
@@ -41,7 +44,7 @@ def profile_for_rig(x_lab_mm, h_lab_mm, lab_length_mm, rig_length_mm, cell_mm):
     return x, h
 
 
-def bucket_reference(cfg, length_mm, cell_mm):
+def bucket_reference(cfg: Config, length_mm: float, cell_mm: float) -> np.ndarray:
     """Lab heights [mm] at the cell centres of a bucket `length_mm` long with `cell_mm` cells."""
     x_lab, h_lab = lab_profile(data_path(cfg, cfg["lab"]["bucket_profile_csv"]))
     return profile_for_rig(x_lab, h_lab, cfg["rigs"]["bucket"]["length_mm"], length_mm, cell_mm)[1]

@@ -2,8 +2,9 @@
 of a run folder's own files are core.names'); Paths names them for one results folder."""
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Mapping
 
-from core.config import ROOT
+from core.config import ROOT, Config
 from core.schema import ConfigError
 
 DEFAULT_RESULTS = ROOT / "results"   # the results root without --results or $STUDY_RESULTS
@@ -103,14 +104,14 @@ class Paths:
     wall_log = _at(LOGS, WALL_LOG)
 
 
-def run_dir(top, row):
+def run_dir(top: str | Path, row: Mapping[str, Any]) -> Path:
     """The run folder of a runs.csv row {run_id[, run_dir]}: its run_dir (relative to the results folder
     `top`: runs/<id> for the design's runs, calibrate/runs/<id> for ./study calibrate's), else runs/<run_id>."""
     rel = row.get("run_dir")
     return Path(top) / (rel if isinstance(rel, str) and rel else f"{RUNS}/{row['run_id']}")
 
 
-def tables_dir(cfg, profile, top):
+def tables_dir(cfg: Config, profile: str, top: Path) -> Path:
     """The folder whose batch/ tables hold the runs a profile's analysis counts: `top`/calibrate (top =
     results/<profile>) for a profile calibrating sequentially ([profiles.P] calibration) once ./study
     calibrate wrote its tables, else `top` (the Latin hypercube of ./study design, which any profile may run)."""
@@ -118,7 +119,7 @@ def tables_dir(cfg, profile, top):
     return top / CALIBRATE if sequential and (top / CALIBRATE / BATCH).is_dir() else top
 
 
-def check_paths(results, out=None):
+def check_paths(results: Path, out: str | Path | None = None) -> None:
     """ConfigError naming the first path the YADE children cannot use: the project folder, the
     results root `results` and `out` (run-one's --out) must be printable ASCII, since YADE's table
     reader decodes ASCII only (UnicodeDecodeError on a run folder named in a table). Spaces are allowed."""

@@ -15,7 +15,9 @@ the run lives.
 import hashlib
 import json
 
-from core.config import check_rig, data_path, rig_values, scale_notes
+from typing import Any, Mapping
+
+from core.config import Config, check_rig, data_path, rig_values, scale_notes
 from core.lab import bucket_reference
 from core.names import BED_SHAPE, DEFAULT_ROLLING, DEFAULT_WALL_SPIN, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
 from core.schema import FRACTION, POS, RIGS, YADE_SEED_MAX, ConfigError, Num, Str
@@ -40,7 +42,7 @@ PHYSICS_MATERIAL = ("density_kg_m3", "shear_modulus_pa", "poisson")
 PHYSICS_NUMERICS = ("rolling_stiffness_factor", "clump_discretization", "gravity_m_s2")
 
 
-def spec(rig):
+def spec(rig: str) -> dict[str, Any]:
     """{key: checker} of every parameter the rig accepts."""
     if rig not in RIGS:
         raise ConfigError("rig", rig, f"one of {list(RIG_NAMES)}")
@@ -48,7 +50,7 @@ def spec(rig):
             **(FILL if rig in FILL_RIGS else {})}
 
 
-def defaults(cfg, rig, profile):
+def defaults(cfg: Config, rig: str, profile: str) -> dict[str, Any]:
     """Every parameter of `rig` at its config value for `profile`."""
     d = {"shape": 2, "seed": 1, "profile": profile,
          "density_kg_m3": cfg["materials"]["corn"]["density_kg_m3"],
@@ -63,18 +65,18 @@ def defaults(cfg, rig, profile):
     return d
 
 
-def after_fill(key):
+def after_fill(key: str) -> bool:
     """Parameters a saved fill may differ in from the run that loads it: the pair properties
     (friction is applied after filling) and the fill keys themselves."""
     return key in PAIR_KEYS or key in FILL
 
 
-def fill_mismatch(made_with, params):
+def fill_mismatch(made_with: Mapping[str, Any], params: Mapping[str, Any]) -> list[tuple[str, Any, Any]]:
     """[(key, fill's value, run's value)] of the parameters that define a fill and differ."""
     return [(k, made_with.get(k), v) for k, v in params.items() if not after_fill(k) and made_with.get(k) != v]
 
 
-def parse_value(text):
+def parse_value(text: str) -> Any:
     """'3' -> 3, '0.2' -> 0.2, '[1, 2]' -> [1.0, 2.0], anything else stays a string."""
     text = text.strip()
     if text.startswith("[") and text.endswith("]"):
@@ -87,7 +89,7 @@ def parse_value(text):
     return text
 
 
-def resolve(cfg, rig, explicit):
+def resolve(cfg: Config, rig: str, explicit: Mapping[str, Any]) -> dict[str, Any]:
     """Defaults for the profile, then `explicit` on top; every value checked."""
     checkers = spec(rig)
     for k in explicit:
@@ -116,7 +118,7 @@ def resolve(cfg, rig, explicit):
     return params
 
 
-def setup(cfg, rig, params):
+def setup(cfg: Config, rig: str, params: Mapping[str, Any]) -> dict[str, Any]:
     """The physics set-up a run of `rig` with resolved `params` needs besides them: materials,
     numerics and the clump templates it uses (sphere centres and radii [mm])."""
     shapes = {str(params["shape"])} | ({str(BED_SHAPE)} if rig == "drop" else set())
@@ -132,13 +134,13 @@ def setup(cfg, rig, params):
     return out
 
 
-def physics_hash(params, physics):
+def physics_hash(params: Mapping[str, Any], physics: Mapping[str, Any]) -> str:
     """Hash of what changes a simulation: the resolved `params` and the `physics` set-up (values only)."""
     part = {"params": params, "setup": physics}
     return hashlib.sha256(json.dumps(part, sort_keys=True).encode()).hexdigest()[:12]
 
 
-def lab_context(cfg, rig, params):
+def lab_context(cfg: Config, rig: str, params: Mapping[str, Any]) -> dict[str, Any]:
     """What a run's own measurement compares with (not physics: left out of the physics hash)."""
     lab = cfg["lab"]
     if rig == "bucket":
@@ -150,7 +152,8 @@ def lab_context(cfg, rig, params):
     return {}
 
 
-def child_input(cfg, rig, explicit, run_id, script=None):
+def child_input(cfg: Config, rig: str, explicit: Mapping[str, Any], run_id: str,
+                script: str | None = None) -> dict[str, Any]:
     """params.json content of run `run_id` of `rig` (run by yade_scripts/<script>.py, default the
     rig's own; without its token): raises ConfigError naming the bad key before anything is written."""
     params = resolve(cfg, rig, explicit)
@@ -162,13 +165,13 @@ def child_input(cfg, rig, explicit, run_id, script=None):
             "config_hash": cfg["_hash"], "physics_hash": physics_hash(params, physics)}
 
 
-def mass_flow_only(cfg):
+def mass_flow_only(cfg: Config) -> dict[str, Any]:
     """Explicit parameters of an auger run for the mass flow alone: no pile kept, and the rig's own
     pile masses (unused then), so that its physics hash does not follow a profile's pile."""
     return {"keep_pile": "no", "pile_masses_kg": cfg["rigs"]["auger"]["pile_masses_kg"]}
 
 
-def steel_from_acrylic(cfg, ca_stat, ca_roll):
+def steel_from_acrylic(cfg: Config, ca_stat: float, ca_roll: float) -> dict[str, float]:
     """cs_/cp_ friction of the auger pairs derived from a calibrated corn-acrylic set (T2 notes a, b)."""
     f = cfg["steel_from_acrylic"]
     return {"cs_stat": min(1.0, ca_stat * f["smooth_steel_static"]), "cs_roll": min(1.0, ca_roll * f["smooth_steel_rolling"]),

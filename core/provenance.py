@@ -5,6 +5,7 @@ the outputs it describes (a step's folder: <folder>/made_from.json; a JSON outpu
 key). stale() compares a record with the files of now and names the step to run again.
 """
 from pathlib import Path
+from typing import Any, Iterable
 
 from core.atomic import sha256
 from core.schema import ConfigError
@@ -21,12 +22,12 @@ class Stale(ConfigError):
         self.key, self.value, self.allowed = None, None, message
 
 
-def record(root, rels):
+def record(root: str | Path, rels: Iterable[str | Path]) -> dict[str, str | None]:
     """{rel: sha256 of root/rel} for the relative paths `rels`."""
     return {str(rel): sha256(Path(root) / rel) for rel in rels}
 
 
-def stale(made_from, root, what, step):
+def stale(made_from: Any, root: str | Path, what: str, step: str) -> str | None:
     """None when every file of the record `made_from` is as it was, else the message '<what> was made
     from another <file>: run ./study <step>' (or 'without <file>') (a missing record: made before records or interrupted)."""
     if not isinstance(made_from, dict):

@@ -16,6 +16,7 @@ it out. Standard library only (the bottom layer).
 import json
 import math
 from pathlib import Path
+from typing import Any, Mapping
 
 _MISSING = object()
 
@@ -147,7 +148,7 @@ _RIGS = {
     "fill": {**FILL, "fill_file": STR},
     "density": {**FILL, "particle_density_kg_m3": NUM},
 }
-def measured_sides(result):
+def measured_sides(result: Mapping[str, Any]) -> list[tuple[int, float]]:
     """[(side number 1..4, angle [deg])] of an anchor result's sides that did not fall back (FALLBACK)."""
     return [(k, a) for k, (a, m) in enumerate(zip(result["aor_positions_deg"], result["aor_fit_methods"]), 1)
             if m != FALLBACK]
@@ -168,7 +169,7 @@ RULES = {"bucket": _discharged, "anchor": _some_side}       # (key, why) of a re
 SCHEMAS = {name: RECORD({**keys, **RUN}) for name, keys in {**_RIGS, "any": {}}.items()}   # any: what finish() adds
 
 
-def check(rig, result, path):
+def check(rig: str, result: dict[str, Any], path: str | Path) -> dict[str, Any]:
     """`result` (a parsed result.json of schema `rig`, a key of SCHEMAS) if it is sound, else
     BadResult naming `path` and the first bad key."""
     if not isinstance(result, dict):
@@ -179,7 +180,7 @@ def check(rig, result, path):
     return result
 
 
-def load(rig, path):
+def load(rig: str, path: str | Path) -> dict[str, Any]:
     """check() the JSON file `path` (an unreadable or invalid file is a BadResult; OSError when missing)."""
     try:
         result = json.loads(Path(path).read_text())

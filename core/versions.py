@@ -10,7 +10,7 @@ from core.config import ROOT
 PACKAGES = ("numpy", "scipy", "pandas", "statsmodels", "matplotlib", "meshio", "distributed", "sklearn", "SALib")
 
 
-def git_commit():
+def git_commit() -> str:
     """Project commit (with '+dirty' when the work tree has changes), or 'unknown'."""
     try:
         rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=12", "HEAD"], capture_output=True,
@@ -26,7 +26,7 @@ CHILD_PACKAGES = ("numpy", "meshio")     # what a YADE run uses besides YADE
 
 
 @lru_cache(maxsize=2)
-def versions(packages=PACKAGES):
+def versions(packages: tuple[str, ...] = PACKAGES) -> dict[str, str]:
     """Versions of Python, the project, YADE (inside a YADE process) and each of `packages` that is
     importable (once per process)."""
     out = {"python": sys.version.split()[0], "platform": platform.platform(), "project": git_commit()}

@@ -21,13 +21,16 @@ batch/<test>_s<shape>_check_r<rr>.table, runs <test>_s<shape>_check_r<rr>_<i>).
 """
 from collections import Counter
 from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
 
 import pandas as pd
 
 from core import atomic, config, jsonio, layout, names, provenance
+from core.config import Config
 from core.names import FACTORS, TESTS
-from core.problem import RESPONSE, targets
+from core.problem import RESPONSE, CalibrationProblem, targets
 from core.schema import ConfigError
+from core.study import Study
 from core.versions import versions
 from doe import sequential
 from doe.design import DECIMALS, run_row
@@ -35,7 +38,7 @@ from runs import runners
 from runs.launch import RunFailed
 from runs.tables import write_table
 
-def seed_sd(cfg, profile, top, root):
+def seed_sd(cfg: Config, profile: str, top: str | Path, root: str | Path) -> tuple[dict[str, float], str]:
     """({response: seed-to-seed sd [deg]}, where from) for the calibration in `root`: the one fixed
     in root/seed_sd.json at its first start; else the profile's sequential.seed_sd_deg (the rigs'
     pooled replicate sd, committed with their reference data); else the replicates of ./study
@@ -59,7 +62,7 @@ def seed_sd(cfg, profile, top, root):
     return sds, source
 
 
-def lhs_runs(top, shape):
+def lhs_runs(top: str | Path, shape: int) -> tuple[pd.DataFrame, dict[str, Any]] | None:
     """(X factor DataFrame, {response: (n,) angles}) of the shape's Latin hypercube points (point
     p<k>, replicates left out) in top/runs.csv with both angles, or None without such points."""
     path = Path(top) / layout.RUNS_CSV
@@ -74,7 +77,8 @@ def lhs_runs(top, shape):
     return points.reset_index(drop=True), {RESPONSE[t]: wide[t].to_numpy() for t in TESTS}
 
 
-def versus_lhs(records, lhs, problem):
+def versus_lhs(records: Sequence[dict[str, Any]], lhs: tuple[pd.DataFrame, Any] | None,
+               problem: CalibrationProblem) -> dict[str, Any] | None:
     """The rounds against the Latin hypercube's calibrated set (GP surrogates, the same problem):
     {"lhs_points", "lhs_set" (sequential.set_size), "points_to_lhs_tightness": fewest points from
     which on every round's set is not empty and keeps no more of the box than the LHS's
@@ -88,12 +92,12 @@ def versus_lhs(records, lhs, problem):
     return {"lhs_points": len(X), "lhs_set": lhs_set, "points_to_lhs_tightness": min(reached, default=None)}
 
 
-def run_name(test, shape, tag, i):
+def run_name(test: str, shape: int, tag: str, i: int) -> str:
     """Run i of a calibration table: <test>_s<shape>_<tag>_<ii>, tag r<rr> (round rr) or check_r<rr>."""
     return f"{test}_s{shape}_{tag}_{i:02d}"
 
 
-def check_tag(last_round):
+def check_tag(last_round: int) -> str:
     """Tag of the set check's runs after round `last_round` (check_r<rr>: a longer calibration's check is new)."""
     return f"check_r{last_round:02d}"
 
@@ -113,7 +117,7 @@ class Rounds:
         self.round += 1
         return out
 
-    def check(self, points):
+    def check(self, points: pd.DataFrame) -> dict[str, list[float]]:
         """The set check's runs, named after the last round (check_r<rr>) so that a longer calibration's
         check is new; point i at seed doe.seed + 1 + i, a seed of no design run (a seed effect shared by
         the rounds' runs does not carry into the check)."""
@@ -144,7 +148,8 @@ class Rounds:
         return out
 
 
-def set_check(records, problem, m, evaluate):
+def set_check(records: Sequence[dict[str, Any]], problem: CalibrationProblem, m: int,
+              evaluate: Callable[[pd.DataFrame], Mapping[str, Any]]) -> dict[str, Any]:
     """The last round's calibrated set checked on the rigs: its first m sampled points (uniform over
     the set: sequential.set_points with the last round's seed) run by evaluate(points) -> {response:
     (m,) angles [deg]}. A point matches when problem.matches its measured angles: within lab +- k
@@ -165,7 +170,7 @@ def set_check(records, problem, m, evaluate):
     return {"checked": len(rows), "matched": int(match.sum()), "points": rows}
 
 
-def check_tables(root, jobs):
+def check_tables(root: str | Path, jobs: Sequence[Any]) -> None:
     """Every table the calibration in `root` ran (rounds.csv: both rigs per round; calibrate.json: the
     set check's) is among the tables of `jobs` with its number of runs: ConfigError naming the first
     missing or short one (./study collect counts no calibration that lost runs)."""
@@ -185,7 +190,7 @@ def check_tables(root, jobs):
                               f"{n} runs, those of rounds.csv and calibrate.json: run ./study calibrate")
 
 
-def rounds_table(records):
+def rounds_table(records: Sequence[dict[str, Any]]) -> pd.DataFrame:
     """rounds.csv: round, points so far, best match, calibrated-set interval per factor, converged."""
     return pd.DataFrame([{"round": r["round"], "points": r["points"], "best_match": r["best_match"],
                           "best_z": r["best_z"], **{f"{f}_lo": r["set"]["lo"][f] for f in FACTORS},
@@ -194,7 +199,10 @@ def rounds_table(records):
                           "acceptance": r["set"]["acceptance"], "converged": r["converged"]} for r in records])
 
 
-def calibrate(study, problem, shape, evaluate, *, n_init, q, budget, lhs=None, check=0, check_evaluate=None):
+def calibrate(study: Study, problem: CalibrationProblem, shape: int,
+              evaluate: Callable[[pd.DataFrame], Mapping[str, Any]], *, n_init: int, q: int, budget: int, lhs: tuple[pd.DataFrame, Any] | None = None, check: int = 0,
+              check_evaluate: Callable[[pd.DataFrame], Mapping[str, Any]] | None = None
+              ) -> tuple[list[dict[str, Any]], dict[str, Any] | None, dict[str, Any] | None]:
     """Run the rounds of `problem` (evaluate(points), n_init initial points, then batches of q up to
     `budget` points: sequential.run_rounds), then the set check of `check` points (set_check, run by
     check_evaluate); write rounds.csv and calibrate.json in study.paths.calibrate (versus_lhs with lhs =

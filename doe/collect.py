@@ -1,5 +1,7 @@
 """Gather finished runs into runs.csv (one row per run, shared fills apart), checked against their table rows."""
 import math
+from pathlib import Path
+from typing import Any, Sequence
 
 import pandas as pd
 
@@ -8,6 +10,7 @@ from core.jsonio import read_json, write_json
 from core.names import FACTORS
 from core.result_schema import N_SIDES, measured_sides
 from core.schema import ConfigError
+from core.study import Study
 from doe import calibrate, design
 from runs.runners import check_rows, is_done, state
 
@@ -35,7 +38,7 @@ def anchor_sides(res):
             "aor_deg": res["aor_deg"] if full else sum(sides.values()) / len(sides)}
 
 
-def check_study(study, jobs):
+def check_study(study: Study, jobs: Sequence[Any]) -> None:
     """The tables of `jobs` (study.tables_dir) are the profile's whole study: the calibration's
     (doe.calibrate.check_tables) where ./study calibrate wrote them, else design.csv's
     (doe.design.check_study); ConfigError naming the first missing table or bad row."""
@@ -50,7 +53,7 @@ def check_study(study, jobs):
     calibrate.check_tables(root, jobs)
 
 
-def point_of(name):
+def point_of(name: str) -> str:
     """The design point of run `name` <test>_s<shape>_<point>: p07, c1 (a replicate), r01_00 (round 1 of
     ./study calibrate), check_r03_00 (its set check)."""
     return name.split("_", 2)[2]
@@ -95,7 +98,7 @@ def fallbacks(runs):
     return list(runs.loc[runs.aor_sides_measured.notna() & (runs.aor_sides_measured < N_SIDES), "run_id"])
 
 
-def write(root, runs, costs):
+def write(root: str | Path, runs: pd.DataFrame, costs: pd.DataFrame) -> None:
     """runs.csv and cost.csv under `root`, each complete or not replaced (core.atomic); layout.COST_RECORD
     first, so a crash between the files leaves a record that does not match (./study report refuses)."""
     text = runs.to_csv(index=False)

@@ -14,7 +14,10 @@ The constants are what the quick runs showed; `./study collect` reports the meas
 import json
 import math
 
-from core.config import replicates, rig_values
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from core.config import Config, replicates, rig_values
 from core.jsonio import read_json
 from core.names import PARAMS, RESULT, TESTS
 from core.layout import REFERENCE_DIR
@@ -29,7 +32,7 @@ OUTFLOW_S = 0.5
 RETAINED = 0.35
 
 
-def throughput(bench):
+def throughput(bench: Path) -> float:
     """Measured sphere-steps per second per core in ./study bench's bench.json (layout.Paths.bench_json)
     if it ran, else the default."""
     if bench.is_file():
@@ -39,7 +42,7 @@ def throughput(bench):
     return DEFAULT_THROUGHPUT
 
 
-def core_hours(cfg, profile, test, shape, rate=None):
+def core_hours(cfg: Config, profile: str, test: str, shape: int, rate: float | None = None) -> tuple[float, float]:
     """Estimated core-hours of (one fill, one run after the fill) at `rate` sphere-steps/s/core
     (None: DEFAULT_THROUGHPUT)."""
     r = rig_values(cfg, test, profile)
@@ -59,7 +62,7 @@ def core_hours(cfg, profile, test, shape, rate=None):
     return FILL_S * per_s, t * per_s
 
 
-def run_core_hours(cfg, profile, test, shape, rate=None):
+def run_core_hours(cfg: Config, profile: str, test: str, shape: int, rate: float | None = None) -> float:
     """Estimated core-hours of one design run (with its fill, or its share: doe.fill)."""
     fill, run = core_hours(cfg, profile, test, shape, rate)
     if cfg["doe"]["fill"] == "shared":
@@ -67,7 +70,8 @@ def run_core_hours(cfg, profile, test, shape, rate=None):
     return fill + run
 
 
-def design_core_hours(cfg, profile, rate=None):
+def design_core_hours(cfg: Config, profile: str,
+                      rate: float | None = None) -> tuple[dict[tuple[str, int], float], float]:
     """{(test, shape): core-hours per run} and the total over the design and its replicates (shared
     fills included), at `rate` (core_hours)."""
     prof = cfg["profiles"][profile]
@@ -78,7 +82,8 @@ def design_core_hours(cfg, profile, rate=None):
 SEQUENTIAL_BUDGET = 16            # ./study calibrate --budget default [design points]
 
 
-def calibration_core_hours(cfg, profile, shape, budget=SEQUENTIAL_BUDGET, scale=None, rate=None):
+def calibration_core_hours(cfg: Config, profile: str, shape: int, budget: int = SEQUENTIAL_BUDGET,
+                           scale: Mapping[str, float] | None = None, rate: float | None = None) -> tuple[float, float]:
     """(Latin hypercube of the profile's doe_points, sequential calibration of `budget` points) core-hours
     of one shape on both tests (doe.fill as configured) at `rate` (core_hours); scale {test: factor}
     multiplies the estimate of each test (reference_ratios)."""
@@ -87,7 +92,8 @@ def calibration_core_hours(cfg, profile, shape, budget=SEQUENTIAL_BUDGET, scale=
 
 
 
-def paper_calibration(cfg, shape=2, workers=(16, 64), rate=None):
+def paper_calibration(cfg: Config, shape: int = 2, workers: Sequence[int] = (16, 64),
+                      rate: float | None = None) -> dict[str, Any]:
     """Paper-scale calibration of one shape on both tests, both ways: {"lhs_points", "sequential_budget",
     "estimated": {"lhs_core_h", "sequential_core_h"}, "scaled_by_reference_runs": the same with
     reference_ratios applied (None without reference runs), "reference_ratios", "workers"}; wall time
@@ -101,7 +107,7 @@ def paper_calibration(cfg, shape=2, workers=(16, 64), rate=None):
             "reference_ratios": ratios, "workers": list(workers)}
 
 
-def reference_ratios(cfg, shape, rate=None):
+def reference_ratios(cfg: Config, shape: int, rate: float | None = None) -> dict[str, float]:
     """{test: measured / estimated core-hours} of the `shape` reference runs kept in reference/ (their
     mean over the points run; tests without one are left out): how far the estimate is off at paper
     scale (estimated at `rate`, core_hours). Measured = the run's cpu_s, which counts a shared machine's

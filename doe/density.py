@@ -11,6 +11,7 @@ adjusted density and the bulk density it reached. A profile uses it when its
 from pathlib import Path
 
 from core import layout, names
+from core.config import Config
 from core.jsonio import read_json, write_json
 from core.params import child_input
 from core.schema import ConfigError
@@ -48,7 +49,7 @@ def adjust(cfg, profile, shapes, target, root, log=print):
     return table
 
 
-def profile_density(cfg, profile, shape, root):
+def profile_density(cfg: Config, profile: str, shape: int, root: str | Path) -> float | None:
     """Particle density [kg/m3] a profile's runs use for `shape`: None = Table 3 (the config's),
     else the adjusted one from density.json (ConfigError if `./study density` has not run)."""
     if cfg["profiles"][profile]["particle_density"] == "table3":

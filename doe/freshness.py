@@ -12,6 +12,7 @@
 from pathlib import Path
 
 from core import layout, provenance
+from core.config import Config
 from core.jsonio import read_json
 from core.names import FACTORS
 from doe.validate import sequential_point
@@ -28,21 +29,21 @@ def _raise(message):
         raise provenance.Stale(message)
 
 
-def check_analysis(root):
+def check_analysis(root: str | Path) -> None:
     """Stale unless analysis/ (when there) was made from the runs.csv of now."""
     folder = Path(root) / layout.ANALYSIS
     if folder.is_dir():
         _raise(provenance.stale(_read(folder / provenance.RECORD), root, "analysis/", "analyze"))
 
 
-def check_calibration(root):
+def check_calibration(root: str | Path) -> None:
     """Stale unless calibrate/calibrate.json (when there) goes with the rounds.csv (and runs.csv) of now."""
     cal = _read(layout.Paths(Path(root)).calibrate_json)
     if cal is not None:
         _raise(provenance.stale(cal.get("made_from"), root, "calibrate/", f"calibrate --shape {cal['shape']}"))
 
 
-def current_point(cfg, profile, root):
+def current_point(cfg: Config, profile: str, root: str | Path) -> tuple[int, dict[str, float]] | None:
     """(shape, {factor: value}) ./study validate runs at now, None when its input is absent."""
     if cfg["profiles"][profile]["calibration"] == "sequential":
         cal = _read(layout.Paths(Path(root)).calibrate_json)
@@ -51,7 +52,7 @@ def current_point(cfg, profile, root):
     return None if opt is None else (opt["best_shape"], opt["optimum"])
 
 
-def check_validation(cfg, profile, root):
+def check_validation(cfg: Config, profile: str, root: str | Path) -> None:
     """Stale unless validation/validation.json (when there) was made at current_point."""
     paths = layout.Paths(Path(root))
     v = _read(paths.validation_json)
@@ -68,7 +69,7 @@ def check_validation(cfg, profile, root):
         _raise(f"validation/ was made at another parameter point than {source} gives: run ./study validate")
 
 
-def check_report_inputs(cfg, profile, root):
+def check_report_inputs(cfg: Config, profile: str, root: str | Path) -> None:
     """Every check above, in the order of the pipeline (the first stale step is named)."""
     root = Path(root)
     _raise(provenance.stale(_read(root / layout.COST_RECORD), root, layout.COST_CSV, "collect"))

@@ -15,11 +15,13 @@ afford(q) says the next round costs too much.
 Units as doe.sequential: factors in their own units, angles in deg.
 """
 from dataclasses import replace
+from typing import Any, Callable, Mapping
 
 import numpy as np
 import pandas as pd
 from scipy.stats import binomtest
 
+from core.problem import CalibrationProblem
 from doe import sequential
 from postproc import multifidelity
 from postproc.calibrated_set import calibrated_set
@@ -28,13 +30,14 @@ CHECK_M, CHECK_K = 6, 5   # set check: the last 6 points drawn from the sets tha
 ROUND = sequential.ROUND
 
 
-def low_models(low, problem):
+def low_models(low: Mapping[str, tuple[pd.DataFrame, Any]], problem: CalibrationProblem) -> dict[str, Any]:
     """{response: GP surrogate of the low-fidelity runs} (doe.sequential's GP, noise floor at problem.seed_sd:
     the reduced rigs')."""
     return {r: sequential._models(X[problem.factors], {r: y}, problem)[r] for r, (X, y) in low.items()}
 
 
-def high_models(lows, runs, problem):
+def high_models(lows: Mapping[str, Any], runs: pd.DataFrame,
+                problem: CalibrationProblem) -> tuple[dict[str, Any], dict[str, list[dict[str, Any]]]]:
     """({response: TwoFidelity fitted to the runs with that response measured}, {response: LOO table
     rows}) of the high-fidelity runs (factor columns, response columns; NaN where a rig was not run)."""
     models, cv = {}, {}
@@ -46,7 +49,8 @@ def high_models(lows, runs, problem):
     return models, cv
 
 
-def set_check(models, runs, problem, m=CHECK_M, k=CHECK_K):
+def set_check(models: Mapping[str, Any], runs: pd.DataFrame, problem: CalibrationProblem, m: int = CHECK_M,
+              k: int = CHECK_K) -> dict[str, Any]:
     """The full-size set check from the rounds' own runs: of the points drawn from the sets (round >= 1)
     that the current set keeps (sequential.z_max <= problem.k), the last m; a point matches when
     problem.matches its measured angles; {"checked", "matched", "ci95" (Clopper-Pearson interval of
@@ -62,7 +66,8 @@ def set_check(models, runs, problem, m=CHECK_M, k=CHECK_K):
             "points": kept.assign(match=hit).to_dict("records")}
 
 
-def propose(models, runs, problem, q, kept=None):
+def propose(models: Mapping[str, Any], runs: pd.DataFrame, problem: CalibrationProblem, q: int,
+            kept: pd.DataFrame | None = None) -> pd.DataFrame:
     """q points (factor DataFrame) drawn uniformly from the current calibrated set (kept: its sample,
     calibrated_set(models, problem)["accepted"], in drawn order), each farther than sequential.RADIUS from
     the others and the runs (relevance-weighted unit coordinates, radius halved where crowded); an empty
@@ -89,7 +94,8 @@ def _record(r, runs, new, models, cv, problem, history):
         "converged": converged, "done": converged and check["passed"], "models": models, "kept": out["accepted"]}
 
 
-def at_point(models, point, problem, kept):
+def at_point(models: Mapping[str, Any], point: Mapping[str, float], problem: CalibrationProblem,
+             kept: Mapping[str, Any]) -> dict[str, Any]:
     """Where a point (e.g. the paper's Table 2 optimum) lies relative to the set: per response the
     two-fidelity mean, sd and z = (mean - lab) / sqrt(lab_sd^2 + seed_sd^2 + sd^2); "in_set" (every
     |z| <= problem.k) and, per factor, whether its value lies within the set's interval (kept: set_size)."""
@@ -116,7 +122,9 @@ def _round(r, state, evaluate, points, responses):
     return pts.assign(**{name: np.asarray(out[name], dtype=float) for name in responses}, **{ROUND: r})
 
 
-def run_rounds(evaluate, low, high, problem, seed_sd_low, q, budget, state=None, afford=None):
+def run_rounds(evaluate: Callable[[pd.DataFrame, int], Mapping[str, Any]], low: Mapping[str, tuple[pd.DataFrame, Any]],
+               high: pd.DataFrame, problem: CalibrationProblem, seed_sd_low: Mapping[str, float], q: int, budget: int,
+               state: pd.DataFrame | None = None, afford: Callable[[int], bool] | None = None) -> list[dict[str, Any]]:
     """Run the two-fidelity rounds (module doc); one record per round, round 0 the given high runs.
 
     evaluate(points, r) -> {response: (n,)} runs round r's points at full size (factor DataFrame);

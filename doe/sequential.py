@@ -9,15 +9,20 @@ Units: factors in their own units (friction coefficients, -); responses, lab tar
 response units (deg for the angles of repose); distances between points in unit coordinates (each
 factor scaled to [0, 1] by its bounds), weighted by factor relevance for the batch rule (propose).
 """
+from typing import Any, Callable, Mapping, Sequence
+
 import numpy as np
 import pandas as pd
 from scipy.stats import norm
 
+from core.problem import CalibrationProblem
 from doe.design import sample
 from postproc import surrogates
 from postproc.calibrated_set import calibrated_set
 
 RADIUS = 0.15        # batch rule: least distance of a proposed point to the others and to the runs (see propose)
+Models = Mapping[str, Any]              # {response: surrogate with predict(X, return_std=True)}
+Responses = Mapping[str, Any]           # {response: (n,) values}
 N_CANDIDATES = 4000  # uniform candidates scored per proposal
 ROUND = "round"      # state column: the round a point was run in (0 = the initial Latin hypercube)
 
@@ -45,7 +50,7 @@ def _bands(models, X, problem):
         yield mu, sd, lab, np.hypot(lab_sd, problem.seed_sd[r])
 
 
-def match_probability(models, X, problem):
+def match_probability(models: Models, X: pd.DataFrame, problem: CalibrationProblem) -> np.ndarray:
     """Probability p (n,) that every response's mean at X lies within its lab target band.
 
     Band of response r: lab_r +- k s_r (k = problem.k), s_r = sqrt(lab_sd_r^2 + seed_sd_r^2) (response units), the
@@ -58,14 +63,14 @@ def match_probability(models, X, problem):
     return p
 
 
-def z_max(models, X, problem):
+def z_max(models: Models, X: pd.DataFrame, problem: CalibrationProblem) -> np.ndarray:
     """(n,) largest |z_r| over the responses, z_r = (mu_r - lab_r) / sqrt(s_r^2 + sd_r^2) as in
     calibrated_set (restated for given points: calibrated_set draws its own), which keeps X where
     z_max <= k; the smallest z_max is the best match."""
     return np.max([np.abs(mu - lab) / np.hypot(s, sd) for mu, sd, lab, s in _bands(models, X, problem)], axis=0)
 
 
-def acquisition(models, X, problem):
+def acquisition(models: Models, X: pd.DataFrame, problem: CalibrationProblem) -> np.ndarray:
     """Probability (n,) that the calibrated set's verdict at X is wrong: 1 - p where calibrated_set
     keeps X, p where it drops it (p = match_probability, the GPs' belief that X is in the true set).
 
@@ -123,7 +128,8 @@ def _propose(models, X, problem, q, n_candidates=N_CANDIDATES):
     return cand.iloc[picked].reset_index(drop=True)
 
 
-def propose(X, Y, problem, q, n_candidates=N_CANDIDATES):
+def propose(X: pd.DataFrame, Y: Responses, problem: CalibrationProblem, q: int,
+            n_candidates: int = N_CANDIDATES) -> pd.DataFrame:
     """q new points (DataFrame, one column per factor of problem.bounds, factor units) to run next.
 
     X: DataFrame of the factor values run so far; Y: {response: (n,) measured values} (e.g.
@@ -144,13 +150,13 @@ def _set_size(models, problem):
     return size_of(calibrated_set(models, problem))
 
 
-def size_of(out):
+def size_of(out: dict[str, Any]) -> dict[str, Any]:
     """set_size's dict of a calibrated_set result."""
     table = out["factors"].set_index("factor")
     return {**{c: table[c].to_dict() for c in ("lo", "hi", "frac")}, "acceptance": out["acceptance"]}
 
 
-def set_size(X, Y, problem):
+def set_size(X: pd.DataFrame, Y: Responses, problem: CalibrationProblem) -> dict[str, Any]:
     """Size of the calibrated set predicted by GP surrogates fitted to (X, Y) (arguments as propose).
 
     Returns {"lo": {factor: lo}, "hi": {factor: hi}, "frac": {factor: (hi - lo) / bound range},
@@ -159,7 +165,7 @@ def set_size(X, Y, problem):
     return _set_size(_models(X, Y, problem), problem)
 
 
-def set_points(X, Y, problem):
+def set_points(X: pd.DataFrame, Y: Responses, problem: CalibrationProblem) -> pd.DataFrame:
     """calibrated_set's kept sample behind set_size (same arguments, same GPs and sample): a DataFrame
     uniform over the calibrated set, columns the factors (factor units), pred_<r>, sd_<r>, z_<r>."""
     return calibrated_set(_models(X, Y, problem), problem)["accepted"]
@@ -172,7 +178,7 @@ def _move(a, b):
                    for f in a["lo"])
 
 
-def converged(history, rel_tol=0.1, patience=2):
+def converged(history: Sequence[dict[str, Any]], rel_tol: float = 0.1, patience: int = 2) -> bool:
     """Stop rule: True when each of the last `patience` rounds moved the calibrated set by less than rel_tol.
 
     history: set_size dicts, one per round, oldest first. The move of round t is
@@ -185,7 +191,7 @@ def converged(history, rel_tol=0.1, patience=2):
     return all(_move(a, b) < rel_tol for a, b in zip(history[-patience - 1:-1], history[-patience:]))
 
 
-def round_seed(seed, r):
+def round_seed(seed: int, r: int) -> int:
     """Seed (int) of everything random after round r of a run seeded `seed` (GP restarts, samples)."""
     return int(np.random.SeedSequence([seed, r]).generate_state(1)[0])
 
@@ -219,7 +225,8 @@ def _record(r, runs, new, models, problem, history):
             "set": size, "converged": converged([*history, size])}
 
 
-def run_rounds(evaluate, problem, n_init, q, budget, state=None):
+def run_rounds(evaluate: Callable[[pd.DataFrame], Responses], problem: CalibrationProblem, n_init: int, q: int,
+               budget: int, state: pd.DataFrame | None = None) -> list[dict[str, Any]]:
     """Run the sequential calibration; returns one record per round, round 0 the initial design.
 
     evaluate(points) -> {response: (n,) values} runs a DataFrame of points (factor columns of
