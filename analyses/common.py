@@ -12,9 +12,9 @@ from core.schema import ConfigError
 from core.jsonio import read_json
 from core.names import FACTORS
 from core.versions import versions
-from doe import sequential
+from core.problem import K, CalibrationProblem, bounds, targets
 from postproc import surrogates
-from postproc.analysis import factor_bounds
+from doe import sequential
 
 CALIBRATE_VS_LHS = Path("calibrate_vs_lhs") / "quick_s2"   # issue 17's comparison (reference/README.md)
 
@@ -85,21 +85,26 @@ def seed_sd(cfg):
     return read_json(comparison(cfg) / "calibrate" / "seed_sd.json")["sd"]
 
 
+def problem(cfg, sds, seed=None):
+    """The study's CalibrationProblem with seed sd `sds` {response: deg}, seeded `seed` (default doe.seed)."""
+    return CalibrationProblem(bounds(cfg), targets(cfg), dict(sds), cfg["doe"]["seed"] if seed is None else seed)
+
+
 def half_bands(targets, sds):
-    """{response: half width [deg] of the calibrated set's band}: K sqrt(lab sd^2 + seed sd^2) (doe.sequential)."""
-    return {r: sequential.K * np.hypot(targets[r][1], sds[r]) for r in targets}
+    """{response: half width [deg] of the calibrated set's band}: K sqrt(lab sd^2 + seed sd^2) (core.problem)."""
+    return {r: K * np.hypot(targets[r][1], sds[r]) for r in targets}
 
 
 def gp_models(cfg, design, seed, sds, discrepancy=False):
     """{response: GP} of both angles of a paired() design (doe.sequential.fit_models, GP seed `seed`); with
     `discrepancy`, each with its 5-fold CV model discrepancy added (postproc.surrogates.discrepancy_sd, as
     ./study analyze's chosen surrogates; ./study calibrate's have none)."""
-    bounds, responses = factor_bounds(cfg), ("bucket_aor_deg", "anchor_aor_deg")
+    p, responses = problem(cfg, sds, seed), ("bucket_aor_deg", "anchor_aor_deg")
     X, Y = design[list(FACTORS)], {r: design[r].to_numpy() for r in responses}
-    models = sequential.fit_models(X, Y, bounds, seed, sds)
+    models = sequential.fit_models(X, Y, p)
     for r, m in models.items():
         if discrepancy:
-            m.discrepancy_sd = surrogates.discrepancy_sd(*surrogates.cv_predictions("gp", X, Y[r], 5, seed, bounds,
+            m.discrepancy_sd = surrogates.discrepancy_sd(*surrogates.cv_predictions("gp", X, Y[r], 5, seed, p.bounds,
                                                                                     sds[r]), sds[r])
     return models
 

@@ -12,7 +12,7 @@ import pandas as pd
 from analyses.common import CALIBRATE_VS_LHS, angle, arguments, comparison, factors, runs, write
 from core.names import TESTS
 from postproc import calibrated_set, calibration
-from postproc.analysis import factor_bounds
+from core.problem import CalibrationProblem, bounds as factor_bounds
 
 OUT = CALIBRATE_VS_LHS / "default_run_cv.txt"
 ANGLES = ("bucket_aor_deg", "anchor_aor_deg")
@@ -44,8 +44,8 @@ def report(cfg, lhs27=False):
     lab = cfg["lab"]
     targets = {r: (lab[r], lab[r.replace("_aor_deg", "_aor_sd_deg")]) for r in ANGLES}
     for label in ("with the discrepancy", "without it"):
-        cs = calibrated_set.calibrated_set(models, targets, {r: sd[r] for r in ANGLES}, bounds,
-                                           n=cfg["analysis"]["n_random"] * 4, seed=cfg["analysis"]["seed"])
+        cs = calibrated_set.calibrated_set(models, CalibrationProblem(bounds, targets, {r: sd[r] for r in ANGLES},
+                                                                      cfg["analysis"]["seed"]), n=cfg["analysis"]["n_random"] * 4)
         lines.append(f"calibrated set {label}: {100 * cs['acceptance']:.2f} % of the box; " + "; ".join(
             f"{row.factor} [{row.lo:.3g}, {row.hi:.3g}] {row.verdict}" for row in cs["factors"].itertuples()))
         for m in models.values():

@@ -15,7 +15,7 @@ from sklearn.gaussian_process import kernels
 from analyses.common import CALIBRATE_VS_LHS, angle, comparison, factors, run, runs
 from core.names import FACTORS
 from postproc import surrogates
-from postproc.analysis import factor_bounds
+from core.problem import bounds as factor_bounds
 
 OUT = CALIBRATE_VS_LHS / "kernels_tried.txt"
 SD = {"bucket": 1.738, "anchor": 5.920}   # replicate sd [deg] of the LHS-27's centre

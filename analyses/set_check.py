@@ -9,14 +9,14 @@ import numpy as np
 import pandas as pd
 
 from analyses.common import CALIBRATE_VS_LHS, angle, comparison, half_bands, run, runs, seed_sd
-from doe import calibrate
+from core.problem import targets as lab_targets
 
 OUT = CALIBRATE_VS_LHS / "set_check" / "check.txt"
 
 
 def table(cfg):
     """(DataFrame: design, point, per response the run's angle, z and in-band flag, both; the bands)."""
-    targets, sds = calibrate.targets(cfg), seed_sd(cfg)
+    targets, sds = lab_targets(cfg), seed_sd(cfg)
     half = half_bands(targets, sds)
     top = comparison(cfg) / "set_check"
     rows = []

@@ -10,11 +10,9 @@ of its kept sample, which is uniform), rounded as the design tables round. Write
 """
 import pandas as pd
 
-from analyses.common import CALIBRATE_VS_LHS, arguments, gp_models, paired, seed_sd, write
+from analyses.common import CALIBRATE_VS_LHS, arguments, gp_models, paired, problem, seed_sd, write
 from core.names import FACTORS
-from doe import calibrate, sequential
 from doe.design import DECIMALS
-from postproc.analysis import factor_bounds
 from postproc.calibrated_set import calibrated_set
 
 OUT = CALIBRATE_VS_LHS / "set_check" / "draw.txt"
@@ -23,14 +21,14 @@ N = 4
 
 def draw(cfg):
     """(points DataFrame: design, point, factors, pred_<r>, sd_<r>; one line per design: its set's size)."""
-    seed, sds, targets = cfg["doe"]["seed"], seed_sd(cfg), calibrate.targets(cfg)
+    seed, sds = cfg["doe"]["seed"], seed_sd(cfg)
     rows, lines = [], []
     for name, (folder, pattern), discrepancy, n in (("lhs27", ("lhs27", "p*"), False, N),
                                                     ("calibrate13", ("calibrate", "r*"), False, 2 * N),
                                                     ("lhs27_cv", ("lhs27", "p*"), True, N)):
         design = paired(cfg, folder, pattern)
         models = gp_models(cfg, design, seed, sds, discrepancy)
-        kept = calibrated_set(models, targets, sds, factor_bounds(cfg), k=sequential.K, seed=seed)["accepted"]
+        kept = calibrated_set(models, problem(cfg, sds, seed))["accepted"]
         lines.append(f"{name}: {len(design)} points, set {len(kept)} of 20000 sampled")
         for i, row in kept.head(n).iterrows():
             rows.append({"design": name, "point": f"{name}_{i}", **{f: round(row[f], DECIMALS) for f in FACTORS},

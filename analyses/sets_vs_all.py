@@ -12,10 +12,10 @@ run, and the set's verdict against the measured one at those runs).
 import numpy as np
 import pandas as pd
 
-from analyses.common import CALIBRATE_VS_LHS, gp_models, half_bands, paired, run, seed_sd
+from analyses.common import CALIBRATE_VS_LHS, gp_models, half_bands, paired, problem, run, seed_sd
 from core.names import FACTORS
-from doe import calibrate, sequential
-from postproc.analysis import factor_bounds
+from core.problem import K, bounds as factor_bounds, targets as lab_targets
+from doe import sequential
 
 OUT = CALIBRATE_VS_LHS / "sets_vs_all.txt"
 
@@ -23,7 +23,7 @@ OUT = CALIBRATE_VS_LHS / "sets_vs_all.txt"
 def set_of(cfg, design, seed, sds, discrepancy=False):
     """doe.sequential's set size of `design` (gp_models)."""
     models = gp_models(cfg, design, seed, sds, discrepancy)
-    return sequential.models_set_size(models, calibrate.targets(cfg), sds, factor_bounds(cfg), seed)
+    return sequential.models_set_size(models, problem(cfg, sds, seed))
 
 
 def error(bounds, s, ref):
@@ -34,13 +34,13 @@ def error(bounds, s, ref):
 
 def holdout(cfg, a, b, sds, half):
     """One line: the surrogates of design a (GP seed doe.seed) at design b's runs (module doc)."""
-    targets = calibrate.targets(cfg)
+    targets = lab_targets(cfg)
     models = gp_models(cfg, a, cfg["doe"]["seed"], sds)
     fits = []
     for r, m in models.items():
         mu, sd = m.predict(b[list(FACTORS)], return_std=True, noise=True)
         fits.append(f"{r} RMSE {np.sqrt(np.mean((b[r] - mu) ** 2)):.2f} deg, |z| > 2 at {np.mean(abs(b[r] - mu) > 2 * sd):.2f}")
-    kept = sequential.z_max(models, b[list(FACTORS)], targets, sds) <= sequential.K
+    kept = sequential.z_max(models, b[list(FACTORS)], problem(cfg, sds)) <= K
     measured = np.all([abs(b[r] - targets[r][0]) <= half[r] for r in targets], axis=0)
     return ("; ".join(fits) + f"; its set keeps {kept.sum()} of them, {measured.sum()} match both bands as measured, "
             f"verdicts agree at {np.mean(kept == measured):.2f}, matching runs kept {int((kept & measured).sum())}")
@@ -48,7 +48,7 @@ def holdout(cfg, a, b, sds, half):
 
 def report(cfg):
     """The analysis' text (module doc)."""
-    bounds, targets, sds = factor_bounds(cfg), calibrate.targets(cfg), seed_sd(cfg)
+    bounds, targets, sds = factor_bounds(cfg), lab_targets(cfg), seed_sd(cfg)
     half = half_bands(targets, sds)
     designs = {"LHS-27": paired(cfg, "lhs27", "p*"), "calibrate-13": paired(cfg, "calibrate", "r*")}
     designs["all 40"] = pd.concat(designs.values(), ignore_index=True)

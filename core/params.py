@@ -16,7 +16,9 @@ contacts and numerics), which a run kept in the repository records.
 import hashlib
 import json
 
-from core.config import check_rig, data_path, rig_values, scale_notes
+from typing import Any, Mapping
+
+from core.config import Config, check_rig, data_path, rig_values, scale_notes
 from core.lab import bucket_reference
 from core.names import BED_SHAPE, DEFAULT_ROLLING, DEFAULT_WALL_SPIN, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
 from core.schema import FRACTION, POS, RIGS, YADE_SEED_MAX, ConfigError, Num, Str
@@ -42,7 +44,7 @@ PHYSICS_NUMERICS = ("rolling_stiffness_factor", "clump_discretization", "gravity
 MATERIAL_TABLES = ("kernel", "materials", "clumps", "numerics", "pairs")   # the material_hash
 
 
-def spec(rig):
+def spec(rig: str) -> dict[str, Any]:
     """{key: checker} of every parameter the rig accepts."""
     if rig not in RIGS:
         raise ConfigError("rig", rig, f"one of {list(RIG_NAMES)}")
@@ -50,7 +52,7 @@ def spec(rig):
             **(FILL if rig in FILL_RIGS else {})}
 
 
-def defaults(cfg, rig, profile):
+def defaults(cfg: Config, rig: str, profile: str) -> dict[str, Any]:
     """Every parameter of `rig` at its config value for `profile`."""
     d = {"shape": 2, "seed": 1, "profile": profile,
          "density_kg_m3": cfg["materials"]["corn"]["density_kg_m3"],
@@ -65,18 +67,18 @@ def defaults(cfg, rig, profile):
     return d
 
 
-def after_fill(key):
+def after_fill(key: str) -> bool:
     """Parameters a saved fill may differ in from the run that loads it: the pair properties
     (friction is applied after filling) and the fill keys themselves."""
     return key in PAIR_KEYS or key in FILL
 
 
-def fill_mismatch(made_with, params):
+def fill_mismatch(made_with: Mapping[str, Any], params: Mapping[str, Any]) -> list[tuple[str, Any, Any]]:
     """[(key, fill's value, run's value)] of the parameters that define a fill and differ."""
     return [(k, made_with.get(k), v) for k, v in params.items() if not after_fill(k) and made_with.get(k) != v]
 
 
-def parse_value(text):
+def parse_value(text: str) -> Any:
     """'3' -> 3, '0.2' -> 0.2, '[1, 2]' -> [1.0, 2.0], anything else stays a string."""
     text = text.strip()
     if text.startswith("[") and text.endswith("]"):
@@ -89,7 +91,7 @@ def parse_value(text):
     return text
 
 
-def resolve(cfg, rig, explicit):
+def resolve(cfg: Config, rig: str, explicit: Mapping[str, Any]) -> dict[str, Any]:
     """Defaults for the profile, then `explicit` on top; every value checked."""
     checkers = spec(rig)
     for k in explicit:
@@ -118,7 +120,7 @@ def resolve(cfg, rig, explicit):
     return params
 
 
-def setup(cfg, rig, params):
+def setup(cfg: Config, rig: str, params: Mapping[str, Any]) -> dict[str, Any]:
     """The physics set-up a run of `rig` with resolved `params` needs besides them: materials,
     numerics and the clump templates it uses (sphere centres and radii [mm])."""
     shapes = {str(params["shape"])} | ({str(BED_SHAPE)} if rig == "drop" else set())
@@ -134,17 +136,17 @@ def setup(cfg, rig, params):
     return out
 
 
-def short_hash(obj):
+def short_hash(obj: Any) -> str:
     """12 hex digits of the sha256 of `obj` as canonical JSON (sorted keys): the project's one digest of values."""
     return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()[:12]
 
 
-def physics_hash(params, physics):
+def physics_hash(params: Mapping[str, Any], physics: Mapping[str, Any]) -> str:
     """Hash of what changes a simulation: the resolved `params` and the `physics` set-up (values only)."""
     return short_hash({"params": params, "setup": physics})
 
 
-def material_hash(cfg):
+def material_hash(cfg: Mapping[str, Any]) -> str:
     """short_hash of the material a study simulates: its MATERIAL_TABLES without the `source` texts.
     A run kept in the repository counts for a study only with the study's material hash (core.reference)."""
     def values(x):
@@ -152,7 +154,7 @@ def material_hash(cfg):
     return short_hash({table: values(cfg[table]) for table in MATERIAL_TABLES})
 
 
-def lab_context(cfg, rig, params):
+def lab_context(cfg: Config, rig: str, params: Mapping[str, Any]) -> dict[str, Any]:
     """What a run's own measurement compares with (not physics: left out of the physics hash)."""
     lab = cfg["lab"]
     if rig == "bucket":
@@ -164,7 +166,8 @@ def lab_context(cfg, rig, params):
     return {}
 
 
-def child_input(cfg, rig, explicit, run_id, script=None):
+def child_input(cfg: Config, rig: str, explicit: Mapping[str, Any], run_id: str,
+                script: str | None = None) -> dict[str, Any]:
     """params.json content of run `run_id` of `rig` (run by yade_scripts/<script>.py, default the
     rig's own; without its token): raises ConfigError naming the bad key before anything is written."""
     params = resolve(cfg, rig, explicit)
@@ -176,13 +179,13 @@ def child_input(cfg, rig, explicit, run_id, script=None):
             "config_hash": cfg["_hash"], "physics_hash": physics_hash(params, physics)}
 
 
-def mass_flow_only(cfg):
+def mass_flow_only(cfg: Config) -> dict[str, Any]:
     """Explicit parameters of an auger run for the mass flow alone: no pile kept, and the rig's own
     pile masses (unused then), so that its physics hash does not follow a profile's pile."""
     return {"keep_pile": "no", "pile_masses_kg": cfg["rigs"]["auger"]["pile_masses_kg"]}
 
 
-def steel_from_acrylic(cfg, ca_stat, ca_roll):
+def steel_from_acrylic(cfg: Config, ca_stat: float, ca_roll: float) -> dict[str, float]:
     """cs_/cp_ friction of the auger pairs derived from a calibrated corn-acrylic set (T2 notes a, b)."""
     f = cfg["steel_from_acrylic"]
     return {"cs_stat": min(1.0, ca_stat * f["smooth_steel_static"]), "cs_roll": min(1.0, ca_roll * f["smooth_steel_rolling"]),

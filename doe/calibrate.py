@@ -21,13 +21,16 @@ batch/<test>_s<shape>_check_r<rr>.table, runs <test>_s<shape>_check_r<rr>_<i>).
 """
 from collections import Counter
 from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
 
-import numpy as np
 import pandas as pd
 
 from core import atomic, config, jsonio, layout, names, provenance
+from core.config import Config
 from core.names import FACTORS, TESTS
+from core.problem import RESPONSE, CalibrationProblem, targets
 from core.schema import ConfigError
+from core.study import Study
 from core.versions import versions
 from doe import sequential
 from doe.design import DECIMALS, run_row
@@ -35,28 +38,18 @@ from runs import runners
 from runs.launch import RunFailed
 from runs.tables import write_table
 
-RESPONSE = {test: f"{test}_aor_deg" for test in TESTS}
-SEED_SD_JSON = "seed_sd.json"
-
-
-def targets(cfg):
-    """{response: (lab mean, lab sd)} [deg] of the two angles."""
-    lab = cfg["lab"]
-    return {RESPONSE[t]: (lab[f"{t}_aor_deg"], lab[f"{t}_aor_sd_deg"]) for t in TESTS}
-
-
-def seed_sd(cfg, profile, top, root):
+def seed_sd(cfg: Config, profile: str, top: str | Path, root: str | Path) -> tuple[dict[str, float], str]:
     """({response: seed-to-seed sd [deg]}, where from) for the calibration in `root`: the one fixed
     in root/seed_sd.json at its first start; else the profile's sequential.seed_sd_deg (the rigs'
     pooled replicate sd, committed with their reference data); else the replicates of ./study
     analyze under `top` (analysis/calibration.json) when they exist, else the lab sd (a
     conservative stand-in); then fixed in seed_sd.json."""
-    fixed = Path(root) / SEED_SD_JSON
+    fixed = Path(root) / layout.SEED_SD_JSON
     if fixed.is_file():
         doc = jsonio.read_json(fixed)
         return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
     given = (config.sequential(cfg, profile) or {}).get("seed_sd_deg")
-    path = Path(top) / layout.ANALYSIS / "calibration.json"
+    path = layout.Paths(Path(top)).calibration_json
     noise = jsonio.read_json(path)["noise"] if path.is_file() else {}
     sds = {r: (noise.get(r) or {}).get("sd") for r in RESPONSE.values()}
     source = f"replicates ({path})"
@@ -69,7 +62,7 @@ def seed_sd(cfg, profile, top, root):
     return sds, source
 
 
-def lhs_runs(top, shape):
+def lhs_runs(top: str | Path, shape: int) -> tuple[pd.DataFrame, dict[str, Any]] | None:
     """(X factor DataFrame, {response: (n,) angles}) of the shape's Latin hypercube points (point
     p<k>, replicates left out) in top/runs.csv with both angles, or None without such points."""
     path = Path(top) / layout.RUNS_CSV
@@ -84,26 +77,27 @@ def lhs_runs(top, shape):
     return points.reset_index(drop=True), {RESPONSE[t]: wide[t].to_numpy() for t in TESTS}
 
 
-def versus_lhs(records, lhs, targets_, sds, bounds, seed):
-    """The rounds against the Latin hypercube's calibrated set (GP surrogates, the same seed sd):
+def versus_lhs(records: Sequence[dict[str, Any]], lhs: tuple[pd.DataFrame, Any] | None,
+               problem: CalibrationProblem) -> dict[str, Any] | None:
+    """The rounds against the Latin hypercube's calibrated set (GP surrogates, the same problem):
     {"lhs_points", "lhs_set" (sequential.set_size), "points_to_lhs_tightness": fewest points from
     which on every round's set is not empty and keeps no more of the box than the LHS's
     (acceptance, the set's volume), None if the last round's does not}; None without LHS points."""
     if lhs is None:
         return None
     X, Y = lhs
-    lhs_set = sequential.set_size(X, Y, targets_, sds, bounds, seed)
+    lhs_set = sequential.set_size(X, Y, problem)
     ok = [(r["points"], 0 < r["set"]["acceptance"] <= lhs_set["acceptance"]) for r in records]
     reached = [n for i, (n, _) in enumerate(ok) if all(good for _, good in ok[i:])]
     return {"lhs_points": len(X), "lhs_set": lhs_set, "points_to_lhs_tightness": min(reached, default=None)}
 
 
-def run_name(test, shape, tag, i):
+def run_name(test: str, shape: int, tag: str, i: int) -> str:
     """Run i of a calibration table: <test>_s<shape>_<tag>_<ii>, tag r<rr> (round rr) or check_r<rr>."""
     return f"{test}_s{shape}_{tag}_{i:02d}"
 
 
-def check_tag(last_round):
+def check_tag(last_round: int) -> str:
     """Tag of the set check's runs after round `last_round` (check_r<rr>: a longer calibration's check is new)."""
     return f"check_r{last_round:02d}"
 
@@ -123,7 +117,7 @@ class Rounds:
         self.round += 1
         return out
 
-    def check(self, points):
+    def check(self, points: pd.DataFrame) -> dict[str, list[float]]:
         """The set check's runs, named after the last round (check_r<rr>) so that a longer calibration's
         check is new; point i at seed doe.seed + 1 + i, a seed of no design run (a seed effect shared by
         the rounds' runs does not carry into the check)."""
@@ -154,33 +148,33 @@ class Rounds:
         return out
 
 
-def set_check(records, targets_, sds, bounds, seed, m, evaluate):
+def set_check(records: Sequence[dict[str, Any]], problem: CalibrationProblem, m: int,
+              evaluate: Callable[[pd.DataFrame], Mapping[str, Any]]) -> dict[str, Any]:
     """The last round's calibrated set checked on the rigs: its first m sampled points (uniform over
     the set: sequential.set_points with the last round's seed) run by evaluate(points) -> {response:
-    (m,) angles [deg]}. A point matches when every measured angle lies within lab +- K sqrt(lab sd^2
-    + seed sd^2), the band the set is defined by (a run's own seed noise included). Returns
+    (m,) angles [deg]}. A point matches when problem.matches its measured angles: within lab +- k
+    sqrt(lab sd^2 + seed sd^2), the band the set is defined by (a run's own seed noise included). Returns
     {"checked": points run, "matched": how many match, "points": [{factor: value, response: measured,
     "pred_<response>": the set's GP mean, "match": bool}]}; an empty set runs nothing."""
-    runs = pd.concat([r["new"] for r in records], ignore_index=True)
-    points = sequential.set_points(runs[list(bounds)], {r: runs[r].to_numpy() for r in targets_}, targets_, sds,
-                                   bounds, sequential.round_seed(seed, records[-1]["round"])).head(m)
+    runs, factors, responses = pd.concat([r["new"] for r in records], ignore_index=True), problem.factors, problem.responses
+    last = problem.reseeded(sequential.round_seed(problem.seed, records[-1]["round"]))
+    points = sequential.set_points(runs[factors], {r: runs[r].to_numpy() for r in responses}, last).head(m)
     if points.empty:
         return {"checked": 0, "matched": 0, "points": []}
-    points = points.assign(**{f: points[f].round(DECIMALS) for f in bounds}).reset_index(drop=True)
-    measured = evaluate(points[list(bounds)])
-    match = np.all([np.abs(np.asarray(measured[r], dtype=float) - lab) <= sequential.K * np.hypot(lab_sd, sds[r])
-                    for r, (lab, lab_sd) in targets_.items()], axis=0)
-    rows = [{**{f: float(points[f][i]) for f in bounds}, **{r: float(measured[r][i]) for r in targets_},
-             **{f"pred_{r}": float(points[f"pred_{r}"][i]) for r in targets_}, "match": bool(match[i])}
+    points = points.assign(**{f: points[f].round(DECIMALS) for f in factors}).reset_index(drop=True)
+    measured = evaluate(points[factors])
+    match = problem.matches(measured)
+    rows = [{**{f: float(points[f][i]) for f in factors}, **{r: float(measured[r][i]) for r in responses},
+             **{f"pred_{r}": float(points[f"pred_{r}"][i]) for r in responses}, "match": bool(match[i])}
             for i in range(len(points))]
     return {"checked": len(rows), "matched": int(match.sum()), "points": rows}
 
 
-def check_tables(root, jobs):
+def check_tables(root: str | Path, jobs: Sequence[Any]) -> None:
     """Every table the calibration in `root` ran (rounds.csv: both rigs per round; calibrate.json: the
     set check's) is among the tables of `jobs` with its number of runs: ConfigError naming the first
     missing or short one (./study collect counts no calibration that lost runs)."""
-    cal, path = Path(root) / "calibrate.json", Path(root) / "rounds.csv"
+    cal, path = Path(root) / layout.CALIBRATE_JSON, Path(root) / layout.ROUNDS_CSV
     if not cal.is_file() or not path.is_file():
         raise ConfigError(str(path if cal.is_file() else cal), "missing", "the files of a finished ./study calibrate: "
                           "run ./study calibrate first")
@@ -196,7 +190,7 @@ def check_tables(root, jobs):
                               f"{n} runs, those of rounds.csv and calibrate.json: run ./study calibrate")
 
 
-def rounds_table(records):
+def rounds_table(records: Sequence[dict[str, Any]]) -> pd.DataFrame:
     """rounds.csv: round, points so far, best match, calibrated-set interval per factor, converged."""
     return pd.DataFrame([{"round": r["round"], "points": r["points"], "best_match": r["best_match"],
                           "best_z": r["best_z"], **{f"{f}_lo": r["set"]["lo"][f] for f in FACTORS},
@@ -205,22 +199,26 @@ def rounds_table(records):
                           "acceptance": r["set"]["acceptance"], "converged": r["converged"]} for r in records])
 
 
-def calibrate(cfg, profile, shape, budget, q, n_init, root, evaluate, sds, lhs=None, check=0, check_evaluate=None):
-    """Run the rounds, then the set check of `check` points (set_check, run by check_evaluate), write
-    rounds.csv and calibrate.json under `root` (versus_lhs with lhs = lhs_runs(...)); returns
-    (records, versus_lhs, set_check or None)."""
-    bounds = {f: tuple(cfg["doe"]["bounds"][f]) for f in FACTORS}
-    records = sequential.run_rounds(evaluate, bounds, targets(cfg), sds, n_init, q, budget, cfg["doe"]["seed"])
-    versus = versus_lhs(records, lhs, targets(cfg), sds, bounds, cfg["doe"]["seed"])
-    checked = set_check(records, targets(cfg), sds, bounds, cfg["doe"]["seed"], check, check_evaluate) if check else None
-    atomic.write_csv(Path(root) / "rounds.csv", rounds_table(records))
+def calibrate(study: Study, problem: CalibrationProblem, shape: int,
+              evaluate: Callable[[pd.DataFrame], Mapping[str, Any]], *, n_init: int, q: int, budget: int, lhs: tuple[pd.DataFrame, Any] | None = None, check: int = 0,
+              check_evaluate: Callable[[pd.DataFrame], Mapping[str, Any]] | None = None
+              ) -> tuple[list[dict[str, Any]], dict[str, Any] | None, dict[str, Any] | None]:
+    """Run the rounds of `problem` (evaluate(points), n_init initial points, then batches of q up to
+    `budget` points: sequential.run_rounds), then the set check of `check` points (set_check, run by
+    check_evaluate); write rounds.csv and calibrate.json in study.paths.calibrate (versus_lhs with lhs =
+    lhs_runs(...)); returns (records, versus_lhs, set_check or None)."""
+    records = sequential.run_rounds(evaluate, problem, n_init, q, budget)
+    versus = versus_lhs(records, lhs, problem)
+    checked = set_check(records, problem, check, check_evaluate) if check else None
+    paths = study.paths
+    atomic.write_csv(paths.rounds_csv, rounds_table(records))
     last = records[-1]
-    made_from = provenance.record(Path(root).parent, [f"{layout.CALIBRATE}/rounds.csv",
-                                                      *([layout.RUNS_CSV] if versus else [])])
-    jsonio.write_json(Path(root) / "calibrate.json", jsonio.nan_to_null(
-        {"profile": profile, "config_hash": cfg["_hash"], "versions": versions(), "made_from": made_from,
-         "shape": shape, "budget": budget,
-         "batch": q, "n_init": n_init, "seed_sd": sds,
+    made_from = provenance.record(paths.root, [paths.rounds_csv.relative_to(paths.root),
+                                               *([layout.RUNS_CSV] if versus else [])])
+    jsonio.write_json(paths.calibrate_json, jsonio.nan_to_null(
+        {"profile": study.profile, "config_hash": study.config["_hash"], "versions": versions(),
+         "made_from": made_from, "shape": shape, "budget": budget,
+         "batch": q, "n_init": n_init, "seed_sd": problem.seed_sd,
          "round": last["round"], "runs": last["points"] * len(TESTS), "points": last["points"],
          "converged": last["converged"],
          "best": last["best"], "set": last["set"], "versus_lhs": versus, "set_check": checked}))

@@ -9,6 +9,7 @@ import pandas as pd
 from core import config, jsonio, reference
 from core.params import material_hash
 from core.names import FACTORS
+from core.problem import CalibrationProblem
 from doe import calibrate_mf
 from postproc import report_paper_scale
 from test_multifidelity import TABLE2, two_fidelity
@@ -28,7 +29,8 @@ def test_paper_scale_reads_the_committed_campaign(tmp_path):
     cfg = config.load()
     records = two_fidelity(2)
     low = pd.DataFrame({"cpu_s": [360.0] * 10})
-    doc = calibrate_mf.summary(cfg, "paper", "quick", 2, records, SEED_SD, SEED_SD, high_table(), low, 14, 25.0)
+    doc = calibrate_mf.summary(cfg, "paper", "quick", 2, records, CalibrationProblem.of(cfg, SEED_SD), SEED_SD,
+                               high_table(), low, 14, 25.0)
     cfg["study"]["reference_dir"] = str(tmp_path)
     path = report_paper_scale.campaign_file(cfg)
     path.parent.mkdir(parents=True)
