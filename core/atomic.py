@@ -12,7 +12,7 @@ from typing import Any
 _AT_FDCWD, _RENAME_EXCHANGE = -100, 2          # linux/fcntl.h, linux/fs.h
 
 
-def write_text(path: Path, text: str) -> Path:
+def write_text(path: str | Path, text: str) -> Path:
     """Write `text` to `path` via a file of this process beside it and a rename: a reader sees the
     old file or the new one, never a part (a crash leaves at most the .tmp-<pid> file)."""
     path = Path(path)
@@ -25,7 +25,7 @@ def write_text(path: Path, text: str) -> Path:
     return path
 
 
-def write_csv(path: Path, frame: Any) -> Path:
+def write_csv(path: str | Path, frame: Any) -> Path:
     """DataFrame `frame` to the CSV file `path` (no index), atomically as write_text."""
     return write_text(path, frame.to_csv(index=False))
 

@@ -126,7 +126,7 @@ def setup(cfg: Config, rig: str, params: Mapping[str, Any]) -> dict[str, Any]:
     for key, default in (("rolling_model", DEFAULT_ROLLING), ("wall_spin", DEFAULT_WALL_SPIN)):
         if cfg["numerics"][key] != default:
             numerics[key] = cfg["numerics"][key]
-    out = {"materials": {n: {k: m[k] for k in PHYSICS_MATERIAL} for n, m in cfg["materials"].items()},
+    out: dict[str, Any] = {"materials": {n: {k: m[k] for k in PHYSICS_MATERIAL} for n, m in cfg["materials"].items()},
            "numerics": numerics,
            "clumps_mm": {s: cfg["clumps"][s]["spheres_mm"] for s in sorted(shapes)}}
     if params.get("screw_stl"):

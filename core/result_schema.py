@@ -62,7 +62,7 @@ def _inside(kind_of):
     return parts
 
 
-ANY = Kind("a finite number", lambda v: not isinstance(v, float) or math.isfinite(v),
+ANY: Kind = Kind("a finite number", lambda v: not isinstance(v, float) or math.isfinite(v),
            lambda v, where: _inside(lambda k: ANY)(v, where) if isinstance(v, (dict, list)) else ())
 NUM = Kind("a finite number", _number)
 INT = Kind("an integer", lambda v: isinstance(v, int) and not isinstance(v, bool))
@@ -166,7 +166,8 @@ def _some_side(r):
 
 
 RULES = {"bucket": _discharged, "anchor": _some_side}       # (key, why) of a result that breaks the rule, else None
-SCHEMAS = {name: RECORD({**keys, **RUN}) for name, keys in {**_RIGS, "any": {}}.items()}   # any: what finish() adds
+FINISHED: dict[str, Any] = {}                               # schema "any": what finish() adds, RUN alone
+SCHEMAS = {name: RECORD({**keys, **RUN}) for name, keys in {**_RIGS, "any": FINISHED}.items()}
 
 
 def check(rig: str, result: dict[str, Any], path: str | Path) -> dict[str, Any]:

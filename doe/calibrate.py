@@ -38,7 +38,7 @@ from runs import runners
 from runs.launch import RunFailed
 from runs.tables import write_table
 
-def seed_sd(cfg: Config, profile: str, top: str | Path, root: str | Path) -> tuple[dict[str, float], str]:
+def seed_sd(cfg: Config, profile: str, top: str | Path, root: str | Path) -> tuple[dict[str, Any], str]:
     """({response: seed-to-seed sd [deg]}, where from) for the calibration in `root`: the one fixed
     in root/seed_sd.json at its first start; else the profile's sequential.seed_sd_deg (the rigs'
     pooled replicate sd, committed with their reference data); else the replicates of ./study
@@ -48,13 +48,14 @@ def seed_sd(cfg: Config, profile: str, top: str | Path, root: str | Path) -> tup
     if fixed.is_file():
         doc = jsonio.read_json(fixed)
         return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
-    given = (config.sequential(cfg, profile) or {}).get("seed_sd_deg")
+    seq = config.sequential(cfg, profile) or {}
+    given = seq.get("seed_sd_deg")
     path = layout.Paths(Path(top)).calibration_json
     noise = jsonio.read_json(path)["noise"] if path.is_file() else {}
     sds = {r: (noise.get(r) or {}).get("sd") for r in RESPONSE.values()}
     source = f"replicates ({path})"
     if given:
-        sds, source = dict(given), config.sequential(cfg, profile).get("seed_sd_source", "the profile's seed_sd_deg")
+        sds, source = dict(given), seq.get("seed_sd_source", "the profile's seed_sd_deg")
     elif any(sd is None for sd in sds.values()):
         sds, source = {r: t[1] for r, t in targets(cfg).items()}, "lab sd (no replicates analysed yet)"
     Path(root).mkdir(parents=True, exist_ok=True)
@@ -156,7 +157,8 @@ def set_check(records: Sequence[dict[str, Any]], problem: CalibrationProblem, m:
     sqrt(lab sd^2 + seed sd^2), the band the set is defined by (a run's own seed noise included). Returns
     {"checked": points run, "matched": how many match, "points": [{factor: value, response: measured,
     "pred_<response>": the set's GP mean, "match": bool}]}; an empty set runs nothing."""
-    runs, factors, responses = pd.concat([r["new"] for r in records], ignore_index=True), problem.factors, problem.responses
+    runs = pd.concat([r["new"] for r in records], ignore_index=True)
+    factors, responses = problem.factors, problem.responses
     last = problem.reseeded(sequential.round_seed(problem.seed, records[-1]["round"]))
     points = sequential.set_points(runs[factors], {r: runs[r].to_numpy() for r in responses}, last).head(m)
     if points.empty:
@@ -164,9 +166,10 @@ def set_check(records: Sequence[dict[str, Any]], problem: CalibrationProblem, m:
     points = points.assign(**{f: points[f].round(DECIMALS) for f in factors}).reset_index(drop=True)
     measured = evaluate(points[factors])
     match = problem.matches(measured)
-    rows = [{**{f: float(points[f][i]) for f in factors}, **{r: float(measured[r][i]) for r in responses},
-             **{f"pred_{r}": float(points[f"pred_{r}"][i]) for r in responses}, "match": bool(match[i])}
-            for i in range(len(points))]
+    rows: list[dict[str, Any]] = [
+        {**{f: float(points[f][i]) for f in factors}, **{r: float(measured[r][i]) for r in responses},
+         **{f"pred_{r}": float(points[f"pred_{r}"][i]) for r in responses}, "match": bool(match[i])}
+        for i in range(len(points))]
     return {"checked": len(rows), "matched": int(match.sum()), "points": rows}
 
 
@@ -178,11 +181,11 @@ def check_tables(root: str | Path, jobs: Sequence[Any]) -> None:
     if not cal.is_file() or not path.is_file():
         raise ConfigError(str(path if cal.is_file() else cal), "missing", "the files of a finished ./study calibrate: "
                           "run ./study calibrate first")
-    cal, rounds = jsonio.read_json(cal), pd.read_csv(path)
+    doc, rounds = jsonio.read_json(cal), pd.read_csv(path)
     new = rounds["points"].diff().fillna(rounds["points"]).astype(int)
-    want = {f"{test}_s{cal['shape']}_r{r:02d}.table": n for r, n in zip(rounds["round"], new) for test in TESTS}
-    checked = (cal.get("set_check") or {}).get("checked")
-    want.update({f"{test}_s{cal['shape']}_{check_tag(int(rounds['round'].iloc[-1]))}.table": checked for test in TESTS if checked})
+    want = {f"{test}_s{doc['shape']}_r{r:02d}.table": n for r, n in zip(rounds["round"], new) for test in TESTS}
+    checked = (doc.get("set_check") or {}).get("checked")
+    want.update({f"{test}_s{doc['shape']}_{check_tag(int(rounds['round'].iloc[-1]))}.table": checked for test in TESTS if checked})
     have = Counter(j.table.name for j in jobs)
     for name, n in want.items():
         if have[name] != n:
@@ -209,7 +212,8 @@ def calibrate(study: Study, problem: CalibrationProblem, shape: int,
     lhs_runs(...)); returns (records, versus_lhs, set_check or None)."""
     records = sequential.run_rounds(evaluate, problem, n_init, q, budget)
     versus = versus_lhs(records, lhs, problem)
-    checked = set_check(records, problem, check, check_evaluate) if check else None
+    assert not check or check_evaluate, "a set check (check > 0) runs its points by check_evaluate"
+    checked = set_check(records, problem, check, check_evaluate) if check and check_evaluate else None
     paths = study.paths
     atomic.write_csv(paths.rounds_csv, rounds_table(records))
     last = records[-1]

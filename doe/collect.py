@@ -98,7 +98,7 @@ def fallbacks(runs):
     return list(runs.loc[runs.aor_sides_measured.notna() & (runs.aor_sides_measured < N_SIDES), "run_id"])
 
 
-def write(root: str | Path, runs: pd.DataFrame, costs: pd.DataFrame) -> None:
+def write(root: Path, runs: pd.DataFrame, costs: pd.DataFrame) -> None:
     """runs.csv and cost.csv under `root`, each complete or not replaced (core.atomic); layout.COST_RECORD
     first, so a crash between the files leaves a record that does not match (./study report refuses)."""
     text = runs.to_csv(index=False)

@@ -140,7 +140,7 @@ def run_rounds(evaluate: Callable[[pd.DataFrame, int], Mapping[str, Any]], low: 
     responses, factors = problem.responses, problem.factors
     lows = low_models(low, replace(problem, seed_sd=seed_sd_low))
     runs = new = high[factors + [r for r in responses]].assign(**{ROUND: 0}).reset_index(drop=True)
-    records = []
+    records: list[dict[str, Any]] = []
     while True:
         r, p = len(records), problem.reseeded(sequential.round_seed(problem.seed, len(records)))
         models, cv = high_models(lows, runs, p)

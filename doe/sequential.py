@@ -246,7 +246,7 @@ def run_rounds(evaluate: Callable[[pd.DataFrame], Responses], problem: Calibrati
     (seed, round), so a resumed run gives the records of an uninterrupted one."""
     done, responses, factors = _state_rounds(state), problem.responses, problem.factors
     runs = new = _round(0, done, evaluate, lambda: sample(problem.bounds, n_init, problem.seed)[factors], responses)
-    records = []
+    records: list[dict[str, Any]] = []
     while True:
         r, p = len(records), problem.reseeded(round_seed(problem.seed, len(records)))
         models = _models(runs[factors], {name: runs[name] for name in responses}, p)

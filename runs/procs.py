@@ -25,6 +25,7 @@ import threading
 import time
 from functools import partial
 from pathlib import Path
+from typing import Any
 
 from core import layout
 from runs.proctable import boot_id as _boot, live_groups as _live_groups, processes as _processes, stat as _stat
@@ -38,8 +39,8 @@ PR_SET_PDEATHSIG = 1
 _prctl = ctypes.CDLL(None, use_errno=True).prctl     # looked up here: the forked child only calls it
 _prctl.argtypes = [ctypes.c_int] + [ctypes.c_ulong] * 4
 _lock = threading.RLock()     # guards _ours and the registry file of this process
-_ours = {}                    # pid -> (Popen, results folder or None): started here, not yet waited for
-_previous = {}                # signal -> handler replaced by install_signal_handlers
+_ours: dict[int, tuple[Any, Any]] = {}   # pid -> (Popen, results folder or None): started here, not yet waited for
+_previous: dict[int, Any] = {}   # signal -> handler replaced by install_signal_handlers
 _stopping = threading.Event() # set by a stop signal: no new child starts (a pool thread would start the next run)
 os.register_at_fork(after_in_child=_ours.clear)     # a forked copy of the runner owns no children
 

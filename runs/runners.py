@@ -43,7 +43,7 @@ class Job:
     line: int
     row: dict
     root: Path
-    _doc: dict = field(default=None, repr=False, compare=False)
+    _doc: dict | None = field(default=None, repr=False, compare=False)
 
     @property
     def name(self):

@@ -38,8 +38,8 @@ class Limits:
     first heartbeat max(stall_s, startup_s) (YADE's start-up takes tens of seconds on a loaded
     machine); None: no limit (stall_s None for a child that writes no heartbeat: LIGGGHTS, the
     bare-YADE bench)."""
-    run_s: float = None
-    stall_s: float = None
+    run_s: float | None = None
+    stall_s: float | None = None
     startup_s: float = STARTUP_S
 
     @classmethod
