@@ -25,12 +25,12 @@ def cmd_check_config(study, args):
             print(f"  {rig} scaled: " + ", ".join(f"{k} {a} -> {b}" for k, (a, b) in notes.items()))
     return 0
 
+
 def cmd_design(study, args):
-    cfg = study.config
+    cfg, paths = study.config, study.paths
+    root = paths.root
     from doe import cost, design
     from doe.density import profile_density
-    paths = study.paths
-    root = paths.root
     for shape in cfg["profiles"][args.profile]["shapes"]:     # bad input first: the lock below makes the folder
         profile_density(cfg, args.profile, shape, root)
     with owned(root, "./study design"):
@@ -71,12 +71,12 @@ def cmd_design(study, args):
     print(f"  -> {paths.cost_estimate}")
     return 0
 
+
 def cmd_run(study, args):
-    cfg = study.config
+    cfg, paths = study.config, study.paths
+    root = paths.root
     from doe import design
     from runs import runners
-    paths = study.paths
-    root = paths.root
     jobs = load_jobs(root)
     design.check_study(cfg, args.profile, root, jobs)
     runner = make_runner(cfg, args)
@@ -91,11 +91,11 @@ def cmd_run(study, args):
     print("[run] all runs done")
     return 0
 
+
 def cmd_collect(study, args):
-    cfg = study.config
-    from doe import collect
-    paths = study.paths
+    cfg, paths = study.config, study.paths
     root = paths.root
+    from doe import collect
     jobs = load_jobs(study.tables_dir)
     collect.check_study(study, jobs)
     runs, missing = collect.collect(cfg, jobs, root)
@@ -114,11 +114,11 @@ def cmd_collect(study, args):
     print(costs.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     return 0
 
+
 def cmd_analyze(study, args):
-    cfg = study.config
-    from postproc import analysis
-    paths = study.paths
+    cfg, paths = study.config, study.paths
     root = paths.root
+    from postproc import analysis
     need(paths.runs_csv, args.profile, "collect")
     summary, shapes, models = analysis.analyze(cfg, root)
     print(shapes[["shape", "bucket_p20", "anchor_p20", "cpu_h_per_sim", "score", "best"]].to_string(index=False))
@@ -132,6 +132,7 @@ def cmd_analyze(study, args):
     how = summary["method"] if d is None else f"desirability {d:.3f}"
     print(f"optimum ({how}): {opt} -> {paths.analysis}")
     return 0
+
 
 def validation_point(study):
     """(shape, point {factor: value}, rule, calibrated set {lo, hi} or None, verification folders or None)
@@ -150,12 +151,12 @@ def validation_point(study):
     opt = read_json(paths.optimum_json)
     return opt["best_shape"], opt["optimum"], f"the desirability optimum of ./study analyze ({opt['method']})", None, None
 
+
 def cmd_validate(study, args):
-    cfg = study.config
+    cfg, paths = study.config, study.paths
+    root = paths.root
     from doe import study_progress, validate
     from postproc import validation
-    paths = study.paths
-    root = paths.root
     shape, point, rule, cal_set, verify = validation_point(study)
     specs = validate.run_specs(cfg, args.profile, point, shape, cfg["doe"]["seed"], root, verify=verify is None)
     jobs, log = args.jobs or os.cpu_count() or 1, (lambda m: print(m, flush=True))
@@ -182,12 +183,12 @@ def cmd_validate(study, args):
               f"pile AOR {a['pile_aor_deg']}")
     return 0
 
+
 def cmd_report(study, args):
-    cfg = study.config
+    cfg, paths = study.config, study.paths
+    root = paths.root
     from doe.freshness import check_report_inputs
     from postproc.report import build_report
-    paths = study.paths
-    root = paths.root
     need(paths.runs_csv, args.profile, "collect")
     check_report_inputs(cfg, args.profile, root)
     print(f"report: {build_report(cfg, root)}")
