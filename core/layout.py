@@ -78,7 +78,7 @@ class Paths:
     cost_estimate = _at(COST_ESTIMATE)
     density_json = _at(DENSITY, DENSITY_JSON)
     bench = property(lambda self: self.root.parent / BENCH)     # results/bench: ./study bench's folder
-    bench_json = property(lambda self: self.root.parent / BENCH / BENCH_JSON)
+    bench_json = property(lambda self: self.bench / BENCH_JSON)
     analysis = _at(ANALYSIS)
     mse_csv = _at(ANALYSIS, MSE_CSV)
     shapes_csv = _at(ANALYSIS, SHAPES_CSV)
