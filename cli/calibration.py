@@ -5,7 +5,7 @@ from core import config
 from core.problem import CalibrationProblem
 from core.schema import ConfigError
 from cli import multifidelity
-from cli.common import backend_options, check_shape_and_seeds, make_runner, owned
+from cli.common import backend_options, check_shape_and_seeds, keeper, make_runner, owned
 
 CALIBRATE_DEFAULTS = {"shape": 2, "init": 8, "check": 0}    # without a profile's [sequential] table
 
@@ -36,7 +36,8 @@ def cmd_calibrate(study, args):
     workers = args.jobs or os.cpu_count() or 1
     rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, make_runner(cfg, args), density,
                               log=lambda m: print(m, flush=True),
-                              progress=lambda: study_progress.line(cfg, args.profile, top, workers))
+                              progress=lambda: study_progress.line(cfg, args.profile, top, workers),
+                              keep=keeper(study, args.shape))
     with owned(root, "./study calibrate"):
         sds, source = calibrate.seed_sd(cfg, args.profile, top, root)
         print(f"[calibrate] {args.shape}-sphere, {args.init} initial points, batches of {q}, budget {args.budget} "

@@ -1,6 +1,8 @@
 """What the command modules share: the option helpers, the checks of their inputs, the results
 folder's lock and the runner of --backend."""
 import contextlib
+import shlex
+import sys
 from pathlib import Path
 
 from core.schema import ConfigError
@@ -33,6 +35,19 @@ def sets_option(s):
 
 def rpm_option(s):
     s.add_argument("--rpm", type=float, action="append", help="speed [rpm] (repeatable; default: the validation's)")
+
+
+def command_line():
+    """The ./study command line this process runs (for a kept run's command.txt)."""
+    return "./study " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "./study"
+
+
+def keeper(study, shape):
+    """The doe.keeper.Keeper of the profile's kept runs (layout.kept_dir), or None when it keeps none."""
+    from core import layout
+    from doe.keeper import Keeper
+    kept = layout.kept_dir(study.config, study.profile, shape)
+    return Keeper(study.config, kept, command_line(), study.paths.wall_log, lambda m: print(m, flush=True)) if kept else None
 
 
 def parse_sets(items):

@@ -1,7 +1,5 @@
 """`./study calibrate --low-fidelity LOW`: the two-fidelity calibration (doe.calibrate_mf); without
 --low-fidelity, ./study calibrate is the single-fidelity one (cli.calibration.cmd_calibrate)."""
-import shlex
-import sys
 from pathlib import Path
 
 from core import jsonio, layout, reference
@@ -25,7 +23,7 @@ def add_options(s):
 
 
 def cmd_calibrate(study, args):
-    from cli.common import check_shape_and_seeds, make_runner, owned
+    from cli.common import check_shape_and_seeds, command_line, make_runner, owned
     from doe import calibrate, calibrate_mf, committed, cost, multifidelity
     from doe.density import profile_density
     cfg, paths = study.config, study.paths
@@ -42,8 +40,7 @@ def cmd_calibrate(study, args):
     low_top = paths.sibling(args.low_fidelity).root
     low, low_table = calibrate_mf.low_data(cfg, args.low_fidelity, args.shape, low_top)
     density = profile_density(cfg, args.profile, args.shape, top)
-    command = "./study " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "./study calibrate"
-    rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command,
+    rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command_line(),
                                  density, log=lambda m: print(m, flush=True))
     round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(cfg, args.shape, campaign),
                                                    args.profile, args.shape))

@@ -5,7 +5,7 @@ import sys
 
 from core import config, layout, names
 from core.jsonio import read_json, write_json
-from cli.common import backend_options, jobs_option, load_jobs, make_runner, need, owned
+from cli.common import backend_options, jobs_option, keeper, load_jobs, make_runner, need, owned
 
 CHAINS = {"lhs": ("design", "run", "collect", "analyze", "validate", "report"),
           "sequential": ("calibrate", "collect", "analyze", "validate", "report")}   # ./run_all.sh's steps
@@ -163,7 +163,7 @@ def cmd_validate(study, args):
     log(f"[validate] {shape}-sphere at " + ", ".join(f"{k} {v:.4g}" for k, v in point.items()) + f": {rule}")
     log(study_progress.line(cfg, args.profile, root, jobs))
     with owned(root, "./study validate"):
-        codes = validate.run_all(cfg, root, specs, jobs, log)
+        codes = validate.run_all(cfg, root, specs, jobs, log, keep=keeper(study, shape))
     failed = [n for n, c in codes.items() if c != 0]
     if failed:
         print(f"[validate] FAILED: {', '.join(failed)} (logs in {paths.validation})", file=sys.stderr)

@@ -114,11 +114,14 @@ def check_sequential(cfg: Config, name: str, prof: dict[str, Any]) -> None:
         raise ConfigError(f"{key}.shape", seq["shape"], f"one of the clump templates {sorted(int(k) for k in cfg['clumps'])}")
     if seq["budget"] < seq["init"]:
         raise ConfigError(f"{key}.budget", seq["budget"], f"an integer >= {key}.init ({seq['init']})")
+    keep = seq.get("keep_runs")
+    if keep is not None and (not keep.strip() or ".." in Path(keep).parts):
+        raise ConfigError(f"{key}.keep_runs", keep, "a folder relative to study.reference_dir (without '..'), or absolute")
 
 
 def sequential(cfg: Config, profile: str) -> dict[str, Any] | None:
     """The profile's sequential calibration settings {shape, init, budget, check[, seed_sd_deg,
-    seed_sd_source]}, or None for a profile without them."""
+    seed_sd_source, keep_runs]}, or None for a profile without them."""
     return cfg["profiles"][profile].get("sequential")
 
 

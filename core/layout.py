@@ -52,6 +52,14 @@ def reference_dir(cfg: Mapping[str, Any]) -> Path:
     return ROOT / cfg["study"]["reference_dir"]
 
 
+def kept_dir(cfg: Mapping[str, Any], profile: str, shape: int) -> Path | None:
+    """The folder a profile's sequential chain (calibrate, validate) keeps its runs of kernel `shape` in as
+    they finish (doe.keeper): reference/<sequential.keep_runs>/<profile>_s<shape>; None for a profile
+    that keeps none."""
+    keep = (cfg["profiles"][profile].get("sequential") or {}).get("keep_runs")
+    return reference_dir(cfg) / keep / f"{profile}_s{shape}" if keep else None
+
+
 def _at(*parts: str) -> property:
     """The property naming root/<parts> of a Paths."""
     return property(lambda self: self.root.joinpath(*parts))

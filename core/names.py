@@ -29,6 +29,7 @@ LOG = "log.txt"
 MARKER = ".study-run"         # marks a folder as a run folder of this project (safe to overwrite)
 PROFILE_CSV = "profile.csv"   # bucket height profile
 SNAPSHOT = "particles.vtk"    # the bucket and anchor rigs' final particles (yade_scripts/bed.snapshot)
+PARTICLES_NPZ = "particles.npz"   # a kept run's compact copy of particles.vtk (doe.committed)
 FILL_NPZ = "fill.npz"         # a save_fill run's settled bed
 STREAM_NPZ = "stream.npz"     # an auger run's recorded outlet stream (keep_pile = "stream")
 CHECKPOINT_NPZ = "checkpoint.npz"   # a pile run's latest checkpoint (it resumes from it)

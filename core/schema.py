@@ -183,8 +183,9 @@ DOE_SEED = Num(0, YADE_SEED_MAX - REPLICATES.hi, integer=True)   # the replicate
 CALIBRATIONS = ("sequential", "lhs")     # the chain ./run_all.sh runs for a profile (cli.chain)
 SEQUENTIAL = Table({"shape": SHAPE, "init": Num(2, 1000, integer=True), "budget": Num(2, 10000, integer=True),
                     "check": Num(0, 1000, integer=True),
-                    "seed_sd_deg": Table({"bucket_aor_deg": POS, "anchor_aor_deg": POS}), "seed_sd_source": SRC},
-                   optional=("seed_sd_deg", "seed_sd_source"))
+                    "seed_sd_deg": Table({"bucket_aor_deg": POS, "anchor_aor_deg": POS}), "seed_sd_source": SRC,
+                    "keep_runs": Str()},
+                   optional=("seed_sd_deg", "seed_sd_source", "keep_runs"))
 PROFILE = Table({"description": SRC, "shapes": Vec(Num(1, None, integer=True)),
                  "doe_points": Num(2, 1000, integer=True), "particle_density": Str(("table3", "adjusted")),
                  "calibration": Str(CALIBRATIONS), "sequential": SEQUENTIAL,

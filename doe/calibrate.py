@@ -19,6 +19,7 @@ same seed sd and GP surrogates) with the points the rounds needed to be as tight
 and with --check M the set check (set_check: M points of the final set run on both rigs, tables
 batch/<test>_s<shape>_check_r<rr>.table, runs <test>_s<shape>_check_r<rr>_<i>).
 """
+import contextlib
 from collections import Counter
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
@@ -32,7 +33,7 @@ from core.problem import RESPONSE, CalibrationProblem, targets
 from core.schema import ConfigError
 from core.study import Study
 from core.versions import versions
-from doe import sequential
+from doe import keeper, sequential
 from doe.design import DECIMALS, run_row
 from runs import runners
 from runs.launch import RunFailed
@@ -107,11 +108,12 @@ class Rounds:
     """evaluate(points) for doe.sequential.run_rounds: each call is the next round, run on both rigs;
     check(points) runs the set check (set_check) after the last round."""
 
-    def __init__(self, cfg, profile, shape, root, runner, density=None, log=print, progress=None):
-        """progress(): a line on the whole study's progress, logged after each round (None: none)."""
+    def __init__(self, cfg, profile, shape, root, runner, density=None, log=print, progress=None, keep=None):
+        """progress(): a line on the whole study's progress, logged after each round (None: none); keep: a
+        doe.keeper.Keeper that keeps every run in the repository as it finishes (None: none)."""
         self.cfg, self.profile, self.shape, self.root = cfg, profile, shape, Path(root)
         self.runner, self.density, self.log, self.round = runner, density, log, 0
-        self.progress = progress
+        self.progress, self.keep = progress, keep
 
     def __call__(self, points):
         out = self._run(points, f"r{self.round:02d}", f"round {self.round}")
@@ -137,7 +139,8 @@ class Rounds:
         self.log(f"[calibrate] {label}: {len(points)} points on both rigs")
         runners.check_rows(self.cfg, jobs)
         runners.reuse_finished(self.cfg, jobs, self.root.parent / layout.RUNS)
-        failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
+        with self.keep.keeping(keeper.job_runs(self.cfg, jobs)) if self.keep else contextlib.nullcontext():
+            failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
         if failed:
             raise RunFailed(f"calibrate {label}: {len(failed)} runs failed, e.g. {failed[0].run_dir / names.LOG}")
         if self.progress:

@@ -12,14 +12,13 @@ made); round r's points are runs <test>_s<shape>_mf_r<rr>_<i> at fresh seeds (do
 100 r + i) under results/<profile>/calibrate_mf/.
 The campaign folder (default reference/<profile>_calibration/s<shape>/): rounds.json (each round's
 points and seeds, written before its runs start) and every finished run (doe.committed.commit, as it
-finishes: a watcher polls the round's run folders every POLL_S). On a new machine the same command
+finishes: doe.keeper). On a new machine the same command
 reads rounds.json and the committed runs, copies every run whose committed copy has the same
 parameters and physics hash, and runs only the rest.
 The full-size seed sd: fixed at the first start in the campaign folder's seed_sd.json (so that every
 machine proposes from the same band), the pooled sd of the round-0 points run at 2+ seeds where that
 gives 2+ degrees of freedom, else the lab sd; delete that file to adopt seeds measured since.
 """
-import threading
 from pathlib import Path
 
 import numpy as np
@@ -27,8 +26,8 @@ import pandas as pd
 
 from core import jsonio, layout, names, reference
 from core.names import FACTORS, TESTS
-from core.versions import git_commit, versions
-from doe import committed, multifidelity
+from core.versions import versions
+from doe import committed, keeper, multifidelity
 from core.problem import RESPONSE, targets
 from doe.cost import calibration_core_hours
 from doe.design import DECIMALS, run_row
@@ -36,7 +35,6 @@ from runs import folder, runners
 from runs.launch import RunFailed
 from runs.tables import write_table
 
-POLL_S = 15.0
 SEED_OFFSET = 1000
 
 
@@ -138,34 +136,12 @@ class Rounds:
         jobs = [j for j in runners.load_jobs(self.root) if j.table in tables]
         self.log(f"[calibrate] full-size round {r}: {len(points)} points on both rigs")
         runners.check_rows(self.cfg, jobs)
-        committed.reuse(self.cfg, jobs, self.campaign, self.log)
-        stop = threading.Event()
-        watcher = threading.Thread(target=self._watch, args=(jobs, stop), daemon=True)
-        watcher.start()
-        try:
+        with keeper.Keeper(self.cfg, self.campaign, self.command, log=self.log).keeping(keeper.job_runs(self.cfg, jobs)):
             failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
-        finally:
-            stop.set()
-            watcher.join()
-        self._commit(jobs)
         if failed:
             raise RunFailed(f"calibrate round {r}: {len(failed)} runs failed, e.g. {failed[0].run_dir / names.LOG}")
         return {RESPONSE[t]: [jsonio.read_json(j.run_dir / names.RESULT)["aor_deg"] for j in jobs if j.test == t]
                 for t in TESTS}
-
-    def _commit(self, jobs):
-        for j in jobs:
-            if runners.is_done(j, self.cfg):
-                committed.commit(self.cfg, j.run_dir, self.campaign,
-                                 f"# made at project commit {git_commit()} by (from the project folder):\n{self.command}\n"
-                                 f"# as table {j.table.name}, line {j.line}; the same run alone:\n"
-                                 f"./study run-one {j.test} --profile {self.profile} --shape {self.shape} "
-                                 + " ".join(f"--set {k}={j.row[k]}" for k in ("seed", *FACTORS, "density_kg_m3")
-                                            if k in j.row) + f" --out reference-scratch/{j.name}\n")
-
-    def _watch(self, jobs, stop):
-        while not stop.wait(POLL_S):
-            self._commit(jobs)
 
 
 def high_table(cfg, profile, shape, campaign):

@@ -3,7 +3,7 @@ machines resumes on a new one: each finished run is committed as it finishes, an
 committed copy has the same rig, resolved parameters and physics hash is copied, not run again.
 
 A committed run folder holds params.json and result.json (unchanged: the run token still ties them),
-material.json (the material it belongs to: core.reference), command.txt (how it was made) and, where the run folder had its final particle snapshot
+profile.csv where the run wrote one (the bucket's height profile: the analysis's MSE), material.json (the material it belongs to: core.reference), command.txt (how it was made) and, where the run folder had its final particle snapshot
 (particles.vtk), particles.npz: member-sphere centres [m] (float32, (n, 3)), radii [m] (float32)
 and kernel ids (int32), ~1/3 of the VTK.
 """
@@ -21,8 +21,6 @@ from core.names import FACTORS, TESTS
 from core.params import material_hash, physics_hash, setup
 from runs import folder
 
-SNAPSHOT = "particles.vtk"   # the rigs' final snapshot (yade_scripts/bed.snapshot)
-NPZ = "particles.npz"
 COMMAND = "command.txt"
 RESPONSE = {test: f"{test}_aor_deg" for test in TESTS}
 
@@ -40,26 +38,32 @@ def compact_particles(vtk, npz):
                         kernel=np.asarray(mesh.point_data["kernel"], np.int32))
 
 
+def is_kept(run_dir, dest):
+    """dest/<run name> is a committed copy of the run in run_dir: same run token, its result and material record."""
+    target = Path(dest) / Path(run_dir).name
+    mine, old = folder.read(run_dir, names.PARAMS) or {}, folder.read(target, names.PARAMS) or {}
+    return (bool(mine.get("run_token")) and old.get("run_token") == mine.get("run_token")
+            and (target / names.RESULT).is_file() and reference.recorded(target) is not None)
+
+
 def commit(cfg, run_dir, dest, command):
     """Copy the finished run `run_dir` of the study `cfg` to dest/<run name>/ (module doc), written beside
     it and renamed so that no half-written copy is left; nothing when that copy exists with the same run
     token and its material record. Returns the committed folder."""
     run_dir, dest = Path(run_dir), Path(dest)
     target = dest / run_dir.name
-    params = read_json(run_dir / names.PARAMS)
-    old = folder.read(target, names.PARAMS)
-    if (old and old.get("run_token") == params.get("run_token") and (target / names.RESULT).is_file()
-            and reference.recorded(target)):
+    if is_kept(run_dir, dest):
         return target
     tmp = dest / f".{run_dir.name}.partial"
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
-    for name in (names.PARAMS, names.RESULT):
-        shutil.copy2(run_dir / name, tmp / name)
+    for name in (names.PARAMS, names.RESULT, names.PROFILE_CSV):
+        if name != names.PROFILE_CSV or (run_dir / name).is_file():
+            shutil.copy2(run_dir / name, tmp / name)
     (tmp / COMMAND).write_text(command)
     reference.record(tmp, material_hash(cfg))
-    if (run_dir / SNAPSHOT).is_file():
-        compact_particles(run_dir / SNAPSHOT, tmp / NPZ)
+    if (run_dir / names.SNAPSHOT).is_file():
+        compact_particles(run_dir / names.SNAPSHOT, tmp / names.PARTICLES_NPZ)
     shutil.rmtree(target, ignore_errors=True)
     tmp.rename(target)
     return target
@@ -75,18 +79,18 @@ def finished_runs(cfg, dest):
     return found
 
 
-def reuse(cfg, jobs, dest, log=print):
-    """Copy into each job's folder not yet done the committed run of the same run_key (folder.adopt);
-    returns how many."""
+def reuse(cfg, runs, dest, log=print):
+    """Copy into each folder of `runs` [(run folder, its params.json doc)] not yet done the committed run
+    of the same run_key (folder.adopt); returns how many."""
     found = finished_runs(cfg, dest)
     reused = 0
-    for j in jobs:
-        source = found.get(run_key(j.doc(cfg)))
-        if source and not folder.current(j.run_dir, j.doc(cfg)["physics_hash"]):
-            folder.adopt(j.run_dir, source, j.name)
+    for run_dir, doc in runs:
+        source = found.get(run_key(doc))
+        if source and not folder.current(run_dir, doc["physics_hash"]):
+            folder.adopt(run_dir, source, Path(run_dir).name)
             reused += 1
     if reused:
-        log(f"[calibrate] {reused} runs copied from the committed runs in {dest}: same parameters and physics")
+        log(f"[keep] {reused} runs copied from the committed runs in {dest}: same parameters and physics")
     return reused
 
 

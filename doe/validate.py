@@ -8,6 +8,7 @@ verified at the design seed and, with [doe] replicates = R, R - 1 more seeds; fo
 profile, chosen from the calibrated set of ./study calibrate (sequential_point), whose set check
 runs at that point are its verification.
 """
+import contextlib
 from math import hypot
 from pathlib import Path
 
@@ -61,10 +62,11 @@ def run_specs(cfg, profile, optimum, shape, seed, root, verify=True):
     return specs
 
 
-def run_all(cfg, root, specs, jobs=1, log=print):
-    """Run the validation runs not yet finished, `jobs` at a time, the augers (the longest) first;
-    returns {name: exit code}."""
+def run_all(cfg, root, specs, jobs=1, log=print, keep=None):
+    """Run the validation runs not yet finished, `jobs` at a time, the augers (the longest) first (keep: a
+    doe.keeper.Keeper that keeps them in the repository as they finish); returns {name: exit code}."""
     docs = {name: child_input(cfg, rig, explicit, name) for name, (rig, explicit) in specs.items()}
     order = sorted(docs, key=lambda n: docs[n]["rig"] != "auger")
-    return run_many({n: docs[n] for n in order}, Path(root) / layout.VALIDATION, Limits.of(cfg),
-                    root, jobs, "validate", log)
+    base = Path(root) / layout.VALIDATION
+    with keep.keeping([(base / n, docs[n]) for n in order]) if keep else contextlib.nullcontext():
+        return run_many({n: docs[n] for n in order}, base, Limits.of(cfg), root, jobs, "validate", log)

@@ -92,33 +92,52 @@ def cpu_hours(study):
     return {"doe": float(runs["cpu_h"].sum()), "validation": float(sum(found)), "n_validation": len(found)}
 
 
-def wall_seconds(root):
-    """Wall time [s] of the ./run_all.sh invocations logged in root/logs/wall.log: per invocation its last
-    logged step minus its start (so up to the start of the step running now), summed; None without the log."""
-    path = layout.Paths(Path(root)).wall_log
-    if not path.is_file():
+def wall_seconds(*logs):
+    """Wall time [s] of the ./run_all.sh invocations in the wall logs `logs` (results/<profile>/logs/wall.log
+    and the copy the kept runs carry, doe.keeper; each line once): per invocation its last logged event (a
+    step's end or a kept run) minus its start, summed; None without any log."""
+    lines = {ln for p in logs if p is not None and Path(p).is_file() for ln in Path(p).read_text().splitlines() if ln.strip()}
+    if not lines:
         return None
     spans = {}
-    for line in path.read_text().splitlines():
+    for line in lines:
         run, epoch, *_ = line.split()
         lo, hi = spans.get(run, (float(epoch), float(epoch)))
         spans[run] = (min(lo, float(epoch)), max(hi, float(epoch)))
     return float(sum(hi - lo for lo, hi in spans.values()))
 
 
+def kept_wall_log(study):
+    """wall.log of the folder the profile's sequential chain keeps its runs in (layout.kept_dir), or None."""
+    seq = study.cfg["profiles"][study.profile].get("sequential")
+    kept = layout.kept_dir(study.cfg, study.profile, seq["shape"]) if seq else None
+    return kept / layout.WALL_LOG if kept else None
+
+
 def cost(study, cpu):
     """summary.json's cost: {cpu_s (the runs the report counts, as recorded; failed attempts are not
     recorded), wall_s (wall_seconds), runs, note}; cpu: cpu_hours(study)."""
-    return {"cpu_s": 3600.0 * (cpu["doe"] + cpu["validation"]), "wall_s": wall_seconds(study.root),
+    return {"cpu_s": 3600.0 * (cpu["doe"] + cpu["validation"]), "wall_s": wall_seconds(study.paths.wall_log, kept_wall_log(study)),
             "runs": len(study.files["runs"]) + cpu["n_validation"],
             "note": "cpu_s sums result.json cpu_s of runs.csv and the validation runs (runs reused from an earlier "
                     "invocation as they were recorded; failed attempts excluded); wall_s sums the ./run_all.sh "
-                    "invocations that made them (logs/wall.log), each up to its last finished step"}
+                    "invocations that made them (logs/wall.log and the kept runs' copy), each up to its last finished step "
+                    "or kept run"}
 
 def particles(path):
     """(centres [m] (n, 3), radii [m]) of a VTK point cloud with point_data 'radius'."""
     mesh = meshio.read(path)
     return np.asarray(mesh.points, float), np.asarray(mesh.point_data["radius"], float)
+
+def run_particles(study, entry):
+    """(centres [m] (n, 3), radii [m]) of the final snapshot of the run of a validation.json entry: its
+    particles.vtk, else the particles.npz of a run copied from the kept runs (doe.committed); Missing if neither."""
+    npz = study.root / entry["run_dir"] / names.PARTICLES_NPZ
+    if npz.is_file() and not (study.root / entry["run_dir"] / names.SNAPSHOT).is_file():
+        with np.load(npz) as z:
+            return z["centres"].astype(float), z["radii"].astype(float)
+    return particles(study.run_file(entry, names.SNAPSHOT))
+
 
 def pile_curves(study, entry):
     """{label: (radius_mm, height_mm)} per pile snapshot of one auger run; the plate top is the

@@ -7,7 +7,7 @@ from core import names
 from core.jsonio import read_json
 from postproc import figures
 from postproc.html import esc, para
-from postproc.report_data import Missing, attempt, particles, pile_curves, shape_scales
+from postproc.report_data import Missing, attempt, pile_curves, run_particles, shape_scales
 
 def _fig_mse(test, study, path):
     errors = study.need("errors")
@@ -26,7 +26,7 @@ def _fig_bucket(study, path):
 
 def _fig_anchor(study, path):
     entry = study.need("validation")["verification"]["anchor"]
-    centers, radii = particles(study.run_file(entry, names.SNAPSHOT))
+    centers, radii = run_particles(study, entry)
     return figures.anchor_heap(centers * 1e3, radii * 1e3, entry, path)
 
 def _fig_auger(study, path):

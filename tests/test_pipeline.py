@@ -19,11 +19,13 @@ def run_all(env, timeout=3000):
                           text=True, timeout=timeout)
 
 
-def test_run_all_smoke_calibrates_sequentially_and_checks_its_set(tmp_path):
-    env = dict(os.environ, STUDY_RESULTS=str(tmp_path))
+def test_run_all_smoke_calibrates_sequentially_and_checks_its_set(tmp_path, config_copy):
+    kept = tmp_path / "kept"                                 # keep_runs: the runs kept as they finish (doe.keeper)
+    path = config_copy(("check = 2, seed_sd_deg", f'check = 2, keep_runs = "{kept}", seed_sd_deg'))
+    env = dict(os.environ, STUDY_RESULTS=str(tmp_path / "first"), STUDY_CONFIG=str(path))
     p = run_all(env)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
-    root = tmp_path / "smoke"
+    root = tmp_path / "first" / "smoke"
     assert "== design" not in p.stdout and "== calibrate" in p.stdout          # the sequential chain
     assert "[study] " in p.stdout and "at the budget" in p.stdout               # one line across the whole run
     summary = json.loads((root / "report" / "summary.json").read_text())
@@ -54,10 +56,17 @@ def test_run_all_smoke_calibrates_sequentially_and_checks_its_set(tmp_path):
     assert abs(summary["cost"]["cpu_s"] - cpu) < 1e-6 * cpu and summary["cost"]["wall_s"] > 0
     assert summary["paper_method"]["in_calibrated_set"] in (True, False)         # the paper's method, beside
     assert "Cost of this run" in html and "method on the same runs" in html
-    again = run_all(env, timeout=900)
+    made = {d.name for d in (root / "calibrate" / "runs").iterdir()} | {"auger_250", "auger_450"}
+    assert {d.name for d in kept.glob("smoke_s2/*") if d.is_dir()} == made                    # every run kept
+    for d in kept.glob("smoke_s2/*_s2_*"):
+        assert {"params.json", "result.json", "material.json", "command.txt", "particles.npz"} <= {f.name for f in d.iterdir()}
+    new = dict(env, STUDY_RESULTS=str(tmp_path / "new"))     # a new machine: results/ gone, the kept runs there
+    again = run_all(new, timeout=900)
     assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
-    assert "0 to run" in again.stdout and not re.search(r"[1-9]\d* to run", again.stdout)          # nothing re-run
-    assert json.loads((root / "report" / "summary.json").read_text())["cost"]["wall_s"] > summary["cost"]["wall_s"]
+    assert not re.search(r"[1-9]\d* to run", again.stdout) and "runs copied from the committed runs" in again.stdout
+    resumed = json.loads((tmp_path / "new" / "smoke" / "report" / "summary.json").read_text())
+    assert resumed["calibrated_set"] == summary["calibrated_set"] and resumed["cost"]["cpu_s"] == summary["cost"]["cpu_s"]
+    assert resumed["cost"]["wall_s"] > summary["cost"]["wall_s"]              # both invocations, from the kept wall.log
 
 
 def test_run_all_smoke_lhs_chain_produces_a_complete_report(tmp_path, config_copy):
