@@ -3,9 +3,10 @@ machines resumes on a new one: each finished run is committed as it finishes, an
 committed copy has the same rig, resolved parameters and physics hash is copied, not run again.
 
 A committed run folder holds params.json and result.json (unchanged: the run token still ties them),
-profile.csv where the run wrote one (the bucket's height profile: the analysis's MSE), material.json (the material it belongs to: core.reference), command.txt (how it was made) and, where the run folder had its final particle snapshot
-(particles.vtk), particles.npz: member-sphere centres [m] (float32, (n, 3)), radii [m] (float32)
-and kernel ids (int32), ~1/3 of the VTK.
+profile.csv where the run wrote one (the bucket's height profile: the analysis's MSE), material.json
+(the material it belongs to: core.reference), command.txt (how it was made) and, where the run folder
+had its final particle snapshot (particles.vtk), particles.npz: member-sphere centres [m] (float32,
+(n, 3)), radii [m] (float32) and kernel ids (int32), ~1/3 of the VTK.
 """
 import json
 import shutil
