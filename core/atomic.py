@@ -66,7 +66,7 @@ def aside(target: str | Path) -> Path:
     return new
 
 
-def _exchange(a, b):
+def _exchange(a: str | Path, b: str | Path) -> bool:
     """Swap two paths in one step (Linux renameat2 RENAME_EXCHANGE); False where unsupported."""
     fn = getattr(ctypes.CDLL(None, use_errno=True), "renameat2", None)
     if fn is None:

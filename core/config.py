@@ -75,7 +75,7 @@ def data_path(cfg: Config, name: str) -> Path:
 def check_rig(cfg: Config, key: str, r: dict[str, Any]) -> None:
     """Geometric consistency of one rig's values `r` after overrides; errors name `key`.<field>
     (or the bare field when `key` is empty, as for run parameters)."""
-    def name(field):
+    def name(field: str) -> str:
         return f"{key}.{field}" if key else field
     if "fill_height_mm" in r:
         h = r.get("height_mm", r.get("cylinder_height_mm"))

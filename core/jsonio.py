@@ -12,7 +12,7 @@ def write_json(path: str | Path, obj: Any) -> None:
     atomic.write_text(path, json.dumps(obj, indent=1, default=_plain) + "\n")
 
 
-def _plain(x):
+def _plain(x: Any) -> Any:
     """JSON fallback for numpy scalars and arrays."""
     if hasattr(x, "tolist"):
         return x.tolist()

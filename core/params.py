@@ -149,7 +149,7 @@ def physics_hash(params: Mapping[str, Any], physics: Mapping[str, Any]) -> str:
 def material_hash(cfg: Mapping[str, Any]) -> str:
     """short_hash of the material a study simulates: its MATERIAL_TABLES without the `source` texts.
     A run kept in the repository counts for a study only with the study's material hash (core.reference)."""
-    def values(x):
+    def values(x: Any) -> Any:
         return {k: values(v) for k, v in x.items() if k != "source"} if isinstance(x, dict) else x
     return short_hash({table: values(cfg[table]) for table in MATERIAL_TABLES})
 

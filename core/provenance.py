@@ -17,7 +17,7 @@ class Stale(ConfigError):
     """A derived file made from other inputs than those of now (bad input, exit 2): the message
     names the step to run again."""
 
-    def __init__(self, message):
+    def __init__(self, message: str) -> None:
         ValueError.__init__(self, message)
         self.key, self.value, self.allowed = None, None, message
 

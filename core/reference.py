@@ -7,6 +7,7 @@ differed from the study's it is filed under]}. params.json and result.json stay 
 """
 import copy
 from pathlib import Path
+from typing import Any, Callable, Iterable, Iterator, Mapping
 
 from core import names
 from core.jsonio import read_json, write_json
@@ -15,20 +16,20 @@ from core.params import MATERIAL_TABLES, material_hash
 from core.versions import versions
 
 
-def record(folder, digest, made_with=None):
+def record(folder: str | Path, digest: str, made_with: list[str] | None = None) -> None:
     """Write folder/material.json with the material hash `digest` (and `made_with`: the differences
     from the study's config, see made_with())."""
     doc = {"material_hash": digest, "tables": list(MATERIAL_TABLES), "project": versions()["project"]}
     write_json(Path(folder) / names.MATERIAL, {**doc, **({"made_with": made_with} if made_with else {})})
 
 
-def recorded(folder):
+def recorded(folder: str | Path) -> str | None:
     """The material hash folder/material.json records, or None (no record)."""
     path = Path(folder) / names.MATERIAL
     return read_json(path).get("material_hash") if path.is_file() else None
 
 
-def usable(cfg, folders, log=print):
+def usable(cfg: Mapping[str, Any], folders: Iterable[Path], log: Callable[[str], Any] = print) -> list[Path]:
     """The folders of `folders` that record the study's material hash, in order; one line for each
     other one (its folder, its hash, the study's), which is not used."""
     study, out = material_hash(cfg), []
@@ -41,7 +42,7 @@ def usable(cfg, folders, log=print):
     return out
 
 
-def made_with(cfg, doc):
+def made_with(cfg: Mapping[str, Any], doc: Mapping[str, Any]) -> tuple[str, list[str]]:
     """(material hash, differences) of the config the run of params.json `doc` was made with: `cfg`'s
     material tables with the values the run recorded in their place (its set-up's materials, numerics
     and clumps; its pair, density and time-step parameters not set explicitly; the kernel is not
@@ -64,7 +65,7 @@ def made_with(cfg, doc):
     return material_hash(made), [f"{path} = {a!r} (the study's: {b!r})" for path, a, b in _differences(made, now)]
 
 
-def _differences(made, cfg, prefix=""):
+def _differences(made: Any, cfg: Any, prefix: str = "") -> Iterator[tuple[str, Any, Any]]:
     """(dotted key, made value, cfg value) of the leaves where the nested dicts differ."""
     for key in sorted(set(made) | set(cfg)) if isinstance(made, dict) and isinstance(cfg, dict) else ():
         a, b = made.get(key), cfg.get(key)

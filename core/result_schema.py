@@ -16,7 +16,7 @@ it out. Standard library only (the bottom layer).
 import json
 import math
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Iterable, Iterator, Mapping
 
 _MISSING = object()
 
@@ -24,7 +24,7 @@ _MISSING = object()
 class BadResult(ValueError):
     """A result.json that does not hold what its rig writes; names the file and the key."""
 
-    def __init__(self, path, key, why):
+    def __init__(self, path: str | Path, key: str | None, why: str) -> None:
         self.path, self.key, self.why = path, key, why
         super().__init__(f"{path}: {why}" if key is None else f"{path}: {key} {why}")
 
@@ -33,10 +33,10 @@ class Kind:
     """What a value must be: `need` (noun phrase), test(value), and parts(value, where) ->
     (where, kind, value) of the values inside it, checked in turn."""
 
-    def __init__(self, need, test, parts=lambda value, where: ()):
+    def __init__(self, need: str, test: Callable[[Any], bool], parts: "Parts" = lambda value, where: ()) -> None:
         self.need, self.test, self.parts = need, test, parts
 
-    def problem(self, value, where):
+    def problem(self, value: Any, where: str) -> tuple[str, str] | None:
         """(where, why) of the first fault in `value` at `where`, else None."""
         if value is _MISSING:
             return where, f"missing ({self.need} required)"
@@ -50,13 +50,16 @@ class Kind:
         return None
 
 
-def _number(v):
+Parts = Callable[[Any, str], Iterable[tuple[str, Kind, Any]]]    # parts(value, where) of a Kind
+
+
+def _number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _inside(kind_of):
+def _inside(kind_of: Callable[[Any], Kind]) -> Parts:
     """parts() of a list or an object: each item with kind_of(key)."""
-    def parts(value, where):
+    def parts(value: Any, where: str) -> Iterator[tuple[str, Kind, Any]]:
         items = value.items() if isinstance(value, dict) else enumerate(value)
         return ((f"{where}[{k!r}]", kind_of(k), v) for k, v in items)
     return parts
@@ -75,28 +78,28 @@ N_SIDES = 4                   # anchor sides (postproc.angles.SIDES; [lab] ancho
 FALLBACK = "flat"             # the method of a side fit that fell back to the default angle 0
 
 
-def LIST(kind):
+def LIST(kind: Kind) -> Kind:
     return Kind("a list", lambda v: isinstance(v, list), _inside(lambda k: kind))
 
 
-def MAP(kind):
+def MAP(kind: Kind) -> Kind:
     return Kind("an object", lambda v: isinstance(v, dict), _inside(lambda k: kind))
 
 
-def SIDES(kind):
+def SIDES(kind: Kind) -> Kind:
     return Kind(f"a list of {N_SIDES} items (one per anchor side)", lambda v: isinstance(v, list) and len(v) == N_SIDES,
                 _inside(lambda k: kind))
 
 
-def OPTIONAL(kind):
+def OPTIONAL(kind: Kind) -> Kind:
     return Kind(f"{kind.need} or null", lambda v: v is None or kind.test(v),
                 lambda v, where: () if v is None else kind.parts(v, where))
 
 
-def RECORD(schema):
+def RECORD(schema: Mapping[str, Kind]) -> Kind:
     """An object with every key of `schema` {key: kind}; other keys are checked by ANY."""
-    def parts(value, where):
-        at = (lambda k: f"{where}.{k}") if where else str
+    def parts(value: Any, where: str) -> tuple[tuple[str, Kind, Any], ...]:
+        at: Callable[[str], str] = (lambda k: f"{where}.{k}") if where else (lambda k: str(k))
         named = ((at(k), kind, value.get(k, _MISSING)) for k, kind in schema.items())
         return (*named, *((at(k), ANY, v) for k, v in value.items() if k not in schema))
     return Kind("an object", lambda v: isinstance(v, dict), parts)
@@ -154,15 +157,17 @@ def measured_sides(result: Mapping[str, Any]) -> list[tuple[int, float]]:
             if m != FALLBACK]
 
 
-def _discharged(r):
+def _discharged(r: Mapping[str, Any]) -> tuple[str, str] | None:
     if r["mass_discharged_kg"] <= 0.0:
         return "aor_deg", f"= {r['aor_deg']!r}: an angle only with kernels discharged (mass_discharged_kg = 0)"
+    return None
 
 
-def _some_side(r):
+def _some_side(r: Mapping[str, Any]) -> tuple[str, str] | None:
     if not measured_sides(r):
         return "aor_fit_methods", f"= {r['aor_fit_methods']!r}: at least one side measured (every side fell back " \
                                   "to the default angle 0: no heap)"
+    return None
 
 
 RULES = {"bucket": _discharged, "anchor": _some_side}       # (key, why) of a result that breaks the rule, else None

@@ -5,6 +5,7 @@ and raises ConfigError("key.path", value, "what is allowed") on the first bad
 value, so the user sees exactly which field to fix.
 """
 import math
+from typing import Any, Callable, Collection, Iterable, Mapping, Protocol
 
 from core.names import ROLLING_MODELS, SCALED_RIGS, SURFACES, WALL_SPINS
 
@@ -12,23 +13,32 @@ from core.names import ROLLING_MODELS, SCALED_RIGS, SURFACES, WALL_SPINS
 class ConfigError(ValueError):
     """A config or parameter value outside what the study allows."""
 
-    def __init__(self, key, value, allowed):
+    def __init__(self, key: str | None, value: Any, allowed: str) -> None:
         self.key, self.value, self.allowed = key, value, allowed
         super().__init__(f"{key} = {value!r}: allowed {allowed}")
 
 
-def _bound(x):
+def _bound(x: float) -> str:
     """A range end as text: integers in full (a seed's 2147483597, not 2.14748e+09)."""
     return str(x) if isinstance(x, int) else f"{x:g}"
+
+
+class Check(Protocol):
+    """What every checker of a spec is: describe() the values it allows, call it on (key, value)."""
+
+    def describe(self) -> str: ...
+
+    def __call__(self, key: str, v: Any) -> None: ...
 
 
 class Num:
     """A real number in [lo, hi] (None = unbounded); integer=True for ints."""
 
-    def __init__(self, lo=None, hi=None, integer=False, lo_open=False):
+    def __init__(self, lo: float | None = None, hi: float | None = None, integer: bool = False,
+                 lo_open: bool = False) -> None:
         self.lo, self.hi, self.integer, self.lo_open = lo, hi, integer, lo_open
 
-    def describe(self):
+    def describe(self) -> str:
         kind = "an integer" if self.integer else "a number"
         if self.lo is None and self.hi is None:
             return kind
@@ -36,7 +46,7 @@ class Num:
         hi = "inf" if self.hi is None else _bound(self.hi)
         return f"{kind} in {'(' if self.lo_open else '['}{lo}, {hi}]"
 
-    def __call__(self, key, v):
+    def __call__(self, key: str, v: Any) -> None:
         ok_type = isinstance(v, int) if self.integer else isinstance(v, (int, float))
         if isinstance(v, bool) or not ok_type or (not self.integer and not math.isfinite(v)):
             raise ConfigError(key, v, self.describe())
@@ -49,13 +59,13 @@ class Num:
 class Str:
     """A string, optionally one of `choices`."""
 
-    def __init__(self, choices=None):
+    def __init__(self, choices: Collection[str] | None = None) -> None:
         self.choices = choices
 
-    def describe(self):
+    def describe(self) -> str:
         return f"one of {sorted(self.choices)}" if self.choices else "a string"
 
-    def __call__(self, key, v):
+    def __call__(self, key: str, v: Any) -> None:
         if not isinstance(v, str) or (self.choices and v not in self.choices):
             raise ConfigError(key, v, self.describe())
 
@@ -63,14 +73,14 @@ class Str:
 class Vec:
     """A list of `n` items (n=None: any non-empty length) each checked by `item`."""
 
-    def __init__(self, item, n=None):
+    def __init__(self, item: Check, n: int | None = None) -> None:
         self.item, self.n = item, n
 
-    def describe(self):
+    def describe(self) -> str:
         size = f"{self.n} " if self.n else "non-empty "
         return f"a list of {size}items, each {self.item.describe()}"
 
-    def __call__(self, key, v):
+    def __call__(self, key: str, v: Any) -> None:
         if not isinstance(v, list) or (self.n and len(v) != self.n) or not v:
             raise ConfigError(key, v, self.describe())
         for i, x in enumerate(v):
@@ -80,14 +90,15 @@ class Vec:
 class Table:
     """A TOML table with fixed `fields`; `each` checks every key of an open map."""
 
-    def __init__(self, fields=None, each=None, optional=(), key_pattern=None):
+    def __init__(self, fields: Mapping[str, Check] | None = None, each: Check | None = None,
+                 optional: Iterable[str] = (), key_pattern: Callable[[str], bool] | None = None) -> None:
         self.fields, self.each = fields or {}, each
         self.optional, self.key_pattern = set(optional), key_pattern
 
-    def describe(self):
+    def describe(self) -> str:
         return "a table with keys " + ", ".join(sorted(self.fields)) if self.fields else "a table"
 
-    def __call__(self, key, v):
+    def __call__(self, key: str, v: Any) -> None:
         if not isinstance(v, dict):
             raise ConfigError(key, v, self.describe())
         prefix = f"{key}." if key else ""
@@ -108,28 +119,28 @@ class Table:
 class Sphere(Vec):
     """[x, y, z, r] in mm with r > 0."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__(Num(), 4)
 
-    def describe(self):
+    def describe(self) -> str:
         return "[x_mm, y_mm, z_mm, radius_mm] with radius_mm > 0"
 
-    def __call__(self, key, v):
+    def __call__(self, key: str, v: Any) -> None:
         super().__call__(key, v)
         POS(f"{key}[3] (radius_mm)", v[3])
 
 
-def partial(base):
+def partial(base: Table) -> Table:
     """Override table: any subset of `base`'s fields, each checked like the base."""
     return Table(base.fields, optional=base.fields)
 
 
-def _positive_int_key(k):
+def _positive_int_key(k: str) -> bool:
     """a positive integer (the number of spheres)"""
     return k.isdigit() and int(k) > 0
 
 
-def _rpm_key(k):
+def _rpm_key(k: str) -> bool:
     """a speed in rpm: a positive integer such as 250"""
     return _positive_int_key(k)
 
@@ -177,9 +188,10 @@ RIGS = {
                    "time_cap_s": POS}),
 }
 
-REPLICATES = Num(0, 50, integer=True)
+REPLICATES_MAX = 50
+REPLICATES = Num(0, REPLICATES_MAX, integer=True)
 YADE_SEED_MAX = 2**31 - 1           # a YADE run's seed (core.params) is a C int
-DOE_SEED = Num(0, YADE_SEED_MAX - REPLICATES.hi, integer=True)   # the replicates run at doe.seed + 1 .. + replicates
+DOE_SEED = Num(0, YADE_SEED_MAX - REPLICATES_MAX, integer=True)   # the replicates run at doe.seed + 1 .. + replicates
 CALIBRATIONS = ("sequential", "lhs")     # the chain ./run_all.sh runs for a profile (cli.chain)
 SEQUENTIAL = Table({"shape": SHAPE, "init": Num(2, 1000, integer=True), "budget": Num(2, 10000, integer=True),
                     "check": Num(0, 1000, integer=True),

@@ -9,6 +9,7 @@ import json
 import shutil
 import uuid
 from pathlib import Path
+from typing import Any, Mapping
 
 from core import names, result_schema
 from core.config import ROOT
@@ -16,12 +17,12 @@ from core.jsonio import read_json, write_json
 from core.schema import ConfigError
 
 
-def new_token():
+def new_token() -> str:
     """A run token: unique per attempt."""
     return uuid.uuid4().hex
 
 
-def prepare(run_dir, doc, attempt=0):
+def prepare(run_dir: str | Path, doc: Mapping[str, Any], attempt: int = 0) -> str:
     """Fresh run folder for `doc` (core.params.child_input): marker, params.json with a new token;
     old results removed, a previous attempt's log kept as log.attempt<k>.txt. Returns the token."""
     run_dir = Path(run_dir)
@@ -37,7 +38,7 @@ def prepare(run_dir, doc, attempt=0):
     return token
 
 
-def read(run_dir, name):
+def read(run_dir: str | Path, name: str) -> Any:
     """A JSON file of a run folder, or None when missing or unreadable."""
     try:
         return read_json(Path(run_dir) / name)
@@ -45,14 +46,14 @@ def read(run_dir, name):
         return None
 
 
-def schema_name(doc):
+def schema_name(doc: Mapping[str, Any]) -> str:
     """The result schema of a run from its params.json: the fill of a save_fill run, else its
     script's ("any", the keys every run writes, for a script without one, e.g. the bench)."""
     name = "fill" if doc["params"].get("save_fill") else doc.get("script", doc["rig"])
     return name if name in result_schema.SCHEMAS else "any"
 
 
-def problem(run_dir):
+def problem(run_dir: str | Path) -> str | None:
     """Why the result of a run does not count, or None when it does."""
     params = read(run_dir, names.PARAMS)
     path = Path(run_dir) / names.RESULT
@@ -77,13 +78,13 @@ REUSED_FROM = "reused_from"   # params.json key of a run copied from another fol
 NOT_INPUT = ("run_id", "run_token", REUSED_FROM)   # params.json keys that name a run, not what it simulates
 
 
-def input_key(doc):
+def input_key(doc: Mapping[str, Any]) -> str:
     """What a params.json (or core.params.child_input) document simulates, as a comparable string:
     all of it but the run's name, token and origin."""
     return json.dumps({k: v for k, v in doc.items() if k not in NOT_INPUT}, sort_keys=True)
 
 
-def adopt(run_dir, source, run_id):
+def adopt(run_dir: str | Path, source: str | Path, run_id: str) -> None:
     """Make run_dir a copy of the finished run folder `source` (same input): every file copied,
     params.json renamed to run_id with REUSED_FROM = source; the token stays the source's, so
     the copied result.json counts as this run's."""
@@ -96,17 +97,17 @@ def adopt(run_dir, source, run_id):
     write_json(run_dir / names.PARAMS, {**params, "run_id": run_id, REUSED_FROM: str(source)})
 
 
-def finished(run_dir):
+def finished(run_dir: str | Path) -> bool:
     """The run's result.json counts (problem() is None)."""
     return problem(run_dir) is None
 
 
-def current(run_dir, physics_hash):
+def current(run_dir: str | Path, physics_hash: str) -> bool:
     """A finished run made with this physics hash (core.params.child_input)."""
     return finished(run_dir) and (read(run_dir, names.PARAMS) or {}).get("physics_hash") == physics_hash
 
 
-def state(run_dir, physics_hash):
+def state(run_dir: str | Path, physics_hash: str) -> str:
     """Why a run does not count: 'not run', 'failed: <why>' or 'stale' (made with another physics input)."""
     params = read(run_dir, names.PARAMS)
     if params is None:
@@ -116,7 +117,7 @@ def state(run_dir, physics_hash):
     return "stale: params.json differs from its table row or physics config"
 
 
-def check_out(path, force=False):
+def check_out(path: str | Path, force: bool = False) -> Path:
     """A folder `./study run-one --out` may write into: not /, the home folder or the project,
     and when not empty a run folder of this project (its marker file), unless `force`."""
     path = Path(path).resolve()

@@ -6,28 +6,30 @@ import shlex
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
 
 from core import names
 from core.config import ROOT
 from runs import folder, procs
-from runs.watch import note as watch_note, say as watch_say
+from runs.watch import Limits, note as watch_note, say as watch_say
 from runs.progress import eta_text
 from runs.tables import write_table
 
 SCRIPTS = ROOT / "yade_scripts"
 POLL_S = 2.0                  # [s] between progress calls while a child runs
+Watch = Callable[[Any], tuple[int, str] | None]   # watch(proc): (exit code, reason) to end the child, else None
 
 
 class RunFailed(RuntimeError):
     """A run a study step needs did not finish; the message names its log."""
 
 
-def yade_command(script, *args):
+def yade_command(script: str, *args: Any) -> list[str]:
     """Command line of a YADE script (yade_scripts/<script>.py): no GUI, one thread."""
     return ["yade", "-j1", "-n", "-x", str(SCRIPTS / f"{script}.py"), *map(str, args)]
 
 
-def yade_batch_command(table, script, jobs, logs):
+def yade_batch_command(table: str | Path, script: str, jobs: int, logs: str | Path) -> list[str]:
     """yade-batch over `table` with `jobs` parallel one-thread runs; per-run logs at `logs` ('@' = run name).
     yade-batch pastes the table and script paths unquoted into each job's shell command: the script
     goes in quoted, the table must be a path without spaces (relative to the working directory)."""
@@ -37,7 +39,7 @@ def yade_batch_command(table, script, jobs, logs):
             str(table), shlex.quote(str(SCRIPTS / f"{script}.py"))]
 
 
-def child_env(table=None, line=None):
+def child_env(table: str | Path | None = None, line: int | None = None) -> dict[str, str]:
     """Environment of a YADE child: the project importable, one OpenMP thread, the table row to read."""
     env = dict(os.environ, OMP_NUM_THREADS="1",
                PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
@@ -46,7 +48,9 @@ def child_env(table=None, line=None):
     return env
 
 
-def start(cmd, cwd, log_path, root, env=None, limits=None, run_dir=None, poll=None, watch=None):
+def start(cmd: Sequence[Any], cwd: str | Path, log_path: str | Path, root: str | Path | None,
+          env: Mapping[str, str] | None = None, limits: Limits | None = None, run_dir: str | Path | None = None,
+          poll: Callable[[], Any] | None = None, watch: Watch | None = None) -> int:
     """Run `cmd` in its own process group with output appended to `log_path`, listed under the
     results folder `root` while it runs (runs.procs); `poll()` is called every POLL_S while it runs.
     The runner's own clock (runs.watch): `watch(proc)`, called every POLL_S, returns (exit code,
@@ -57,8 +61,10 @@ def start(cmd, cwd, log_path, root, env=None, limits=None, run_dir=None, poll=No
     proc = procs.start(cmd, cwd, log_path, env=env or child_env(), root=root, run_dir=run_dir)
     started = time.time()
     if watch is None and limits is not None:
-        def watch(_):
-            return limits.overdue(run_dir, started)
+        overdue = limits.overdue
+
+        def watch(_: Any) -> tuple[int, str] | None:
+            return overdue(run_dir, started)
     try:
         while proc.poll() is None:
             if poll is not None:
@@ -76,14 +82,15 @@ def start(cmd, cwd, log_path, root, env=None, limits=None, run_dir=None, poll=No
     return procs.wait(proc)
 
 
-def run_yade(script, table, line, cwd, run_dir, root, limits=None):
+def run_yade(script: str, table: str | Path, line: int, cwd: str | Path, run_dir: str | Path, root: str | Path | None,
+             limits: Limits | None = None) -> int:
     """yade_scripts/<script>.py on row `line` of `table` (its `out` = `run_dir`) under runs.watch.Limits
     `limits`; returns the exit code."""
     return start(yade_command(script), cwd, Path(run_dir) / names.LOG, root, child_env(table, line), limits,
                  run_dir=run_dir)
 
 
-def run_one(doc, out, limits=None, root=None):
+def run_one(doc: Mapping[str, Any], out: str | Path, limits: Limits | None = None, root: str | Path | None = None) -> int:
     """Write `out`/params.json of the resolved run `doc` (core.params.child_input), then run its
     script there under runs.watch.Limits `limits`; returns the exit code. Old results in `out` are
     removed before YADE starts; `root`: the results folder whose registry lists the child (default
@@ -94,7 +101,8 @@ def run_one(doc, out, limits=None, root=None):
     return run_yade(doc["script"], table, 2, out, out, root or out, limits)
 
 
-def run_many(docs, base, limits, root, jobs=1, label="run", log=print):
+def run_many(docs: Mapping[str, Mapping[str, Any]], base: str | Path, limits: Limits | None, root: str | Path | None,
+             jobs: int = 1, label: str = "run", log: Callable[[str], Any] = print) -> dict[str, int]:
     """Run the resolved runs `docs` ({name: child_input doc}) into `base`/<name>, `jobs` at a
     time in the given order (each under runs.watch.Limits `limits`), skipping those finished with
     the same physics; returns {name: exit code}. Progress: runs done / total, elapsed and ETA."""

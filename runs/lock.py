@@ -11,6 +11,7 @@ import os
 import socket
 import time
 from pathlib import Path
+from typing import Any, Callable, Mapping
 
 from core import layout
 from core.atomic import pid_alive
@@ -22,7 +23,7 @@ READ_TRIES = 10               # an empty lock file may be being written: read it
 class LockHeld(RuntimeError):
     """The results folder is in use by another live runner; `holder` is its lock.json content."""
 
-    def __init__(self, root, holder):
+    def __init__(self, root: str | Path, holder: Mapping[str, Any]) -> None:
         here = socket.gethostname()
         host = "" if holder.get("host") == here else f" on host {holder.get('host')}"
         super().__init__(f"{root} is in use by PID {holder.get('pid')}{host} ({holder.get('command')}, "
@@ -30,7 +31,7 @@ class LockHeld(RuntimeError):
         self.holder = holder
 
 
-def _cmdline(pid):
+def _cmdline(pid: int) -> list[str] | None:
     """Command line of `pid` ([] for a zombie), None when it cannot be read."""
     try:
         return Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace").split("\0")[:-1]
@@ -38,7 +39,7 @@ def _cmdline(pid):
         return None
 
 
-def _alive(holder):
+def _alive(holder: Mapping[str, Any]) -> bool:
     """The holder of a lock is still running (on another host: assumed so)."""
     if holder.get("host") != socket.gethostname():
         return True
@@ -57,19 +58,19 @@ class StudyLock:
     line to `log`. A nested StudyLock of the same process is a no-op. Release removes the
     lock file only while it is still the one this object wrote."""
 
-    def __init__(self, root, command, log=print):
+    def __init__(self, root: str | Path, command: str, log: Callable[[str], Any] = print) -> None:
         self.root, self.command, self.log = root, command, log
         self.path = Path(root) / LOCK
-        self.text = None      # the lock file as written by this object, while it holds it
+        self.text: str | None = None      # the lock file as written by this object, while it holds it
 
-    def __enter__(self):
+    def __enter__(self) -> "StudyLock":
         self.acquire()
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.release()
 
-    def acquire(self):
+    def acquire(self) -> None:
         mine = {"pid": os.getpid(), "command": self.command,
                 "started": datetime.datetime.now().isoformat(sep=" ", timespec="seconds"),
                 "host": socket.gethostname(), "argv": _cmdline(os.getpid())}
@@ -98,10 +99,10 @@ class StudyLock:
             return
 
     @staticmethod
-    def _same_process(holder, mine):
+    def _same_process(holder: Mapping[str, Any], mine: Mapping[str, Any]) -> bool:
         return all(holder.get(k) == mine[k] for k in ("pid", "host", "argv"))
 
-    def _read_holder(self):
+    def _read_holder(self) -> tuple[str | None, dict[str, Any] | None]:
         """(text, holder dict or None if unreadable) of the lock file; (None, None) if it is gone."""
         for _ in range(READ_TRIES):
             try:
@@ -115,7 +116,7 @@ class StudyLock:
                 time.sleep(0.05)
         return text, None
 
-    def _take_over(self, text, holder):
+    def _take_over(self, text: str, holder: Mapping[str, Any]) -> None:
         """Remove the stale lock file whose content is `text`, unless another runner replaced it
         meanwhile (then that one is put back)."""
         grave = self.path.with_name(f"lock.stale.{os.getpid()}.json")
@@ -134,7 +135,7 @@ class StudyLock:
             self.log(f"{self.root}: taking over a stale lock {what}: that process has ended")
         grave.unlink()
 
-    def release(self):
+    def release(self) -> None:
         if self.text is None:
             return
         try:

@@ -25,10 +25,11 @@ import threading
 import time
 from functools import partial
 from pathlib import Path
-from typing import Any
+from types import FrameType
+from typing import Any, Callable, Iterable, Mapping, Sequence, cast
 
 from core import layout
-from runs.proctable import boot_id as _boot, live_groups as _live_groups, processes as _processes, stat as _stat
+from runs.proctable import Stat, boot_id as _boot, live_groups as _live_groups, processes as _processes, stat as _stat
 
 EXIT_TIMEOUT = 124            # exit code of a child killed for running out of time
 GRACE_S = 5.0                 # [s] from SIGTERM to SIGKILL
@@ -46,7 +47,7 @@ os.register_at_fork(after_in_child=_ours.clear)     # a forked copy of the runne
 
 
 # ------------------------------------------------------------ /proc
-def _group_live(entry, table):
+def _group_live(entry: Mapping[str, Any], table: Mapping[int, Stat]) -> bool:
     """The group of registry `entry` still has running members (a leader pid now held by another
     process means the group is gone: Linux does not reuse a pid while its group exists)."""
     leader = table.get(entry["pgid"])
@@ -54,7 +55,7 @@ def _group_live(entry, table):
 
 
 # ------------------------------------------------------------ ending groups
-def _signal_groups(pgids, sig):
+def _signal_groups(pgids: Iterable[int], sig: int) -> None:
     for g in pgids:
         try:
             os.killpg(g, sig)
@@ -62,7 +63,7 @@ def _signal_groups(pgids, sig):
             pass
 
 
-def _end(pgids, grace_s=GRACE_S):
+def _end(pgids: Iterable[int], grace_s: float = GRACE_S) -> None:
     """SIGTERM (then SIGCONT, so that a stopped process gets it) to the groups `pgids`, SIGKILL after
     `grace_s` to those still running; returns once all are gone (at most 2 s after the SIGKILL)."""
     pgids = _live_groups(pgids)
@@ -77,21 +78,21 @@ def _end(pgids, grace_s=GRACE_S):
             pgids = _live_groups(pgids)
 
 
-def kill_group(pgid, grace_s=GRACE_S):
+def kill_group(pgid: int, grace_s: float = GRACE_S) -> None:
     """End process group `pgid`: SIGTERM to all its members, SIGKILL after `grace_s` [s];
     nothing happens for a group that is already gone."""
     _end([pgid], grace_s)
 
 
 # ------------------------------------------------------------ registry <root>/.runner/children.json
-def _read(root):
+def _read(root: str | Path) -> Any:
     try:
         return json.loads((Path(root) / REGISTRY).read_text())
     except (OSError, ValueError):
         return []
 
 
-def _update(root, change):
+def _update(root: str | Path, change: Callable[[Any], list[dict[str, Any]]]) -> None:
     """Replace the registry of `root` by change(entries), atomically (tmp + os.replace). On a full
     disk the copy is removed and the registry deleted (no entries left) or rewritten in place (a
     shorter text needs no new blocks); OSError only when an entry could not be added."""
@@ -116,32 +117,39 @@ def _update(root, change):
                 f.truncate()
 
 
-def register(root, proc, run_dir, token):
+def register(root: str | Path, proc: "subprocess.Popen[bytes]", run_dir: str | Path | None, token: str | None) -> None:
     """List child `proc` under results folder `root`: {pid, pgid, cmd, run_dir, started [epoch s],
     token, ticks (its start time), runner (this pid), runner_ticks, boot}."""
     try:
         pgid = os.getpgid(proc.pid)
     except ProcessLookupError:
         pgid = proc.pid
-    own, child = _stat(os.getpid()), _stat(proc.pid)
-    args = proc.args if isinstance(proc.args, str) else shlex.join(map(str, proc.args))
+    child = _stat(proc.pid)
+    args = proc.args if isinstance(proc.args, str) else shlex.join(map(str, cast(Sequence[Any], proc.args)))
     entry = {"pid": proc.pid, "pgid": pgid, "cmd": args, "run_dir": None if run_dir is None else str(run_dir),
              "started": time.time(), "token": token, "ticks": child and child[2], "runner": os.getpid(),
-             "runner_ticks": own[2], "boot": _boot()}
+             "runner_ticks": _own_ticks(), "boot": _boot()}
     _update(root, lambda entries: [e for e in entries if e["pid"] != proc.pid] + [entry])
 
 
-def unregister(root, pid):
+def unregister(root: str | Path, pid: int) -> None:
     """Drop the entry of child `pid` from the registry of `root`."""
     _update(root, lambda entries: [e for e in entries if e["pid"] != pid])
 
 
-def _mine(entry):
+def _own_ticks() -> int:
+    """The start time [clock ticks after boot] of this process (its own /proc entry is always there)."""
+    own = _stat(os.getpid())
+    assert own is not None
+    return own[2]
+
+
+def _mine(entry: Mapping[str, Any]) -> bool:
     """Registry `entry` was made by this process."""
-    return (entry["runner"], entry["runner_ticks"]) == (os.getpid(), _stat(os.getpid())[2])
+    return (entry["runner"], entry["runner_ticks"]) == (os.getpid(), _own_ticks())
 
 
-def leftovers(root):
+def leftovers(root: str | Path) -> list[dict[str, Any]]:
     """Registry entries of `root`, made by another process of this boot of this machine, whose
     process group still has running processes. Called at start-up under the StudyLock, these are
     what a dead runner (or its dask workers) left writing into their run folders."""
@@ -149,7 +157,7 @@ def leftovers(root):
     return [e for e in _read(root) if e["boot"] == boot and not _mine(e) and _group_live(e, table)]
 
 
-def end_leftovers(root, log=print, grace_s=GRACE_S):
+def end_leftovers(root: str | Path, log: Callable[[str], Any] = print, grace_s: float = GRACE_S) -> list[dict[str, Any]]:
     """End the groups leftovers(root) finds, printing one line per group with `log`, and drop
     every entry not made by this process from the registry. Returns the entries ended."""
     found = leftovers(root)
@@ -163,14 +171,16 @@ def end_leftovers(root, log=print, grace_s=GRACE_S):
 
 
 # ------------------------------------------------------------ starting and waiting
-def _die_with_parent(parent):
+def _die_with_parent(parent: int) -> None:
     """preexec_fn: SIGKILL when the thread that started us ends, at once if it already has."""
     _prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     if os.getppid() != parent:
         os.kill(os.getpid(), signal.SIGKILL)
 
 
-def start(cmd, cwd, log_path, env=None, root=None, run_dir=None, token=None):
+def start(cmd: Sequence[Any], cwd: str | Path, log_path: str | Path, env: Mapping[str, str] | None = None,
+          root: str | Path | None = None, run_dir: str | Path | None = None,
+          token: str | None = None) -> "subprocess.Popen[bytes]":
     """Start `cmd` (argument list) in folder `cwd` as the leader of a new session, so of its own
     process group; stdout and stderr appended to `log_path`, stdin /dev/null. The kernel kills it
     (SIGKILL) when the *thread* that called start ends: call it from the main thread or from a
@@ -191,14 +201,14 @@ def start(cmd, cwd, log_path, env=None, root=None, run_dir=None, token=None):
     return proc
 
 
-def _forget(proc):
+def _forget(proc: "subprocess.Popen[bytes]") -> None:
     with _lock:
         _, root = _ours.pop(proc.pid, (None, None))
     if root is not None:
         unregister(root, proc.pid)
 
 
-def wait(proc, timeout=None):
+def wait(proc: "subprocess.Popen[bytes]", timeout: float | None = None) -> int:
     """Exit code of a child from start() (EXIT_TIMEOUT = 124 when it still ran after `timeout` s).
     Whatever is still running in its group then (all of it on a timeout or an exception such as
     KeyboardInterrupt) is ended (kill_group), and the child leaves the registry."""
@@ -213,7 +223,7 @@ def wait(proc, timeout=None):
 
 
 # ------------------------------------------------------------ the guard
-def end_children(grace_s=GRACE_S):
+def end_children(grace_s: float = GRACE_S) -> None:
     """End the groups of every child this process started and has not waited for yet."""
     with _lock:
         procs = [p for p, _ in _ours.values()]
@@ -227,7 +237,7 @@ class Stopped(RuntimeError):
     """A child was not started because the runner got a stop signal."""
 
 
-def _on_signal(signum, frame):
+def _on_signal(signum: int, frame: FrameType | None) -> None:
     """Refuse new children, end ours, then the handler this one replaced (SIGINT:
     KeyboardInterrupt), else SystemExit(128 + signal number). A registry that cannot be
     rewritten (a disk error) does not stop it: the next runner drops entries of ended groups."""
@@ -243,10 +253,10 @@ def _on_signal(signum, frame):
     raise SystemExit(128 + signum)
 
 
-def install_signal_handlers():
+def install_signal_handlers() -> dict[int, Any]:
     """On SIGINT, SIGTERM and SIGHUP, end our children first (main thread only; an ignored signal
     stays ignored). Returns {signal: handler replaced}, for restore_signal_handlers."""
-    replaced = {}
+    replaced: dict[int, Any] = {}
     _stopping.clear()
     for sig in SIGNALS:
         current = signal.getsignal(sig)
@@ -256,7 +266,7 @@ def install_signal_handlers():
     return replaced
 
 
-def restore_signal_handlers(replaced):
+def restore_signal_handlers(replaced: Mapping[int, Any]) -> None:
     """Put back the handlers install_signal_handlers replaced."""
     for sig, handler in replaced.items():
         signal.signal(sig, signal.SIG_DFL if handler is None else handler)
@@ -270,15 +280,15 @@ class Children:
     it; on leaving (normally or by an exception) the groups still running are ended and the
     signal handlers restored."""
 
-    def __init__(self, root, log=print):
+    def __init__(self, root: str | Path, log: Callable[[str], Any] = print) -> None:
         self.root, self.log = root, log
 
-    def __enter__(self):
+    def __enter__(self) -> "Children":
         end_leftovers(self.root, self.log)
         self._replaced = install_signal_handlers()
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         try:
             end_children()
         finally:

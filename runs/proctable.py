@@ -1,9 +1,12 @@
 """The process table of this machine, read from /proc (Linux)."""
 import os
 from pathlib import Path
+from typing import Iterable, Mapping
+
+Stat = tuple[str, int, int]    # (state, process group, start time [clock ticks after boot]) of a process
 
 
-def stat(pid):
+def stat(pid: int | str) -> Stat | None:
     """(state, process group, start time [clock ticks after boot]) of `pid`, None if it is gone."""
     try:
         with open(f"/proc/{pid}/stat") as f:
@@ -14,7 +17,7 @@ def stat(pid):
     return fields[0], int(fields[2]), int(fields[19])
 
 
-def parent(pid):
+def parent(pid: int) -> int | None:
     """The parent pid of `pid`, None if it is gone."""
     try:
         text = Path(f"/proc/{pid}/stat").read_text()
@@ -23,24 +26,24 @@ def parent(pid):
     return int(text[text.rindex(")") + 2:].split()[1])
 
 
-def processes():
+def processes() -> dict[int, Stat]:
     """{pid: stat(pid)} of every process."""
     table = {int(n): stat(n) for n in os.listdir("/proc") if n.isdigit()}
     return {pid: s for pid, s in table.items() if s}
 
 
-def boot_id():
+def boot_id() -> str:
     """Identity of this boot of this machine (pids and start ticks mean nothing in another)."""
     return Path("/proc/sys/kernel/random/boot_id").read_text().strip()
 
 
-def live_groups(pgids, table=None):
+def live_groups(pgids: Iterable[int], table: Mapping[int, Stat] | None = None) -> set[int]:
     """The groups among `pgids` with a running (non-zombie) member."""
     table = processes() if table is None else table
     return {s[1] for s in table.values() if s[0] != "Z"} & set(pgids)
 
 
-def started(ticks):
+def started(ticks: int) -> float:
     """[epoch s] of a process start time in clock ticks after boot (stat()[2])."""
     for line in Path("/proc/stat").read_text().splitlines():
         if line.startswith("btime "):
@@ -48,7 +51,7 @@ def started(ticks):
     raise OSError("/proc/stat: no btime line")
 
 
-def environ(pid, name):
+def environ(pid: int, name: str) -> str | None:
     """The value of environment variable `name` of process `pid`, None if unset or unreadable."""
     try:
         items = Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")

@@ -21,8 +21,10 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Callable, Sequence, TextIO
 
 from core import layout, names
+from core.config import Config
 from core.names import TESTS
 from core.params import NOT_COMPARED
 from core.schema import ConfigError
@@ -46,36 +48,36 @@ class Job:
     _doc: dict | None = field(default=None, repr=False, compare=False)
 
     @property
-    def name(self):
+    def name(self) -> str:
         return self.row["description"]
 
     @property
-    def run_dir(self):
+    def run_dir(self) -> Path:
         return self.root / self.row["out"]
 
     @property
-    def explicit(self):
+    def explicit(self) -> dict[str, Any]:
         """The row's parameters (without its name and folder)."""
         return {k: v for k, v in self.row.items() if k != "description" and k not in NOT_COMPARED}
 
     @property
-    def is_fill(self):
+    def is_fill(self) -> bool:
         """A shared fill (save_fill = 1), made before the runs that start from it."""
         return bool(self.row.get("save_fill"))
 
     @property
-    def fill_file(self):
+    def fill_file(self) -> Path | None:
         """The saved fill this run starts from, or None."""
         return self.root / self.row["fill_file"] if self.row.get("fill_file") else None
 
-    def doc(self, cfg):
+    def doc(self, cfg: Config) -> dict[str, Any]:
         """params.json content of this run (core.params.child_input), resolved once."""
         if self._doc is None:
             self._doc = child_input(cfg, self.test, self.explicit, self.name)
         return self._doc
 
 
-def load_jobs(root):
+def load_jobs(root: str | Path) -> list[Job]:
     """Every row of every table in root/batch/fills and root/batch, fills first (a malformed row
     raises ValueError naming file:line)."""
     jobs = []
@@ -92,7 +94,7 @@ def load_jobs(root):
     return jobs
 
 
-def check_rows(cfg, jobs):
+def check_rows(cfg: Config, jobs: Sequence[Job]) -> None:
     """Resolve every row before anything is deleted or started: ConfigError naming the table,
     line and column of the first bad value."""
     for j in jobs:
@@ -102,12 +104,12 @@ def check_rows(cfg, jobs):
             raise ConfigError(f"{j.table}:{j.line}: column {e.key}", e.value, e.allowed) from None
 
 
-def is_done(job, cfg):
+def is_done(job: Job, cfg: Config) -> bool:
     """The run finished with the physics its row and the current config give."""
     return folder.current(job.run_dir, job.doc(cfg)["physics_hash"])
 
 
-def reuse_finished(cfg, jobs, pool, out=sys.stdout):
+def reuse_finished(cfg: Config, jobs: Sequence[Job], pool: str | Path, out: TextIO = sys.stdout) -> int:
     """Copy into the folders of the jobs not yet done the finished runs of the same input
     (runs.folder.input_key: same rig, parameters, seed, profile and physics) found in the run
     folders under `pool` (./study calibrate looks in results/<profile>/runs, ./study run in
@@ -117,7 +119,7 @@ def reuse_finished(cfg, jobs, pool, out=sys.stdout):
     pool = Path(pool)
     if not todo or not pool.is_dir():
         return 0
-    found = {}
+    found: dict[str, Path] = {}
     for run in sorted(pool.iterdir()):
         params = folder.read(run, names.PARAMS)
         if isinstance(params, dict) and folder.finished(run):
@@ -133,17 +135,18 @@ def reuse_finished(cfg, jobs, pool, out=sys.stdout):
     return reused
 
 
-def state(job, cfg):
+def state(job: Job, cfg: Config) -> str:
     """Why a run does not count: 'not run', 'failed' or 'stale' (runs.folder.state)."""
     return folder.state(job.run_dir, job.doc(cfg)["physics_hash"])
 
 
-def prepare(job, cfg, attempt):
+def prepare(job: Job, cfg: Config, attempt: int) -> None:
     """Fresh run folder with its params.json (runs.folder.prepare)."""
     folder.prepare(job.run_dir, job.doc(cfg), attempt)
 
 
-def run_job(test, table, line, root, run_dir, limits):
+def run_job(test: str, table: str | Path, line: int, root: str | Path, run_dir: str | Path,
+            limits: Limits | None) -> tuple[str, int]:
     """Run one table row with YADE under runs.watch.Limits `limits` (used by Dask workers); returns
     (run name, exit code). A run already finished (its task rescheduled after its worker died
     just after) is not run again."""
@@ -155,11 +158,11 @@ def run_job(test, table, line, root, run_dir, limits):
 class Progress:
     """Prints runs done / failed / total, elapsed time and ETA."""
 
-    def __init__(self, total, stream=sys.stdout, label="run", workers=1):
+    def __init__(self, total: int, stream: TextIO = sys.stdout, label: str = "run", workers: int = 1) -> None:
         self.total, self.t0, self.stream, self.label, self.workers = total, time.time(), stream, label, workers
-        self.last = None
+        self.last: tuple[int, int] | None = None
 
-    def show(self, done, failed):
+    def show(self, done: int, failed: int) -> None:
         if (done, failed) == self.last:
             return
         self.last = (done, failed)
@@ -168,9 +171,9 @@ class Progress:
         self.stream.flush()
 
 
-def batches(jobs):
+def batches(jobs: Sequence[Job]) -> list[list[Job]]:
     """Jobs grouped for one yade-batch table each: same test, same columns, same run folder parent."""
-    groups = {}
+    groups: dict[tuple[str, tuple[str, ...], str], list[Job]] = {}
     for j in jobs:
         groups.setdefault((j.test, tuple(sorted(j.row)), str(Path(j.row["out"]).parent)), []).append(j)
     return list(groups.values())
@@ -180,10 +183,10 @@ class LocalRunner:
     """yade-batch on this machine (one combined pending table per test and column set), watched by
     runs.watch.BatchWatch under Limits `limits`: yade-batch has no per-job timeout of its own."""
 
-    def __init__(self, jobs=None, limits=None):
+    def __init__(self, jobs: int | None = None, limits: Limits | None = None) -> None:
         self.jobs_n, self.limits = jobs or os.cpu_count() or 1, limits
 
-    def run(self, jobs, progress):
+    def run(self, jobs: Sequence[Job], progress: Callable[[Sequence[Job]], Any]) -> None:
         for k, batch in enumerate(batches(jobs)):
             test, root = batch[0].test, batch[0].root
             table = write_table(root / layout.BATCH / f"pending_{test}_{k}.table", [j.row for j in batch])
@@ -201,12 +204,12 @@ class DaskRunner:
     which must answer at once (OSError naming it otherwise). Each worker keeps runs.watch.Limits
     `limits` on the run it started."""
 
-    def __init__(self, jobs=None, limits=None, scheduler=None):
+    def __init__(self, jobs: int | None = None, limits: Limits | None = None, scheduler: str | None = None) -> None:
         self.jobs_n, self.limits, self.scheduler = jobs or os.cpu_count() or 1, limits, scheduler
         if scheduler:
             reachable(scheduler)
 
-    def run(self, jobs, progress):
+    def run(self, jobs: Sequence[Job], progress: Callable[[Sequence[Job]], Any]) -> None:
         from distributed import Client, LocalCluster, as_completed
         cluster = None if self.scheduler else LocalCluster(n_workers=self.jobs_n, threads_per_worker=1,
                                                             processes=True, dashboard_address=None)
@@ -229,7 +232,10 @@ class DaskRunner:
                 cluster.close()
 
 
-def reachable(address, timeout_s=CONNECT_S):
+Runner = LocalRunner | DaskRunner      # what run_design runs a stage's jobs with
+
+
+def reachable(address: str, timeout_s: float = CONNECT_S) -> None:
     """ConfigError unless `address` is a Dask scheduler address (tcp://host:port); OSError naming it
     unless something listens there within `timeout_s` [s]."""
     from distributed.comm import parse_address
@@ -248,7 +254,8 @@ def reachable(address, timeout_s=CONNECT_S):
                       address) from None
 
 
-def run_design(cfg, jobs, runner, retries, out=sys.stdout):
+def run_design(cfg: Config, jobs: Sequence[Job], runner: Runner, retries: int,
+               out: TextIO = sys.stdout) -> list[Job]:
     """Run every job not yet done, the shared fills first, retrying failures; returns the jobs
     that still failed (a run whose fill failed is not started and is among them)."""
     fills = [j for j in jobs if j.is_fill]
@@ -261,13 +268,14 @@ def run_design(cfg, jobs, runner, retries, out=sys.stdout):
     return failed + blocked + run_stage(cfg, [j for j in runs if j not in blocked], runner, retries, out, "run")
 
 
-def run_stage(cfg, jobs, runner, retries, out, label):
+def run_stage(cfg: Config, jobs: Sequence[Job], runner: Runner, retries: int, out: TextIO,
+              label: str) -> list[Job]:
     """Run the `jobs` not yet done, retrying failures; returns the jobs that still failed."""
     pending = [j for j in jobs if not is_done(j, cfg)]
     what = "runs in the design" if label == "run" else "shared fills"
     out.write(f"[{label}] {len(jobs)} {what}, {len(jobs) - len(pending)} already done, {len(pending)} to run\n")
     bar = Progress(len(pending), out, label, runner.jobs_n)
-    finished = set()
+    finished: set[str] = set()
     for attempt in range(retries + 1):
         if not pending:
             break
@@ -276,7 +284,7 @@ def run_stage(cfg, jobs, runner, retries, out, label):
         for j in pending:
             prepare(j, cfg, attempt)
 
-        def progress(batch):
+        def progress(batch: Sequence[Job]) -> None:
             finished.update(j.name for j in batch if is_done(j, cfg))
             bar.show(len(finished), 0)
 

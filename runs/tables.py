@@ -5,9 +5,10 @@ are Python literals without spaces (strings quoted), `description` names the
 run. No `!` columns other than !THREADS (others crash yade-batch).
 """
 from pathlib import Path
+from typing import Any, Mapping, Sequence
 
 
-def literal(v):
+def literal(v: Any) -> str:
     """Table cell for a value: repr() of numbers, quoted strings, lists without spaces."""
     if isinstance(v, bool) or not isinstance(v, (int, float, str, list)):
         raise ValueError(f"table value {v!r}: allowed int, float, str or list")
@@ -17,7 +18,7 @@ def literal(v):
     return text
 
 
-def write_table(path, rows):
+def write_table(path: str | Path, rows: Sequence[Mapping[str, Any]]) -> Path:
     """Write rows (dicts with the same keys, one of them 'description'); return the path."""
     if not rows:
         raise ValueError("a table needs at least one row")
@@ -34,7 +35,7 @@ def write_table(path, rows):
     return Path(path)
 
 
-def read_table(path):
+def read_table(path: str | Path) -> list[tuple[int, dict[str, Any]]]:
     """[(line number, {column: python value})] of a table, as yade-batch reads it."""
     import ast
     text = Path(path).read_text().splitlines()
@@ -45,7 +46,7 @@ def read_table(path):
     for n, cells in usable[1:]:
         if len(cells) != len(head):
             raise ValueError(f"{path}:{n}: {len(cells)} values for {len(head)} columns {head}")
-        row = {}
+        row: dict[str, Any] = {}
         for c, cell in zip(head, cells):
             if cell == "=":
                 if prev is None:

@@ -17,17 +17,21 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 from core import names
 from runs import proctable, procs
 from runs.tables import read_table
+
+if TYPE_CHECKING:
+    from runs.runners import Job
 
 EXIT_STALLED = 125            # exit code of a run ended for a heartbeat older than runner.stall_timeout_s
 STARTUP_S = 120.0             # [s] at least, before a run's first heartbeat and for yade-batch between jobs
 WHY = {procs.EXIT_TIMEOUT: "over runner.run_timeout_s", EXIT_STALLED: "heartbeat older than runner.stall_timeout_s"}
 
 
-def say(line):
+def say(line: str) -> None:
     """One line to the user (stdout, at once): a run was ended."""
     print(line, file=sys.stdout, flush=True)
 
@@ -43,11 +47,11 @@ class Limits:
     startup_s: float = STARTUP_S
 
     @classmethod
-    def of(cls, cfg, heartbeat=True):
+    def of(cls, cfg: Mapping[str, Any], heartbeat: bool = True) -> "Limits":
         """runner.run_timeout_s and (with `heartbeat`) runner.stall_timeout_s of the config."""
         return cls(cfg["runner"]["run_timeout_s"], cfg["runner"]["stall_timeout_s"] if heartbeat else None)
 
-    def overdue(self, run_dir, started, now=None):
+    def overdue(self, run_dir: str | Path | None, started: float, now: float | None = None) -> tuple[int, str] | None:
         """(exit code, reason) when the run writing into `run_dir` since `started` [epoch s] must be
         ended now, else None."""
         now = time.time() if now is None else now
@@ -64,7 +68,7 @@ class Limits:
         return None
 
 
-def last_beat(run_dir):
+def last_beat(run_dir: str | Path) -> float:
     """Time [epoch s] of the last heartbeat in `run_dir`, 0 when there is none."""
     try:
         return (Path(run_dir) / names.HEARTBEAT).stat().st_mtime
@@ -72,7 +76,7 @@ def last_beat(run_dir):
         return 0.0
 
 
-def note(log_path, reason):
+def note(log_path: str | Path, reason: str) -> None:
     """The reason a run was ended, appended to its log (skipped when the log cannot be written)."""
     try:
         with open(log_path, "a") as log:
@@ -85,11 +89,11 @@ class BatchWatch:
     """watch(proc) of one yade-batch child (runs.launch.start) running `jobs` (runs.runners.Job, in
     the order of their rows in `table`); its own log is `log_path`."""
 
-    def __init__(self, jobs, table, log_path, limits):
+    def __init__(self, jobs: Sequence["Job"], table: str | Path, log_path: str | Path, limits: Limits) -> None:
         self.jobs = {str(line): j for (line, _), j in zip(read_table(table), jobs)}
-        self.log_path, self.limits, self.ended, self.busy = Path(log_path), limits, set(), time.time()
+        self.log_path, self.limits, self.ended, self.busy = Path(log_path), limits, set[int](), time.time()
 
-    def running(self, pgid):
+    def running(self, pgid: int) -> dict[int, tuple[str, int]]:
         """{pid: (table line, start time [clock ticks after boot])} of the YADE job processes in
         yade-batch's process group (YADE_BATCH=<table>:<line> in their environment)."""
         table = proctable.processes()
@@ -97,7 +101,7 @@ class BatchWatch:
                 for pid, s in table.items() if s[1] == pgid and pid != pgid and s[0] != "Z"}
         return {pid: row for pid, row in rows.items() if row[0] in self.jobs}
 
-    def __call__(self, proc):
+    def __call__(self, proc: Any) -> tuple[int, str] | None:
         jobs = self.running(proc.pid)
         now = time.time()
         if jobs:
@@ -120,17 +124,17 @@ class BatchWatch:
         return None
 
     @staticmethod
-    def kill(pid, batch_pid):
+    def kill(pid: int, batch_pid: int) -> None:
         """SIGKILL a job's YADE `pid` (a stopped one too) and the shell yade-batch runs it in, first (it
         would write "Killed" over the note at its own offset in the log); yade-batch marks the job failed."""
         shell = proctable.parent(pid)
-        for p in ([shell] if shell not in (None, batch_pid) else []) + [pid]:
+        for p in ([shell] if shell is not None and shell != batch_pid else []) + [pid]:
             try:
                 os.kill(p, signal.SIGKILL)
             except ProcessLookupError:
                 pass
 
-    def thread_died(self):
+    def thread_died(self) -> bool:
         """yade-batch's log shows a traceback: a job thread that raised leaves its job running for ever."""
         try:
             return "Traceback (most recent call last)" in self.log_path.read_text(errors="replace")
