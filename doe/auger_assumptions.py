@@ -7,14 +7,16 @@ validation; `baseline` is the config itself (the validation's auger, mass flow o
 post-processing choice, measured on every run's 4 Hz series at once (measure.massflow.refits)
 beside the run's own fit.
 """
-from core.config import rig_values
+from typing import Any, Collection, Mapping
+
+from core.config import Config, rig_values
 from core.schema import ConfigError
 from core.params import child_input, mass_flow_only
 from measure import massflow
 from postproc.validation import speeds
 
 
-def variants(cfg):
+def variants(cfg: Config) -> dict[str, tuple[str, dict[str, float]]]:
     """{name: (what changes and why, explicit parameters)} from the config's auger."""
     rig, ca = cfg["rigs"]["auger"], cfg["pairs"]["corn-acrylic"]
     ratio = cfg["steel_from_acrylic"]["steel_plate_static"]           # the paper's 1.58 (§Validation; T2 note b)
@@ -34,7 +36,8 @@ def variants(cfg):
     }
 
 
-def docs(cfg, profile, shape=2, only=None, rpms=None):
+def docs(cfg: Config, profile: str, shape: int = 2, only: Collection[str] | None = None,
+         rpms: Collection[str] | None = None) -> dict[str, dict[str, Any]]:
     """{run name: child_input doc} of every variant (or those named in `only`) at every validation
     speed (or those in `rpms`, as text like "250"), mass flow only. An unknown name or speed is a
     ConfigError naming the allowed ones."""
@@ -54,7 +57,7 @@ def docs(cfg, profile, shape=2, only=None, rpms=None):
     return out
 
 
-def table(cfg, profile, results):
+def table(cfg: Config, profile: str, results: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """Rows (variant, what, rpm, mass flow [kg/s], R2, fit, massflow.refits [kg/s], lab [kg/s], rel. error
     [%], CPU [h]) from {run name: result.json}."""
     lab, rows, tol = cfg["lab"]["mass_flow_kg_s"], [], rig_values(cfg, "auger", profile)["steady_tol"]

@@ -108,14 +108,16 @@ class Rounds:
     """evaluate(points) for doe.sequential.run_rounds: each call is the next round, run on both rigs;
     check(points) runs the set check (set_check) after the last round."""
 
-    def __init__(self, cfg, profile, shape, root, runner, density=None, log=print, progress=None, keep=None):
+    def __init__(self, cfg: Config, profile: str, shape: int, root: str | Path, runner: runners.Runner,
+                 density: float | None = None, log: Callable[[str], Any] = print,
+                 progress: Callable[[], str] | None = None, keep: keeper.Keeper | None = None) -> None:
         """progress(): a line on the whole study's progress, logged after each round (None: none); keep: a
         doe.keeper.Keeper that keeps every run in the repository as it finishes (None: none)."""
         self.cfg, self.profile, self.shape, self.root = cfg, profile, shape, Path(root)
         self.runner, self.density, self.log, self.round = runner, density, log, 0
         self.progress, self.keep = progress, keep
 
-    def __call__(self, points):
+    def __call__(self, points: pd.DataFrame) -> dict[str, list[float]]:
         out = self._run(points, f"r{self.round:02d}", f"round {self.round}")
         self.round += 1
         return out
@@ -127,10 +129,11 @@ class Rounds:
         seeds = [self.cfg["doe"]["seed"] + 1 + i for i in range(len(points))]
         return self._run(points, check_tag(self.round - 1), "set check", seeds)
 
-    def _run(self, points, tag, label, seeds=None):
+    def _run(self, points: pd.DataFrame, tag: str, label: str,
+             seeds: list[int] | None = None) -> dict[str, list[float]]:
         points = points[list(FACTORS)].round(DECIMALS)
         seeds = seeds or [self.cfg["doe"]["seed"]] * len(points)
-        tables = set()
+        tables: set[Path] = set()
         for test in TESTS:
             rows = [run_row(run_name(test, self.shape, tag, i), self.shape, self.profile, seed, rec, self.density)
                     for i, (seed, rec) in enumerate(zip(seeds, points.to_dict("records")))]
@@ -145,7 +148,7 @@ class Rounds:
             raise RunFailed(f"calibrate {label}: {len(failed)} runs failed, e.g. {failed[0].run_dir / names.LOG}")
         if self.progress:
             self.log(self.progress())
-        out = {}
+        out: dict[str, list[float]] = {}
         for test in TESTS:
             done = [j for j in jobs if j.test == test]
             out[RESPONSE[test]] = [jsonio.read_json(j.run_dir / names.RESULT)["aor_deg"] for j in done]

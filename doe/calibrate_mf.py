@@ -20,15 +20,17 @@ machine proposes from the same band), the pooled sd of the round-0 points run at
 gives 2+ degrees of freedom, else the lab sd; delete that file to adopt seeds measured since.
 """
 from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
 from core import jsonio, layout, names, reference
+from core.config import Config
 from core.names import FACTORS, TESTS
 from core.versions import versions
 from doe import committed, keeper, multifidelity
-from core.problem import RESPONSE, targets
+from core.problem import RESPONSE, CalibrationProblem, targets
 from doe.cost import calibration_core_hours
 from doe.design import DECIMALS, run_row
 from runs import folder, runners
@@ -38,16 +40,16 @@ from runs.tables import write_table
 SEED_OFFSET = 1000
 
 
-def campaign_dir(cfg, profile, shape):
+def campaign_dir(cfg: Config, profile: str, shape: int) -> Path:
     """Default campaign folder: reference/<profile>_calibration/s<shape>."""
     return layout.reference_dir(cfg) / f"{profile}_calibration" / f"s{shape}"
 
 
-def is_round_run(name):
+def is_round_run(name: str) -> bool:
     return "_mf_r" in name
 
 
-def reference_folders(cfg, shape, campaign):
+def reference_folders(cfg: Config, shape: int, campaign: str | Path) -> list[Path]:
     """The committed full-size runs of round 0 of the study's material: reference/<rig>_*_s<shape>[_seed<k>]
     and the campaign's own."""
     refs = [d for t in TESTS for pattern in (f"{t}_*_s{shape}", f"{t}_*_s{shape}_seed*")
@@ -56,7 +58,8 @@ def reference_folders(cfg, shape, campaign):
     return reference.usable(cfg, refs + own)
 
 
-def low_data(cfg, low_profile, shape, top):
+def low_data(cfg: Config, low_profile: str, shape: int,
+             top: Path) -> tuple[dict[str, tuple[pd.DataFrame, np.ndarray]], pd.DataFrame]:
     """({response: (X, y)}, committed.runs_table) of the low-fidelity runs (module doc) under `top`
     (results/<low_profile>); ConfigError without 3 runs on each rig."""
     from core.schema import ConfigError
@@ -72,7 +75,7 @@ def low_data(cfg, low_profile, shape, top):
     return low, table
 
 
-def high_seed_sd(cfg, campaign, round0):
+def high_seed_sd(cfg: Config, campaign: str | Path, round0: pd.DataFrame) -> tuple[dict[str, float], str]:
     """({response: full-size seed sd [deg]}, source) (module doc)."""
     fixed = Path(campaign) / layout.SEED_SD_JSON
     if fixed.is_file():
@@ -91,15 +94,17 @@ class Rounds:
     """evaluate(points, r) for doe.multifidelity.run_rounds: round r's points on both rigs at full size,
     committed as they finish; state() the rounds committed so far."""
 
-    def __init__(self, cfg, profile, shape, root, campaign, runner, command, density=None, log=print):
+    def __init__(self, cfg: Config, profile: str, shape: int, root: str | Path, campaign: str | Path,
+                 runner: runners.Runner, command: str, density: float | None = None,
+                 log: Callable[[str], Any] = print) -> None:
         self.cfg, self.profile, self.shape, self.root = cfg, profile, shape, Path(root)
         self.campaign, self.runner, self.command, self.density, self.log = Path(campaign), runner, command, density, log
 
-    def plan(self):
+    def plan(self) -> list[dict[str, Any]]:
         path = self.campaign / layout.ROUNDS_JSON
         return jsonio.read_json(path)["rounds"] if path.is_file() else []
 
-    def _seeds(self, points, r):
+    def _seeds(self, points: pd.DataFrame, r: int) -> list[int]:
         planned = {p["round"]: p for p in self.plan()}
         if r in planned:
             return planned[r]["seeds"]
@@ -109,10 +114,10 @@ class Rounds:
         jsonio.write_json(self.campaign / layout.ROUNDS_JSON, {"profile": self.profile, "shape": self.shape, "rounds": rounds})
         return seeds
 
-    def name(self, test, r, i):
+    def name(self, test: str, r: int, i: int) -> str:
         return f"{test}_s{self.shape}_mf_r{r:02d}_{i:02d}"
 
-    def state(self):
+    def state(self) -> pd.DataFrame | None:
         """The planned rounds' rows: factors, round, each response where its run finished (local or committed)."""
         rows = []
         for p in self.plan():
@@ -125,10 +130,10 @@ class Rounds:
                 rows.append(row)
         return pd.DataFrame(rows) if rows else None
 
-    def __call__(self, points, r):
+    def __call__(self, points: pd.DataFrame, r: int) -> dict[str, list[float]]:
         points = points[list(FACTORS)].round(DECIMALS).reset_index(drop=True)
         seeds = self._seeds(points, r)
-        tables = set()
+        tables: set[Path] = set()
         for test in TESTS:
             rows = [run_row(self.name(test, r, i), self.shape, self.profile, seed, rec, self.density)
                     for i, (seed, rec) in enumerate(zip(seeds, points.to_dict("records")))]
@@ -144,23 +149,24 @@ class Rounds:
                 for t in TESTS}
 
 
-def high_table(cfg, profile, shape, campaign):
+def high_table(cfg: Config, profile: str, shape: int, campaign: str | Path) -> pd.DataFrame:
     """committed.runs_table of every full-size run: round 0's and the rounds' committed ones."""
     rounds = reference.usable(cfg, [d for d in sorted(Path(campaign).glob("*_mf_r*")) if d.is_dir()])
     return committed.runs_table(cfg, reference_folders(cfg, shape, campaign) + rounds, profile, shape)
 
 
-def affordable(cfg, profile, shape, campaign, core_hours):
+def affordable(cfg: Config, profile: str, shape: int, campaign: str | Path,
+               core_hours: float) -> Callable[[int], bool]:
     """afford(q) for run_rounds: the full-size core-hours spent so far (cpu_s of the committed runs)
     plus q points at their mean cost per point stay within core_hours."""
-    def afford(q):
+    def afford(q: int) -> bool:
         table = high_table(cfg, profile, shape, campaign)
         per_point = committed.points(table)["cpu_s"].mean() / 3600.0
         return table["cpu_s"].sum() / 3600.0 + q * per_point <= core_hours
     return afford
 
 
-def rounds_table(records):
+def rounds_table(records: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
     """rounds.csv: round, high points, chosen forms, set check, per-factor set interval, acceptance."""
     return pd.DataFrame([{"round": r["round"], "points": r["points"],
                           **{f"form_{k}": v for k, v in r["forms"].items()},
@@ -170,7 +176,9 @@ def rounds_table(records):
                          for r in records])
 
 
-def summary(cfg, profile, low_profile, shape, records, problem, sds_low, high, low, budget, core_hours, rate=None):
+def summary(cfg: Config, profile: str, low_profile: str, shape: int, records: Sequence[Mapping[str, Any]],
+            problem: CalibrationProblem, sds_low: Mapping[str, float], high: pd.DataFrame, low: pd.DataFrame,
+            budget: int, core_hours: float, rate: float | None = None) -> dict[str, Any]:
     """calibrate.json of the two-fidelity calibration of `problem` (core.problem.CalibrationProblem, the
     full-size seed sd; sds_low the reduced rigs'); high / low: committed.runs_table of the full-size
     and the low-fidelity runs (their cpu_s: the cost); rate: doe.cost's throughput (the LHS's estimate).

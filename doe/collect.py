@@ -1,24 +1,25 @@
 """Gather finished runs into runs.csv (one row per run, shared fills apart), checked against their table rows."""
 import math
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 import pandas as pd
 
 from core import atomic, layout, names
+from core.config import Config
 from core.jsonio import read_json, write_json
 from core.names import FACTORS
 from core.result_schema import N_SIDES, measured_sides
 from core.schema import ConfigError
 from core.study import Study
 from doe import calibrate, design
-from runs.runners import check_rows, is_done, state
+from runs.runners import Job, check_rows, is_done, state
 
 BOOKKEEPING = ("run_token",)     # result.json values that are not results
 IDENTITY = ("run_id", "test", "shape", "point", "seed", *FACTORS, "run_dir")   # columns the table gives, not the run
 
 
-def identity_problem(row, res):
+def identity_problem(row: Mapping[str, Any], res: Mapping[str, Any]) -> str | None:
     """Why a result.json that names an identity or factor column with another value than its table row
     cannot count ('<key> = <value>: ...'), else None."""
     for key in IDENTITY:
@@ -27,7 +28,7 @@ def identity_problem(row, res):
     return None
 
 
-def anchor_sides(res):
+def anchor_sides(res: Mapping[str, Any]) -> dict[str, Any]:
     """runs.csv columns of an anchor result: aor_pos1..4 (NaN for a side that fell back to the default
     angle, core.result_schema.measured_sides), aor_sides_measured and aor_deg, the mean of the measured
     sides (the result's own aor_deg when all 4 are)."""
@@ -59,7 +60,7 @@ def point_of(name: str) -> str:
     return name.split("_", 2)[2]
 
 
-def collect(cfg, jobs, top):
+def collect(cfg: Config, jobs: Iterable[Job], top: str | Path) -> tuple[pd.DataFrame, list[str]]:
     """(DataFrame of finished runs, [names of runs missing or not matching their row]).
 
     A row holds the run id, test, shape, design point, the four factors, every
@@ -91,7 +92,7 @@ def collect(cfg, jobs, top):
     return pd.DataFrame(rows), missing
 
 
-def fallbacks(runs):
+def fallbacks(runs: pd.DataFrame) -> list[str]:
     """run_ids of the anchor runs with a side that fell back to the default angle (not counted)."""
     if "aor_sides_measured" not in runs:
         return []
@@ -107,13 +108,13 @@ def write(root: Path, runs: pd.DataFrame, costs: pd.DataFrame) -> None:
     atomic.write_text(root / layout.RUNS_CSV, text)
 
 
-def fill_cpu_hours(cfg, jobs):
+def fill_cpu_hours(cfg: Config, jobs: Iterable[Job]) -> dict[tuple[str, int], float]:
     """{(test, shape): CPU hours} of the finished shared fills."""
     return {(j.test, int(j.row["shape"])): read_json(j.run_dir / names.RESULT)["cpu_s"] / 3600.0
             for j in jobs if j.is_fill and is_done(j, cfg)}
 
 
-def cost_table(runs, fills=None):
+def cost_table(runs: pd.DataFrame, fills: Mapping[tuple[str, int], float] | None = None) -> pd.DataFrame:
     """CPU hours per simulation by test and shape (the paper's 'h per simulation'), the shared
     fill's CPU hours (`fills`: {(test, shape): h}, 0 without one) and the total of both."""
     cols = ["test", "shape", "runs", "cpu_h_mean", "fill_cpu_h", "cpu_h_total"]

@@ -10,12 +10,14 @@ and kernel ids (int32), ~1/3 of the VTK.
 import json
 import shutil
 from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping
 
 import meshio
 import numpy as np
 import pandas as pd
 
 from core import names, reference
+from core.config import Config
 from core.jsonio import read_json
 from core.names import FACTORS, TESTS
 from core.params import material_hash, physics_hash, setup
@@ -25,12 +27,12 @@ COMMAND = "command.txt"
 RESPONSE = {test: f"{test}_aor_deg" for test in TESTS}
 
 
-def run_key(doc):
+def run_key(doc: Mapping[str, Any]) -> str:
     """What a run simulates, for matching a committed run: rig, resolved parameters, physics hash."""
     return json.dumps({k: doc.get(k) for k in ("rig", "params", "physics_hash")}, sort_keys=True)
 
 
-def compact_particles(vtk, npz):
+def compact_particles(vtk: str | Path, npz: str | Path) -> None:
     """particles.npz (module doc) of a run's particles.vtk snapshot (point_data radius, kernel)."""
     mesh = meshio.read(vtk)
     np.savez_compressed(npz, centres=np.asarray(mesh.points, np.float32),
@@ -38,7 +40,7 @@ def compact_particles(vtk, npz):
                         kernel=np.asarray(mesh.point_data["kernel"], np.int32))
 
 
-def is_kept(run_dir, dest):
+def is_kept(run_dir: str | Path, dest: str | Path) -> bool:
     """dest/<run name> is a committed copy of the run in run_dir: same run token, its result and material record."""
     target = Path(dest) / Path(run_dir).name
     mine, old = folder.read(run_dir, names.PARAMS) or {}, folder.read(target, names.PARAMS) or {}
@@ -46,7 +48,7 @@ def is_kept(run_dir, dest):
             and (target / names.RESULT).is_file() and reference.recorded(target) is not None)
 
 
-def commit(cfg, run_dir, dest, command):
+def commit(cfg: Config, run_dir: str | Path, dest: str | Path, command: str) -> Path:
     """Copy the finished run `run_dir` of the study `cfg` to dest/<run name>/ (module doc), written beside
     it and renamed so that no half-written copy is left; nothing when that copy exists with the same run
     token and its material record. Returns the committed folder."""
@@ -69,17 +71,18 @@ def commit(cfg, run_dir, dest, command):
     return target
 
 
-def finished_runs(cfg, dest):
+def finished_runs(cfg: Config, dest: str | Path) -> dict[str, Path]:
     """{run_key: folder} of the finished runs of the study's material committed under dest."""
     dest = Path(dest)
-    found = {}
+    found: dict[str, Path] = {}
     runs = [run for run in (sorted(dest.iterdir()) if dest.is_dir() else []) if folder.finished(run)]
     for run in reference.usable(cfg, runs):
         found.setdefault(run_key(folder.read(run, names.PARAMS)), run)
     return found
 
 
-def reuse(cfg, runs, dest, log=print):
+def reuse(cfg: Config, runs: Iterable[tuple[Path, Mapping[str, Any]]], dest: str | Path,
+          log: Callable[[str], Any] = print) -> int:
     """Copy into each folder of `runs` [(run folder, its params.json doc)] not yet done the committed run
     of the same run_key (folder.adopt); returns how many."""
     found = finished_runs(cfg, dest)
@@ -94,7 +97,7 @@ def reuse(cfg, runs, dest, log=print):
     return reused
 
 
-def physics(cfg, doc):
+def physics(cfg: Config, doc: Mapping[str, Any]) -> str:
     """"current" when a params.json's physics hash is the one the config gives its parameters now,
     "unrecorded" for a params.json without its set-up (made before runs recorded it), else "other"."""
     if "setup" not in doc:
@@ -102,7 +105,7 @@ def physics(cfg, doc):
     return "current" if physics_hash(doc["params"], setup(cfg, doc["rig"], doc["params"])) == doc["physics_hash"] else "other"
 
 
-def run_row(cfg, run):
+def run_row(cfg: Config, run: Path) -> dict[str, Any]:
     """{rig, name, seed, factors..., aor_deg, cpu_s, profile, shape, physics} of a run folder with a result."""
     params, result = read_json(run / names.PARAMS), read_json(run / names.RESULT)
     p = params["params"]
@@ -112,7 +115,7 @@ def run_row(cfg, run):
             "physics": physics(cfg, params)}
 
 
-def runs_table(cfg, folders, profile, shape):
+def runs_table(cfg: Config, folders: Iterable[str | Path], profile: str, shape: int) -> pd.DataFrame:
     """run_row of each bucket or anchor run folder (with params.json and result.json) of `profile` and
     `shape` whose physics is not "other" (a run of another set-up, e.g. another rolling model)."""
     rows = [run_row(cfg, Path(d)) for d in folders
@@ -122,7 +125,7 @@ def runs_table(cfg, folders, profile, shape):
     return table[(table["profile"] == profile) & (table["shape"] == shape) & (table["physics"] != "other")]
 
 
-def points(table, decimals=6):
+def points(table: pd.DataFrame, decimals: int = 6) -> pd.DataFrame:
     """One row per (factors, seed) of a runs_table: the factors, seed, <test>_aor_deg (NaN where that
     rig has no run), cpu_s summed over the rigs."""
     if table.empty:
@@ -134,13 +137,13 @@ def points(table, decimals=6):
     return wide.join(cost).reset_index()
 
 
-def low_runs(table):
+def low_runs(table: pd.DataFrame) -> dict[str, tuple[pd.DataFrame, np.ndarray]]:
     """{response: (factor DataFrame, angles (n,))} of a runs_table (the reduced-rig runs)."""
     return {RESPONSE[t]: (rows[list(FACTORS)].reset_index(drop=True), rows["aor_deg"].to_numpy())
             for t, rows in table.groupby("rig") if t in RESPONSE}
 
 
-def pooled_seed_sd(table):
+def pooled_seed_sd(table: pd.DataFrame) -> tuple[dict[str, float], dict[str, int]]:
     """({response: pooled sd over the points run at 2+ seeds}, {response: degrees of freedom}) of a
     points() table; a response without replicates is left out."""
     sds, dofs = {}, {}

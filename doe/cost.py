@@ -99,7 +99,7 @@ def paper_calibration(cfg: Config, shape: int = 2, workers: Sequence[int] = (16,
     "estimated": {"lhs_core_h", "sequential_core_h"}, "scaled_by_reference_runs": the same with
     reference_ratios applied (None without reference runs), "reference_ratios", "workers"}; wall time
     on N workers = core-h / N (one run per worker, the runs many more than N); at `rate` (core_hours)."""
-    def both(scale):
+    def both(scale: Mapping[str, float] | None) -> dict[str, float]:
         lhs, seq = calibration_core_hours(cfg, "paper", shape, scale=scale, rate=rate)
         return {"lhs_core_h": lhs, "sequential_core_h": seq}
     ratios = reference_ratios(cfg, shape, rate)

@@ -9,6 +9,7 @@ adjusted density and the bulk density it reached. A profile uses it when its
 `particle_density` is "adjusted".
 """
 from pathlib import Path
+from typing import Any, Callable, Iterable
 
 from core import layout, names
 from core.config import Config
@@ -19,7 +20,7 @@ from runs.launch import RunFailed, run_one
 from runs.watch import Limits
 
 
-def fill(cfg, profile, shape, density, out):
+def fill(cfg: Config, profile: str, shape: int, density: float, out: str | Path) -> dict[str, Any]:
     """One loose bucket fill at `density` [kg/m3] into `out`; returns its result.json."""
     explicit = {"profile": profile, "shape": int(shape), "seed": int(cfg["doe"]["seed"]),
                 "density_kg_m3": float(density)}
@@ -29,7 +30,8 @@ def fill(cfg, profile, shape, density, out):
     return read_json(Path(out) / names.RESULT)
 
 
-def adjust(cfg, profile, shapes, target, root, log=print):
+def adjust(cfg: Config, profile: str, shapes: Iterable[int], target: float, root: str | Path,
+           log: Callable[[str], Any] = print) -> dict[str, dict[str, float]]:
     """Adjusted particle density per shape for bulk density `target` [kg/m3]; writes density.json."""
     rho = cfg["materials"]["corn"]["density_kg_m3"]
     paths, table = layout.Paths(Path(root)), {}

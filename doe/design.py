@@ -4,11 +4,13 @@ the same for every shape and both tests).
 """
 import shutil
 from pathlib import Path
+from typing import Any, Mapping, Sequence
 
 import pandas as pd
 from scipy.stats import qmc
 
 from core import atomic, config, layout, names
+from core.config import Config
 from core.names import FACTORS, TESTS
 from core.schema import ConfigError
 from doe.density import profile_density
@@ -18,7 +20,7 @@ from runs.tables import write_table
 DECIMALS = 6
 
 
-def sample(bounds, n, seed):
+def sample(bounds: Mapping[str, Sequence[float]], n: int, seed: int) -> pd.DataFrame:
     """n x 4 Latin hypercube (scipy.stats.qmc, seeded) scaled to bounds {factor: (lo, hi)}.
 
     Values are rounded to 6 decimals so the design and the tables hold the same numbers.
@@ -32,17 +34,17 @@ def sample(bounds, n, seed):
     return df
 
 
-def run_id(test, shape, point):
+def run_id(test: str, shape: int, point: str) -> str:
     """Name of one run, e.g. bucket_s2_p07."""
     return f"{test}_s{shape}_{point}"
 
 
-def density_column(density):
+def density_column(density: float | None) -> dict[str, float]:
     """Table column of a particle density [kg/m3] that is not the config's (None: no column)."""
     return {} if density is None else {"density_kg_m3": float(density)}
 
 
-def check_study(cfg, profile, root, jobs):
+def check_study(cfg: Config, profile: str, root: str | Path, jobs: Sequence[runners.Job]) -> None:
     """The tables of `jobs` (runs.runners.load_jobs) are the whole study of design.csv and the config:
     ConfigError naming the first missing table, bad value or row that differs (nothing is run)."""
     if not jobs:
@@ -52,20 +54,21 @@ def check_study(cfg, profile, root, jobs):
     check_tables(cfg, profile, root, jobs)
 
 
-def clear_tables(root):
+def clear_tables(root: str | Path) -> None:
     """Remove the tables under root/batch and root/batch/fills (a shape dropped from a profile must not run)."""
     batch = Path(root) / layout.BATCH
     for old in [*batch.glob("*_s*.table"), *(batch / layout.FILLS).glob("*_s*.table")]:
         old.unlink()
 
 
-def fill_row(test, shape, profile, seed, density=None):
+def fill_row(test: str, shape: int, profile: str, seed: int, density: float | None = None) -> dict[str, Any]:
     """yade-batch row of the fill shared by a (test, shape) table: made with the config's pair friction."""
     return {"description": f"{test}_s{shape}_fill", "shape": int(shape), "profile": profile, "seed": int(seed),
             **density_column(density), "save_fill": 1, "out": f"fills/{test}_s{shape}_fill"}
 
 
-def run_row(rid, shape, profile, seed, factors, density=None, fill=None):
+def run_row(rid: str, shape: int, profile: str, seed: int, factors: Mapping[str, Any], density: float | None = None,
+            fill: str | None = None) -> dict[str, Any]:
     """yade-batch row of run `rid` at `factors` {factor: value}; density [kg/m3] when not the config's;
     fill: the fill.npz it starts from (relative to the results folder), None = it pours its own."""
     return {"description": rid, "shape": int(shape), "profile": profile, "seed": int(seed),
@@ -73,18 +76,19 @@ def run_row(rid, shape, profile, seed, factors, density=None, fill=None):
             **({"fill_file": fill} if fill else {}), "out": f"{layout.RUNS}/{rid}"}
 
 
-def corners(cfg):
+def corners(cfg: Config) -> dict[str, dict[str, float]]:
     """{corner: {factor: value}} of the design bounds: all four factors low, then all high."""
     b = cfg["doe"]["bounds"]
     return {"low": {f: float(b[f][0]) for f in FACTORS}, "high": {f: float(b[f][1]) for f in FACTORS}}
 
 
-def centre(bounds):
+def centre(bounds: Mapping[str, Sequence[float]]) -> dict[str, float]:
     """{factor: centre of its bounds}, rounded like the design."""
     return {f: round(0.5 * (bounds[f][0] + bounds[f][1]), DECIMALS) for f in FACTORS}
 
 
-def replicate_rows(cfg, test, shape, profile, density=None):
+def replicate_rows(cfg: Config, test: str, shape: int, profile: str,
+                   density: float | None = None) -> list[dict[str, Any]]:
     """Rows of the [doe] replicates at the design centre: point c<k>, seed = doe.seed + k, each pouring
     its own fill (the seed-to-seed noise includes the fill's)."""
     seed, mid = cfg["doe"]["seed"], centre(cfg["doe"]["bounds"])
@@ -92,13 +96,14 @@ def replicate_rows(cfg, test, shape, profile, density=None):
             for k in range(1, config.replicates(cfg, profile) + 1)]
 
 
-def table_rows(design, test, shape, profile, seed, density=None, fill=None):
+def table_rows(design: pd.DataFrame, test: str, shape: int, profile: str, seed: int, density: float | None = None,
+               fill: str | None = None) -> list[dict[str, Any]]:
     """yade-batch rows of one (test, shape) table, one per design point (run_row)."""
     return [run_row(run_id(test, shape, rec["point"]), shape, profile, seed, rec, density, fill)
             for rec in design.to_dict("records")]
 
 
-def tables(cfg, profile, root):
+def tables(cfg: Config, profile: str, root: str | Path) -> tuple[pd.DataFrame, dict[Path, list[dict[str, Any]]]]:
     """(design, {table path: rows}) of a profile: per (test, shape) the Latin hypercube points in
     batch/<test>_s<shape>.table, the replicates at the centre in batch/<test>_s<shape>_replicates.table
     and, with doe.fill = "shared", the fill the design points start from in
@@ -122,7 +127,7 @@ def tables(cfg, profile, root):
     return design, out
 
 
-def write(cfg, profile, root):
+def write(cfg: Config, profile: str, root: str | Path) -> tuple[pd.DataFrame, dict[Path, list[dict[str, Any]]]]:
     """design.csv and the tables of `tables` under `root`, all or nothing: the tables are written into
     a folder aside and swapped in for batch/ whole (core.atomic.swap_dir), then design.csv; an
     interrupted design leaves the old tables or the new (run and collect refuse a design.csv that
@@ -141,14 +146,14 @@ def write(cfg, profile, root):
     return design, {p: r for p, r in rows.items() if p.parent.name == layout.BATCH}
 
 
-def check_tables(cfg, profile, root, jobs):
+def check_tables(cfg: Config, profile: str, root: str | Path, jobs: Sequence[runners.Job]) -> None:
     """Every table row of `jobs` is the row ./study design writes for the design.csv and config of
     now: ConfigError naming the table, line and column of the first difference (nothing is run)."""
     design, expected = tables(cfg, profile, root)
     written = Path(root) / layout.DESIGN_CSV
     if not written.is_file() or not pd.read_csv(written).equals(design):
         raise ConfigError(str(written), layout.DESIGN_CSV, "the design of the current config: run ./study design")
-    by_table = {}
+    by_table: dict[Path, list[runners.Job]] = {}
     for j in jobs:
         by_table.setdefault(j.table, []).append(j)
     for path in expected:

@@ -9,20 +9,23 @@ paired difference of the angle (shared - own) is smaller than the
 seed-to-seed standard deviation of the own-fill angles.
 """
 from pathlib import Path
+from typing import Iterable, Sequence
 
 import pandas as pd
 
 from core import layout, names
+from core.config import Config
 from core.jsonio import read_json
 from core.names import TESTS
 from doe.design import clear_tables, corners, fill_row, run_row
-from runs.runners import is_done
+from runs.runners import Job, is_done
 from runs.tables import write_table
 
 MODES = ("own", "shared")
 
 
-def write(cfg, profile, shape, seeds, root, density=None):
+def write(cfg: Config, profile: str, shape: int, seeds: Sequence[int], root: str | Path,
+          density: float | None = None) -> None:
     """Fill and run tables under `root`/batch (batch/fills: one fill per test and seed);
     density [kg/m3] when not the config's."""
     root = Path(root)
@@ -40,7 +43,7 @@ def write(cfg, profile, shape, seeds, root, density=None):
             write_table(root / layout.BATCH / f"{test}_s{shape}_{mode}.table", rows)
 
 
-def angles(cfg, jobs):
+def angles(cfg: Config, jobs: Iterable[Job]) -> pd.DataFrame:
     """One row per finished run: test, corner, seed, mode, aor_deg, fill bulk density, CPU s."""
     rows = []
     for j in jobs:
@@ -53,7 +56,7 @@ def angles(cfg, jobs):
     return pd.DataFrame(rows)
 
 
-def verdict(runs):
+def verdict(runs: pd.DataFrame) -> pd.DataFrame:
     """Per test and corner: own-fill mean and seed sd, shared-fill mean, mean and sd of the paired
     difference, CPU ratio shared / own, and whether |mean difference| < own sd."""
     out = []

@@ -10,6 +10,7 @@
   doe.validate.sequential_point of calibrate.json (a profile calibrating sequentially).
 """
 from pathlib import Path
+from typing import Any
 
 from core import layout, provenance
 from core.config import Config
@@ -20,11 +21,11 @@ from doe.validate import sequential_point
 TOLERANCE = 1e-12        # factor values written and read back as JSON numbers
 
 
-def _read(path):
+def _read(path: str | Path) -> Any:
     return read_json(path) if Path(path).is_file() else None
 
 
-def _raise(message):
+def _raise(message: str | None) -> None:
     if message:
         raise provenance.Stale(message)
 

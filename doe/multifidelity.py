@@ -15,7 +15,7 @@ afford(q) says the next round costs too much.
 Units as doe.sequential: factors in their own units, angles in deg.
 """
 from dataclasses import replace
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -84,7 +84,9 @@ def propose(models: Mapping[str, Any], runs: pd.DataFrame, problem: CalibrationP
     return cand.iloc[picked].reset_index(drop=True)
 
 
-def _record(r, runs, new, models, cv, problem, history):
+def _record(r: int, runs: pd.DataFrame, new: pd.DataFrame, models: Mapping[str, Any],
+            cv: Mapping[str, list[dict[str, Any]]], problem: CalibrationProblem,
+            history: Sequence[dict[str, Any]]) -> dict[str, Any]:
     out = calibrated_set(models, problem)
     size = sequential.size_of(out)
     check = set_check(models, runs, problem)
@@ -109,7 +111,8 @@ def at_point(models: Mapping[str, Any], point: Mapping[str, float], problem: Cal
     return out
 
 
-def _round(r, state, evaluate, points, responses):
+def _round(r: int, state: pd.DataFrame | None, evaluate: Callable[[pd.DataFrame, int], Mapping[str, Any]],
+           points: Callable[[], pd.DataFrame], responses: Sequence[str]) -> pd.DataFrame:
     """Rows of round r: the state's (evaluated only where a response is missing), else points() evaluated."""
     known = state[state[ROUND] == r] if state is not None and len(state) else None
     if known is not None and len(known):

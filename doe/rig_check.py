@@ -7,14 +7,16 @@ under results/<profile>/rig_check/). postproc.rig_check turns the angles into th
 reference/ (postproc.rig_check.reference_runs), where they exist.
 """
 from pathlib import Path
+from typing import Iterable
 
 import pandas as pd
 
 from core import layout, names
+from core.config import Config
 from core.jsonio import read_json
 from core.names import FACTORS, TESTS
 from doe.design import clear_tables, corners, run_row
-from runs.runners import is_done
+from runs.runners import Job, is_done
 from runs.tables import write_table
 
 DIAGNOSTICS = {"bucket": {"plateau_cells": "aor_plateau_cells", "flank_len_kernels": "flank_len_kernels",
@@ -23,7 +25,7 @@ DIAGNOSTICS = {"bucket": {"plateau_cells": "aor_plateau_cells", "flank_len_kerne
                           "flank_len_kernels": "flank_len_kernels", "saturated": "saturated"}}   # column: result key
 
 
-def points(cfg):
+def points(cfg: Config) -> dict[str, dict[str, float]]:
     """{point: {factor: value}}: the low corner, Table 2 (the config's [pairs]) and the high corner."""
     pairs, corner = cfg["pairs"], corners(cfg)
     table2 = {"cc_stat": pairs["corn-corn"]["static"], "cc_roll": pairs["corn-corn"]["rolling"],
@@ -31,7 +33,8 @@ def points(cfg):
     return {"low": corner["low"], "table2": {f: float(table2[f]) for f in FACTORS}, "high": corner["high"]}
 
 
-def write(cfg, profile, shape, seeds, root, density=None):
+def write(cfg: Config, profile: str, shape: int, seeds: Iterable[int], root: str | Path,
+          density: float | None = None) -> None:
     """One table per rig under `root`/batch: every point x seed; density [kg/m3] when not the config's."""
     clear_tables(root)
     for rig in TESTS:
@@ -40,7 +43,7 @@ def write(cfg, profile, shape, seeds, root, density=None):
         write_table(Path(root) / layout.BATCH / f"{rig}_s{shape}.table", rows)
 
 
-def angles(cfg, jobs):
+def angles(cfg: Config, jobs: Iterable[Job]) -> pd.DataFrame:
     """One row per finished run: rig, point, seed, aor_deg and the rig's diagnostics (DIAGNOSTICS)."""
     rows = []
     for j in jobs:

@@ -9,7 +9,7 @@ Units: factors in their own units (friction coefficients, -); responses, lab tar
 response units (deg for the angles of repose); distances between points in unit coordinates (each
 factor scaled to [0, 1] by its bounds), weighted by factor relevance for the batch rule (propose).
 """
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -27,13 +27,13 @@ N_CANDIDATES = 4000  # uniform candidates scored per proposal
 ROUND = "round"      # state column: the round a point was run in (0 = the initial Latin hypercube)
 
 
-def _unit(X, bounds):
+def _unit(X: pd.DataFrame, bounds: Mapping[str, tuple[float, float]]) -> np.ndarray:
     """X's factors (n, d) scaled to [0, 1] by bounds {factor: (lo, hi)}."""
     lo, hi = np.array(list(bounds.values()), dtype=float).T
     return (X[list(bounds)].to_numpy(dtype=float) - lo) / (hi - lo)
 
 
-def fit_models(X, Y, problem):
+def fit_models(X: pd.DataFrame, Y: Responses, problem: CalibrationProblem) -> dict[str, Any]:
     """{response: GP surrogate} of Y {response: (n,)} at X; problem.seed seeds the optimizer restarts; each
     GP's white noise starts at the response's problem.seed_sd and may not fall below half of it
     (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed noise and
@@ -42,7 +42,8 @@ def fit_models(X, Y, problem):
                               noise_sd=problem.seed_sd[r]) for r, y in Y.items()}
 
 
-def _bands(models, X, problem):
+def _bands(models: Models, X: pd.DataFrame,
+           problem: CalibrationProblem) -> Iterator[tuple[np.ndarray, np.ndarray, float, float]]:
     """Per response: (GP mean (n,), its sd (n,), lab mean, s) with s = sqrt(lab_sd^2 + seed_sd^2)."""
     for r, model in models.items():
         mu, sd = model.predict(X[model.factors], return_std=True)
@@ -83,16 +84,17 @@ def acquisition(models: Models, X: pd.DataFrame, problem: CalibrationProblem) ->
     return np.where(z_max(models, X, problem) <= problem.k, 1.0 - p, p)
 
 
-def _far(points, others, radius):
+def _far(points: np.ndarray, others: np.ndarray, radius: float) -> np.ndarray:
     """(n,) True where a point is farther than radius from every one of `others` ((m, d), same coordinates)."""
     return np.all(np.linalg.norm(points[:, None, :] - others[None, :, :], axis=2) > radius, axis=1)
 
 
-def _spread(score, candidates, taken, q, radius):
+def _spread(score: np.ndarray, candidates: np.ndarray, taken: np.ndarray, q: int, radius: float) -> list[int]:
     """Indices of q candidates picked greedily by descending score, each farther than radius from
     the picked ones and from `taken` (candidates (n, d), taken (m, d), same coordinates); where the
     box has no room for q such points (few relevant factors shrink the weighted distances), the
     radius is halved until it has (at most 6 times, then ValueError)."""
+    picked: list[int]
     for r in radius * 0.5 ** np.arange(7):
         free, picked = _far(candidates, taken, r), []
         while len(picked) < q and free.any():
@@ -103,7 +105,8 @@ def _spread(score, candidates, taken, q, radius):
     raise ValueError(f"no room for {q} candidates farther than {r:.4f} from the runs and each other")
 
 
-def _relevance(models, X, bounds, step=0.01):
+def _relevance(models: Models, X: pd.DataFrame, bounds: Mapping[str, tuple[float, float]],
+               step: float = 0.01) -> np.ndarray:
     """(d,) weight of each factor in batch distances: max over responses of the mean |slope| of the
     GP mean along the factor at the points X (the runs; unit coordinates, forward differences of
     `step` of the bound range), relative to that response's steepest factor: 1 for a response's
@@ -118,7 +121,8 @@ def _relevance(models, X, bounds, step=0.01):
     return np.max(weights, axis=0)
 
 
-def _propose(models, X, problem, q, n_candidates=N_CANDIDATES):
+def _propose(models: Models, X: pd.DataFrame, problem: CalibrationProblem, q: int,
+             n_candidates: int = N_CANDIDATES) -> pd.DataFrame:
     bounds = problem.bounds
     lo, hi = np.array(list(bounds.values()), dtype=float).T
     cand = pd.DataFrame(np.random.default_rng(problem.seed).uniform(lo, hi, (n_candidates, len(bounds))),
@@ -146,7 +150,7 @@ def propose(X: pd.DataFrame, Y: Responses, problem: CalibrationProblem, q: int,
     return _propose(fit_models(X, Y, problem), X, problem, q, n_candidates)
 
 
-def models_set_size(models, problem):
+def models_set_size(models: Models, problem: CalibrationProblem) -> dict[str, Any]:
     """set_size of given surrogates `models` {response: fitted surrogate} (e.g. fit_models' with a
     discrepancy_sd added)."""
     return size_of(calibrated_set(models, problem))
@@ -173,7 +177,7 @@ def set_points(X: pd.DataFrame, Y: Responses, problem: CalibrationProblem) -> pd
     return calibrated_set(fit_models(X, Y, problem), problem)["accepted"]
 
 
-def _move(a, b):
+def _move(a: Mapping[str, Any], b: Mapping[str, Any]) -> float:
     """Largest move of a factor's interval from set a to set b: (|dlo| + |dhi|) / (hi - lo of a)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         return max((abs(b["lo"][f] - a["lo"][f]) + abs(b["hi"][f] - a["hi"][f])) / (a["hi"][f] - a["lo"][f])
@@ -198,7 +202,7 @@ def round_seed(seed: int, r: int) -> int:
     return int(np.random.SeedSequence([seed, r]).generate_state(1)[0])
 
 
-def _state_rounds(state):
+def _state_rounds(state: pd.DataFrame | None) -> dict[int, pd.DataFrame]:
     """{round: rows} of a state DataFrame; its rounds must be 0, 1, ... without gaps."""
     if state is None or state.empty:
         return {}
@@ -208,7 +212,8 @@ def _state_rounds(state):
     return {int(r): rows.reset_index(drop=True) for r, rows in state.groupby(ROUND)}
 
 
-def _round(r, done, evaluate, points, responses):
+def _round(r: int, done: Mapping[int, pd.DataFrame], evaluate: Callable[[pd.DataFrame], Responses],
+           points: Callable[[], pd.DataFrame], responses: Sequence[str]) -> pd.DataFrame:
     """Rows of round r: from the state `done` if there, else points() (factor DataFrame) evaluated."""
     if r in done:
         return done[r]
@@ -217,7 +222,8 @@ def _round(r, done, evaluate, points, responses):
     return pts.assign(**{name: np.asarray(out[name], dtype=float) for name in responses}, **{ROUND: r})
 
 
-def _record(r, runs, new, models, problem, history):
+def _record(r: int, runs: pd.DataFrame, new: pd.DataFrame, models: Models, problem: CalibrationProblem,
+            history: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Round record after the runs of round r (see run_rounds; problem seeded for the round)."""
     z = z_max(models, runs, problem)
     best = runs.iloc[[int(np.argmin(z))]]

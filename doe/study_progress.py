@@ -10,12 +10,13 @@ from pathlib import Path
 import numpy as np
 
 from core import config, layout, names
+from core.config import Config
 from core.jsonio import read_json
 from core.names import TESTS
 from postproc.validation import speeds
 
 
-def planned(cfg, profile):
+def planned(cfg: Config, profile: str) -> tuple[dict[str, int], bool]:
     """({rig: runs planned}, at_budget) of the profile's chain: a sequential profile's rounds at the
     budget and its set check on both rigs, or the Latin hypercube and its verification seeds; the
     auger at each validation speed."""
@@ -29,10 +30,10 @@ def planned(cfg, profile):
     return {**{t: per_test for t in TESTS}, "auger": len(speeds(cfg))}, seq is not None
 
 
-def finished(top):
+def finished(top: Path) -> dict[str, list[float]]:
     """{rig: [cpu_s of each finished run]} under the results folder `top` (runs/, calibrate/runs/,
     validation/; a run counts once its result.json exists)."""
-    out = {}
+    out: dict[str, list[float]] = {}
     for folder in (top / layout.RUNS, top / layout.CALIBRATE / layout.RUNS, top / layout.VALIDATION):
         for result in Path(folder).glob(f"*/{names.RESULT}"):
             rig = next((r for r in names.RIGS if r in result.parent.name.split("_")), None)
@@ -41,7 +42,7 @@ def finished(top):
     return out
 
 
-def line(cfg, profile, top, workers):
+def line(cfg: Config, profile: str, top: str | Path, workers: int) -> str:
     """'[study] k of n runs done (...), about T min left on W workers' for the results folder `top`."""
     plan, at_budget = planned(cfg, profile)
     done = finished(Path(top))
@@ -54,6 +55,6 @@ def line(cfg, profile, top, workers):
     if mean_all is None:
         eta = "time left unknown until the first run finishes"
     else:
-        cpu = sum(k * (np.mean(done[r]) if done.get(r) else mean_all) for r, k in left.items())
+        cpu = sum(k * (float(np.mean(done[r])) if done.get(r) else mean_all) for r, k in left.items())
         eta = f"about {cpu / max(workers, 1) / 60:.0f} min left on {workers} worker{'s' * (workers != 1)}"
     return f"[study] {n_done} of {total} runs done ({scope}), {eta}"

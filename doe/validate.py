@@ -11,13 +11,16 @@ runs at that point are its verification.
 import contextlib
 from math import hypot
 from pathlib import Path
+from typing import Any, Callable, Mapping
 
 from core import config, layout
+from core.config import Config
 from core.names import FACTORS, TESTS
 from core.params import child_input, steel_from_acrylic
 from core.problem import targets
 from doe.calibrate import check_tag, run_name
 from doe.density import profile_density
+from doe.keeper import Keeper
 from postproc.validation import speeds
 from runs.launch import run_many
 from runs.watch import Limits
@@ -29,14 +32,14 @@ EMPTY_RULE = ("the calibrated set is EMPTY (nothing matched both lab targets whe
               "point of the rounds nearest both lab targets (calibrate.json best), verified by its own runs")
 
 
-def sequential_point(cfg, cal):
+def sequential_point(cfg: Config, cal: Mapping[str, Any]) -> tuple[dict[str, float], str, dict[str, str] | None]:
     """(point {factor: value}, rule text, {test: run folder relative to the results folder} of its
     verification runs, or None when they must be run) of the calibration `cal` (calibrate.json)."""
     checked = (cal.get("set_check") or {}).get("points") or []
     if not checked:
         return {f: float(cal["best"][f]) for f in FACTORS}, EMPTY_RULE, None
 
-    def worst(p):
+    def worst(p: Mapping[str, float]) -> float:
         return max(abs(p[r] - lab) / hypot(lab_sd, cal["seed_sd"][r]) for r, (lab, lab_sd) in targets(cfg).items())
     i = min(range(len(checked)), key=lambda k: worst(checked[k]))
     runs = {test: f"{layout.CALIBRATE}/{layout.RUNS}/{run_name(test, cal['shape'], check_tag(cal['round']), i)}"
@@ -44,7 +47,8 @@ def sequential_point(cfg, cal):
     return {f: float(checked[i][f]) for f in FACTORS}, SEQUENTIAL_RULE, runs
 
 
-def run_specs(cfg, profile, optimum, shape, seed, root, verify=True):
+def run_specs(cfg: Config, profile: str, optimum: Mapping[str, float], shape: int, seed: int, root: str | Path,
+              verify: bool = True) -> dict[str, tuple[str, dict[str, Any]]]:
     """{run name: (rig, explicit parameters)} of the validation runs (verify: with verification runs;
     their replicate seeds for a Latin hypercube profile only)."""
     rho = profile_density(cfg, profile, shape, root)
@@ -62,7 +66,8 @@ def run_specs(cfg, profile, optimum, shape, seed, root, verify=True):
     return specs
 
 
-def run_all(cfg, root, specs, jobs=1, log=print, keep=None):
+def run_all(cfg: Config, root: str | Path, specs: Mapping[str, tuple[str, Mapping[str, Any]]], jobs: int = 1,
+            log: Callable[[str], Any] = print, keep: Keeper | None = None) -> dict[str, int]:
     """Run the validation runs not yet finished, `jobs` at a time, the augers (the longest) first (keep: a
     doe.keeper.Keeper that keeps them in the repository as they finish); returns {name: exit code}."""
     docs = {name: child_input(cfg, rig, explicit, name) for name, (rig, explicit) in specs.items()}

@@ -90,7 +90,8 @@ def run_yade(script: str, table: str | Path, line: int, cwd: str | Path, run_dir
                  run_dir=run_dir)
 
 
-def run_one(doc: Mapping[str, Any], out: str | Path, limits: Limits | None = None, root: str | Path | None = None) -> int:
+def run_one(doc: Mapping[str, Any], out: str | Path, limits: Limits | None = None,
+            root: str | Path | None = None) -> int:
     """Write `out`/params.json of the resolved run `doc` (core.params.child_input), then run its
     script there under runs.watch.Limits `limits`; returns the exit code. Old results in `out` are
     removed before YADE starts; `root`: the results folder whose registry lists the child (default

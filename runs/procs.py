@@ -117,7 +117,8 @@ def _update(root: str | Path, change: Callable[[Any], list[dict[str, Any]]]) -> 
                 f.truncate()
 
 
-def register(root: str | Path, proc: "subprocess.Popen[bytes]", run_dir: str | Path | None, token: str | None) -> None:
+def register(root: str | Path, proc: "subprocess.Popen[bytes]", run_dir: str | Path | None,
+             token: str | None) -> None:
     """List child `proc` under results folder `root`: {pid, pgid, cmd, run_dir, started [epoch s],
     token, ticks (its start time), runner (this pid), runner_ticks, boot}."""
     try:
@@ -157,7 +158,8 @@ def leftovers(root: str | Path) -> list[dict[str, Any]]:
     return [e for e in _read(root) if e["boot"] == boot and not _mine(e) and _group_live(e, table)]
 
 
-def end_leftovers(root: str | Path, log: Callable[[str], Any] = print, grace_s: float = GRACE_S) -> list[dict[str, Any]]:
+def end_leftovers(root: str | Path, log: Callable[[str], Any] = print,
+                  grace_s: float = GRACE_S) -> list[dict[str, Any]]:
     """End the groups leftovers(root) finds, printing one line per group with `log`, and drop
     every entry not made by this process from the registry. Returns the entries ended."""
     found = leftovers(root)

@@ -1,4 +1,6 @@
-"""The type hints of the typed layers (core, runs, doe) hold: mypy (Debian python3-mypy, mypy.ini) finds no error."""
+"""The type hints of the typed layers (core, runs, doe) hold: mypy (Debian python3-mypy, mypy.ini) finds no error,
+and mypy.ini makes every function there annotated (an unannotated def is an error)."""
+import configparser
 import subprocess
 
 import pytest
@@ -14,3 +16,13 @@ def test_mypy_finds_no_error_in_the_typed_layers():
         pytest.skip(f"mypy is not installed for {PYTHON} (Debian package python3-mypy; ./install_deps.sh installs it)")
     p = subprocess.run([PYTHON, "-m", "mypy", *PACKAGES], cwd=ROOT, capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_mypy_ini_requires_every_function_of_the_typed_layers_annotated():
+    ini = configparser.ConfigParser()
+    ini.read(ROOT / "mypy.ini")
+    for package in PACKAGES:
+        sections = [s for s in ini.sections()
+                    if f"{package}.*" in (p.strip() for p in s.removeprefix("mypy-").split(","))]
+        assert sections, f"mypy.ini: no [mypy-{package}.*] section"
+        assert any(ini.getboolean(s, "disallow_untyped_defs", fallback=False) for s in sections), package
