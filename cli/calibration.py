@@ -82,3 +82,4 @@ def add_commands(sub, command):
                    "profile's sequential.check, else 0)")
     backend_options(s)
     multifidelity.add_options(s)
+    multifidelity.add_validate_set(command)

@@ -1,5 +1,8 @@
 """`./study calibrate --low-fidelity LOW`: the two-fidelity calibration (doe.calibrate_mf); without
---low-fidelity, ./study calibrate is the single-fidelity one (cli.calibration.cmd_calibrate)."""
+--low-fidelity, ./study calibrate is the single-fidelity one (cli.calibration.cmd_calibrate).
+`./study validate-set`: the full-size auger across the set that calibration ends with (doe.validate_set)."""
+import os
+import sys
 from pathlib import Path
 
 from core import jsonio, layout, reference
@@ -73,3 +76,51 @@ def cmd_calibrate(study, args):
           + f"; set check {check['matched']} of {check['checked']}; full-size {spent['high']:.1f} core-h "
           f"({spent['high_runs']} runs), low {spent['low']:.1f} core-h -> {root / layout.CALIBRATE_JSON}")
     return 0
+
+
+def cmd_validate_set(study, args):
+    """./study validate-set: the full-size auger across the two-fidelity set (doe.validate_set)."""
+    from cli.common import command_line, owned
+    from doe import calibrate_mf, validate, validate_set
+    from doe.density import profile_density
+    from doe.keeper import Keeper
+    from postproc import validation_set
+    from cli.common import check_shape_and_seeds
+    cfg, paths = study.config, study.paths
+    check_shape_and_seeds(cfg, args, seeds=False)
+    campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(cfg, args.profile, args.shape)
+    cal = campaign / layout.CALIBRATE_JSON
+    doc = jsonio.read_json(cal) if cal.is_file() and reference.usable(cfg, [campaign]) else None
+    if doc is None or "validation_points" not in doc:
+        raise ConfigError("--campaign", str(campaign), "a folder with the calibrate.json (with validation_points) of "
+                          f"./study calibrate --profile {args.profile} --shape {args.shape} --low-fidelity quick, of the "
+                          "study's material (calibrate resumes from the committed runs and rewrites it)")
+    points, log = doc["validation_points"], (lambda m: print(m, flush=True))
+    specs = validate_set.specs(cfg, args.profile, args.shape, points, profile_density(cfg, args.profile, args.shape,
+                                                                                      paths.root))
+    root = paths.calibrate_mf
+    log(f"[validate-set] {len(points)} points x {len(specs) // len(points)} speeds: {validate_set.RULE}")
+    with owned(root, "./study validate-set"):
+        codes = validate.run_all(cfg, root, specs, args.jobs or os.cpu_count() or 1, log,
+                                 keep=Keeper(cfg, campaign, command_line(), log=log))
+    failed = [n for n, c in codes.items() if c != 0]
+    if failed:
+        print(f"[validate-set] FAILED: {', '.join(failed)} (logs in {root / layout.VALIDATION})", file=sys.stderr)
+        return 1
+    summary = validation_set.summarise(cfg, root / layout.VALIDATION, args.shape, points, validate_set.RULE)
+    for where in (root, campaign):                 # the campaign's copy feeds ./study report
+        jsonio.write_json(where / layout.VALIDATION_SET_JSON, summary)
+    print(f"[validate-set] {validation_set.sentence(summary)} -> {campaign / layout.VALIDATION_SET_JSON}")
+    return 0
+
+
+def add_validate_set(command):
+    """The validate-set subcommand."""
+    from cli.common import jobs_option, shape_option
+    s = command("validate-set", "the full-size auger at 250 and 450 rpm across the two-fidelity calibrated set "
+                "(after ./study calibrate --low-fidelity)", cmd_validate_set, profile="paper",
+                interrupted="the runs in flight are stopped; ./study validate-set resumes from the committed runs")
+    shape_option(s)
+    jobs_option(s)
+    s.add_argument("--campaign", help="folder of the committed campaign (default reference/<profile>_calibration/s<shape>)")
+    return s

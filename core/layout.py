@@ -24,6 +24,7 @@ CALIBRATE_MF = "calibrate_mf"        # ./study calibrate --low-fidelity: the sam
 CALIBRATE_JSON = "calibrate.json"
 ROUNDS_CSV = "rounds.csv"
 ROUNDS_JSON = "rounds.json"          # a two-fidelity campaign's rounds (its folder, doe.calibrate_mf)
+VALIDATION_SET_JSON = "validation_set.json"   # the full-size auger across a two-fidelity set (doe.validate_set)
 SEED_SD_JSON = "seed_sd.json"        # a calibration's seed-to-seed sd, fixed at its first start
 LOGS = "logs"
 RUNNER = ".runner"           # a results folder's runner state: its lock and the processes it started

@@ -29,7 +29,7 @@ from core import jsonio, layout, names, reference
 from core.config import Config
 from core.names import FACTORS, TESTS
 from core.versions import versions
-from doe import committed, keeper, multifidelity
+from doe import committed, keeper, multifidelity, validate_set
 from core.problem import RESPONSE, CalibrationProblem, targets
 from doe.cost import calibration_core_hours
 from doe.design import DECIMALS, run_row
@@ -184,7 +184,8 @@ def summary(cfg: Config, profile: str, low_profile: str, shape: int, records: Se
     and the low-fidelity runs (their cpu_s: the cost); rate: doe.cost's throughput (the LHS's estimate).
     Beside the last round: where the paper's Table 2
     optimum lies relative to the set (multifidelity.at_point), the full-size seed noise (pooled sd of
-    the points run at 2+ seeds, degrees of freedom) and every round's rounds.csv row."""
+    the points run at 2+ seeds, degrees of freedom), every round's rounds.csv row and the points
+    ./study validate-set runs the full-size auger at (doe.validate_set.choose, from the last round's set)."""
     last = records[-1]
     lhs, _ = calibration_core_hours(cfg, profile, shape, rate=rate)
     noise, dof = committed.pooled_seed_sd(committed.points(high))
@@ -197,5 +198,6 @@ def summary(cfg: Config, profile: str, low_profile: str, shape: int, records: Se
         "points": last["points"], "done": last["done"], "converged": last["converged"], "set": last["set"],
         "forms": last["forms"], "cv": last["cv"], "set_check": last["check"],
         "table2": multifidelity.at_point(last["models"], table2, problem, last["set"]),
+        "validation_points": validate_set.choose(last["kept"], last["set"], last["check"]["points"], problem, table2),
         "seed_noise": {"sd": noise, "dof": dof}, "cost_core_h": {**spent, "lhs_estimate": lhs},
         "rounds_table": rounds_table(records).to_dict("records")})

@@ -225,3 +225,33 @@ def pareto_front(front, design, optimum_mse, path):
     ax.set(xlabel=MSE_LABEL["bucket"], ylabel=MSE_LABEL["anchor"], title="Bucket MSE against anchor MSE")
     ax.legend(fontsize=8)
     return save(fig, path)
+
+
+def mass_flow_band(doc, path):
+    """Full-size auger across the calibrated set: mass flow [kg/s] against speed [rpm], our points and
+    band (min-max) beside the lab (mean +- sd), the paper's EDEM, Table 2 run by us and the committed
+    LIGGGHTS twins. doc: validation_set.json (postproc.validation_set)."""
+    fig, ax = plt.subplots(figsize=(5.6, 4.0), layout="constrained")
+    rpms = sorted(doc["speeds"], key=float)
+    x = np.array([float(r) for r in rpms])
+    w = 0.04 * (x.max() - x.min() if len(x) > 1 else x[0])
+    for k, (rpm, s) in enumerate((r, doc["speeds"][r]) for r in rpms):
+        first = k == 0
+        if s["band"]:
+            ax.fill_between([x[k] - w, x[k] + w], s["band"]["min"], s["band"]["max"], color=OURS, alpha=0.25,
+                            label="our band (set's points)" if first else None)
+        ours = [v for t, v in s["flows_kg_s"].items() if t != "table2"]
+        ax.plot([x[k]] * len(ours), ours, "o", color=OURS, label="ours, points of the set" if first else None)
+        if s["table2_kg_s"] is not None:
+            ax.plot(x[k] + 1.5 * w, s["table2_kg_s"], "D", mfc="none", color=OURS, label="ours at Table 2" if first else None)
+        ax.errorbar(x[k] - 1.5 * w, s["lab_kg_s"], yerr=s["lab_sd_kg_s"], fmt="s", color="black", capsize=4,
+                    label="lab (mean +- sd)" if first else None)
+        ax.plot(x[k] - 2.5 * w, s["paper_dem_kg_s"], "^", color=PAPER["color"], label="paper's EDEM" if first else None)
+        twin = s.get("liggghts")
+        if twin:
+            ax.errorbar(x[k] + 2.5 * w, twin["mass_flow_kg_s"], yerr=twin["sd_kg_s"] or 0.0, fmt="x", color="tab:green",
+                        capsize=3, label="LIGGGHTS twins (Table 2)" if first else None)
+    ax.set(xticks=x, xticklabels=rpms, xlabel="screw speed (rpm)", ylabel="steady mass flow (kg/s)",
+           title="Full-size auger across the calibrated set")
+    ax.legend(fontsize=8)
+    return save(fig, path)

@@ -5,7 +5,7 @@ import pandas as pd
 
 from core import names
 from core.jsonio import read_json
-from postproc import figures
+from postproc import figures, report_paper_scale
 from postproc.html import esc, para
 from postproc.report_data import Missing, attempt, pile_curves, run_particles, shape_scales
 
@@ -53,6 +53,12 @@ def _fig_pareto(study, path):
                                 path)
 
 
+def _fig_flow_band(study, path):
+    doc = report_paper_scale.validation(study.cfg)
+    if doc is None:
+        raise Missing("no committed validation across the full-size set (./study validate-set --profile paper)")
+    return figures.mass_flow_band(doc, path)
+
 def _fig_rounds(study, path):
     vs = study.need("calibrate").get("versus_lhs")
     bounds = {f: tuple(b) for f, b in study.cfg["doe"]["bounds"].items()}
@@ -84,6 +90,9 @@ FIGURES = (
      "observed MSEs and the desirability optimum.", _fig_pareto),
     ("fig11_calibrate_rounds.png", "Sequential calibration (./study calibrate): the calibrated set's interval per "
      "factor against the points run, beside the Latin hypercube's (grey).", _fig_rounds),
+    ("fig12_mass_flow_band.png", "Full-size auger across the two-fidelity calibrated set (./study validate-set): "
+     "steady mass flow against speed, our band over the set's points beside the lab, the paper's EDEM, our run at "
+     "Table 2 and the committed LIGGGHTS twins.", _fig_flow_band),
 )
 
 def draw_figures(study, outdir):

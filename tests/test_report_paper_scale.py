@@ -48,6 +48,10 @@ def test_paper_scale_reads_the_committed_campaign(tmp_path):
     assert f"{last['check']['matched']} of {last['check']['checked']} points" in html
     assert ("inside" if out["table2"]["in_set"] else "outside") + " the full-size set" in html
     assert np.isfinite(out["cost_core_h"]["lhs_estimate"]) and out["cost_core_h"]["lhs_estimate"] > 0
+    widest = max(FACTORS, key=lambda f: last["set"]["frac"][f])        # ./study validate-set's points
+    assert set(doc["validation_points"]) == {"table2", f"lo_{widest}", f"hi_{widest}", "nearest"}
+    assert doc["validation_points"][f"lo_{widest}"][widest] == last["kept"][widest].min()
+    assert out["validation"] is None                                   # before ./study validate-set
 
 
 def test_no_campaign_is_a_missing_part(tmp_path):
