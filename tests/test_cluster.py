@@ -63,7 +63,7 @@ def cluster(tmp_path):
         except ProcessLookupError:
             pass
         p.wait(timeout=30)
-    assert not any(group(p.pid) for p in started)
+    wait_for(lambda: not any(group(p.pid) for p in started), 60)    # the groups' other members die after their leader
 
 
 def worker_of(pid, workers):
