@@ -51,3 +51,14 @@ def test_material_record_leaves_recorded_folders_and_names_what_differs(tmp_path
     digest, diff = done["bucket_edem_seed11"]
     assert digest != material_hash(CFG) and diff == ["numerics.rolling_model = 'edem_standard' (the study's: 'cdt')"]
     assert reference.recorded(tmp_path / "bucket_edem_seed11") == digest
+
+
+def test_anchor_estimators_recompute_todays_angle_from_the_snapshots():
+    """analyses.anchor_estimators reads today's anchor angle back from each kept snapshot (float32 centres), and
+    its text ends with the issue's verdict on each new estimator."""
+    from analyses import anchor_estimators
+    full, quick = (anchor_estimators.table(CFG, p) for p in (anchor_estimators.FULL, anchor_estimators.QUICK))
+    assert len(full) >= 2 and len(quick) >= 6
+    assert full.dev_deg.max() < 1e-3 and quick.dev_deg.max() < 1e-3
+    verdict = anchor_estimators.report(CFG).splitlines()[-1]
+    assert verdict.startswith("verdict") and all(f"{e}: " in verdict for e in anchor_estimators.NEW)
