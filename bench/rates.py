@@ -9,7 +9,7 @@ import os
 import platform
 
 from bench import liggghts as liggghts_bench
-from core import layout, names
+from core import names
 from core.jsonio import read_json, write_json
 from core.params import child_input, resolve
 from core.versions import versions
@@ -40,9 +40,11 @@ def bare_yade(bed_file, steps, timeout, out):
     return json.loads(line[-1][4:])
 
 
-def liggghts(cfg, profile, ours, out):
-    """The same bed (kernel count, box, dt, Hertz + constant-torque rolling) in LIGGGHTS, or None."""
-    p = resolve(cfg, "bucket", {"profile": profile, "shape": SHAPE})
+def liggghts(study, ours):
+    """The same bed (kernel count, box, dt, Hertz + constant-torque rolling) of the study's profile in
+    LIGGGHTS, run in bench/liggghts, or None."""
+    cfg = study.config
+    p = resolve(cfg, "bucket", {"profile": study.profile, "shape": SHAPE})
     corn, wall = cfg["materials"]["corn"], cfg["materials"]["acrylic"]
     young = lambda m: elastic.young(m["shear_modulus_pa"], m["poisson"])  # noqa: E731
     material = dict(young_pa=young(corn), poisson=corn["poisson"], density_kg_m3=p["density_kg_m3"],
@@ -52,7 +54,7 @@ def liggghts(cfg, profile, ours, out):
                     gravity_m_s2=cfg["numerics"]["gravity_m_s2"])
     return liggghts_bench.sphere_steps_per_s(
         clumps.template(cfg, SHAPE).tolist(), ours["n_kernels"], (p["length_mm"], p["width_mm"], p["fill_height_mm"]),
-        material, ours["dt_s"], ours["settled"]["steps"], out / "liggghts")
+        material, ours["dt_s"], ours["settled"]["steps"], study.paths.bench / "liggghts")
 
 
 def measured_core_hours(cfg, rate, costs):
@@ -87,22 +89,25 @@ def bench_run(cfg, out, profile, timeout, **extra):
     return read_json(out / names.RESULT)
 
 
-def run_bench(cfg, out, steps, timeout, profile, costs):
-    """Run all parts on the `profile` bucket (paper: the full rig); write and return out/bench.json
-    (costs: the paper profile's cost.csv, measured_core_hours).
+def run_bench(study, steps, timeout):
+    """Run all parts on the bucket of the study's profile (core.study.Study; paper: the full rig) in
+    results/bench; write and return bench.json there (the cost of runs: measured_core_hours, from the paper
+    profile's cost.csv).
 
     The bed is timed twice: in the process that poured it ("poured", how a run with doe.fill =
     "per_run" runs) and in a fresh process that loaded it ("from_fill", a run from a shared fill).
     The throughput reported is the one of the config's doe.fill; the overhead compares the
     bare scene with "from_fill": the same saved bed, each in a fresh process, so that only the
     study code differs."""
+    cfg, profile, out = study.config, study.profile, study.paths.bench
+    costs = study.sibling("paper").paths.cost_csv
     out.mkdir(parents=True, exist_ok=True)
     os.environ["STUDY_BENCH_STEPS"] = str(steps)
     poured = bench_run(cfg, out / "poured", profile, timeout)
     from_fill = bench_run(cfg, out / "from_fill", profile, timeout, fill_file=str(out / "poured" / names.FILL_NPZ))
     ours = from_fill if cfg["doe"]["fill"] == "shared" else poured
     bare = bare_yade(out / "from_fill" / "bed.yade.gz", ours["settled"]["steps"], timeout, out)
-    lig = liggghts(cfg, profile, ours, out)
+    lig = liggghts(study, ours)
     settled = ours["settled"]["sphere_steps_per_s"]
     st = ours["settled"]
     settled_wall = 0.5 * (st["spheres_start"] + st["spheres_end"]) * st["steps"] / st["wall_s"]
@@ -131,5 +136,5 @@ def run_bench(cfg, out, steps, timeout, profile, costs):
         "poured": poured, "from_fill": from_fill, "bare": bare,
         "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "platform": platform.platform()},
         "versions": {**versions(), "yade": poured["versions"]["yade"]}}
-    write_json(out / layout.BENCH_JSON, result)
+    write_json(study.paths.bench_json, result)
     return result

@@ -32,14 +32,12 @@ def cmd_calibrate(study, args):
         if value < least:
             raise ConfigError(key, value, f"an integer >= {least}")
     top, root = study.paths.root, study.paths.calibrate
-    density = profile_density(cfg, args.profile, args.shape, top)
+    density = profile_density(study, args.shape)
     workers = args.jobs or os.cpu_count() or 1
-    rounds = calibrate.Rounds(cfg, args.profile, args.shape, root, make_runner(cfg, args), density,
-                              log=lambda m: print(m, flush=True),
-                              progress=lambda: study_progress.line(cfg, args.profile, top, workers),
-                              keep=keeper(study, args.shape))
+    rounds = calibrate.Rounds(study, args.shape, make_runner(cfg, args), density, log=lambda m: print(m, flush=True),
+                              progress=lambda: study_progress.line(study, workers), keep=keeper(study, args.shape))
     with owned(root, "./study calibrate"):
-        sds, source = calibrate.seed_sd(cfg, args.profile, top, root)
+        sds, source = calibrate.seed_sd(study, root)
         print(f"[calibrate] {args.shape}-sphere, {args.init} initial points, batches of {q}, budget {args.budget} "
               f"points (each run on both rigs); seed sd from {source}", flush=True)
         records, versus, checked = calibrate.calibrate(

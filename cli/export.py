@@ -10,12 +10,11 @@ from export import FORMATS, render
 def cmd_export(study, args):
     from export import material
     cfg, paths = study.config, study.paths
-    root = paths.root
     point = material.read_point(cfg, paths.point_json)   # bad input stops here
     if point["config_hash"] != cfg["_hash"]:
         print(f"export: the point was chosen with config {point['config_hash']}, this config is {cfg['_hash']}: "
               "the pairs, materials and template are this config's", file=sys.stderr)
-    text = render(args.format, material.build(cfg, args.profile, root, point))
+    text = render(args.format, material.build(study, point))
     out = Path(args.out) if args.out else paths.export / FORMATS[args.format][2]
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")

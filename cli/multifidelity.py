@@ -35,13 +35,13 @@ def cmd_calibrate(study, args):
     for key, value, least in (("--batch", q, 1), ("--budget", args.budget, 1), ("--core-hours", args.core_hours, 0)):
         if value < least or value != value:
             raise ConfigError(key, value, f"a number >= {least}")
-    top, root = paths.root, paths.calibrate_mf
+    root = paths.calibrate_mf
     campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(cfg, args.profile, args.shape)
-    low_top = paths.sibling(args.low_fidelity).root
-    low, low_table = calibrate_mf.low_data(cfg, args.low_fidelity, args.shape, low_top)
-    density = profile_density(cfg, args.profile, args.shape, top)
-    rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command_line(),
-                                 density, log=lambda m: print(m, flush=True))
+    low_study = study.sibling(args.low_fidelity)
+    low, low_table = calibrate_mf.low_data(low_study, args.shape)
+    density = profile_density(study, args.shape)
+    rounds = calibrate_mf.Rounds(study, args.shape, campaign, make_runner(cfg, args), command_line(), density,
+                                 log=lambda m: print(m, flush=True))
     round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(cfg, args.shape, campaign),
                                                    args.profile, args.shape))
     if round0.empty:
@@ -49,7 +49,7 @@ def cmd_calibrate(study, args):
                           f"of the study's material in {layout.reference_dir(cfg)} or {campaign} (round 0)")
     with owned(root, "./study calibrate --low-fidelity"):
         sds, source = calibrate_mf.high_seed_sd(cfg, campaign, round0)
-        sds_low, source_low = calibrate.seed_sd(cfg, args.low_fidelity, low_top, low_top / layout.CALIBRATE)
+        sds_low, source_low = calibrate.seed_sd(low_study, low_study.paths.calibrate)
         print(f"[calibrate] two-fidelity, {args.shape}-sphere: low {args.low_fidelity} ({len(low_table)} runs, seed "
               f"sd from {source_low}), high {args.profile} ({len(round0)} committed points; seed sd: {source}); "
               f"batches of {q}, budget {args.budget} points / {args.core_hours:g} core-h; campaign {campaign}",

@@ -32,15 +32,15 @@ def cmd_design(study, args):
     from doe import cost, design
     from doe.density import profile_density
     for shape in cfg["profiles"][args.profile]["shapes"]:     # bad input first: the lock below makes the folder
-        profile_density(cfg, args.profile, shape, root)
+        profile_density(study, shape)
     with owned(root, "./study design"):
-        dsg, tables = design.write(cfg, args.profile, root)
+        dsg, tables = design.write(study)
     print(f"design: {len(dsg)} Latin hypercube points (seed {cfg['doe']['seed']}) -> {paths.design_csv}")
     fills = " + one shared fill each (batch/fills)" if cfg["doe"]["fill"] == "shared" else ""
     reps = config.replicates(cfg, args.profile)
     runs = sum(len(rows) for rows in tables.values())
     print(f"tables: {len(tables)}, {runs} runs ({len(dsg)} points + {reps} replicates at the centre per test and "
-          f"shape){fills} -> {root / layout.BATCH}")
+          f"shape){fills} -> {paths.batch}")
     rate = cost.throughput(paths.bench_json)
     per_run, total = cost.design_core_hours(cfg, args.profile, rate)
     print(f"estimated cost ({rate:.2g} sphere-steps/s/core; "
@@ -78,7 +78,7 @@ def cmd_run(study, args):
     from doe import design
     from runs import runners
     jobs = load_jobs(root)
-    design.check_study(cfg, args.profile, root, jobs)
+    design.check_study(study, jobs)
     runner = make_runner(cfg, args)
     with owned(root, "./study run"):
         runners.reuse_finished(cfg, jobs, paths.calibrate / layout.RUNS)
@@ -139,7 +139,7 @@ def validation_point(study):
     the validation runs at: the sequential calibration's chosen point, or the Latin hypercube's optimum."""
     from doe import freshness, validate
     cfg, paths = study.config, study.paths
-    if cfg["profiles"][study.profile]["calibration"] == "sequential":
+    if study.calibrates_sequentially:
         need(paths.calibrate_json, study.profile, "calibrate")
         freshness.check_calibration(paths.root)
         cal = read_json(paths.calibrate_json)
@@ -158,10 +158,10 @@ def cmd_validate(study, args):
     from doe import study_progress, validate
     from postproc import validation
     shape, point, rule, cal_set, verify = validation_point(study)
-    specs = validate.run_specs(cfg, args.profile, point, shape, cfg["doe"]["seed"], root, verify=verify is None)
+    specs = validate.run_specs(study, point, shape, cfg["doe"]["seed"], verify=verify is None)
     jobs, log = args.jobs or os.cpu_count() or 1, (lambda m: print(m, flush=True))
     log(f"[validate] {shape}-sphere at " + ", ".join(f"{k} {v:.4g}" for k, v in point.items()) + f": {rule}")
-    log(study_progress.line(cfg, args.profile, root, jobs))
+    log(study_progress.line(study, jobs))
     with owned(root, "./study validate"):
         codes = validate.run_all(cfg, root, specs, jobs, log, keep=keeper(study, shape))
     failed = [n for n, c in codes.items() if c != 0]
@@ -185,13 +185,11 @@ def cmd_validate(study, args):
 
 
 def cmd_report(study, args):
-    cfg, paths = study.config, study.paths
-    root = paths.root
     from doe.freshness import check_report_inputs
     from postproc.report import build_report
-    need(paths.runs_csv, args.profile, "collect")
-    check_report_inputs(cfg, args.profile, root)
-    print(f"report: {build_report(cfg, root)}")
+    need(study.paths.runs_csv, args.profile, "collect")
+    check_report_inputs(study)
+    print(f"report: {build_report(study.config, study.paths.root)}")
     return 0
 
 

@@ -23,8 +23,8 @@ def side_study(study, args, side, root, label):
     from doe.density import profile_density
     cfg = study.config
     check_shape_and_seeds(cfg, args)
-    density = profile_density(cfg, args.profile, args.shape, study.paths.root)
-    side.write(cfg, args.profile, args.shape, sorted(set(args.seeds)), root, density)
+    density = profile_density(study, args.shape)
+    side.write(study, args.shape, sorted(set(args.seeds)), density)
     jobs, failed = run_checked(cfg, root, args.jobs, label)
     runs = side.angles(cfg, jobs)
     runs.to_csv(root / layout.RUNS_CSV, index=False)

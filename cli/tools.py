@@ -72,9 +72,8 @@ def cmd_density(study, args):
     from doe import density
     target = args.target or cfg["kernel"]["loose_fill_bulk_density_kg_m3"]
     shapes = [args.shape] if args.shape else cfg["profiles"][args.profile]["shapes"]
-    root = study.paths.root
-    with owned(root, "./study density"):
-        density.adjust(cfg, args.profile, shapes, target, root, log=lambda m: print(m, flush=True))
+    with owned(study.paths.root, "./study density"):
+        density.adjust(study, shapes, target, log=lambda m: print(m, flush=True))
     return 0
 
 def cmd_bench(study, args):
@@ -83,8 +82,7 @@ def cmd_bench(study, args):
     out = study.paths.bench
     print(f"bench: {args.profile}-scale 2-sphere bucket, {args.steps} steps settled + {args.steps} discharging "
           f"(the fill comes first: minutes at paper scale) -> {out}", flush=True)
-    r = bench.run_bench(cfg, out, args.steps, cfg["runner"]["run_timeout_s"], args.profile,
-                        study.paths.sibling("paper").cost_csv)
+    r = bench.run_bench(study, args.steps, cfg["runner"]["run_timeout_s"])
     rate = r["sphere_steps_per_s_core"]
     print(f"ours      {rate['settled']:.3g} sphere-steps/s/core settled, {rate['discharge']:.3g} discharging "
           f"({r['bed']['spheres']} spheres, dt {r['bed']['dt_s']:.3g} s, doe.fill = {r['fill']})")

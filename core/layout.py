@@ -4,7 +4,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from core.config import ROOT, Config
+from core.config import ROOT
 from core.schema import ConfigError
 
 DEFAULT_RESULTS = ROOT / "results"   # the results root without --results or $STUDY_RESULTS
@@ -84,6 +84,7 @@ class Paths:
     design_csv = _at(DESIGN_CSV)
     cost_csv = _at(COST_CSV)
     cost_estimate = _at(COST_ESTIMATE)
+    density = _at(DENSITY)
     density_json = _at(DENSITY, DENSITY_JSON)
     bench = property(lambda self: self.root.parent / BENCH)     # results/bench: ./study bench's folder
     bench_json = property(lambda self: self.bench / BENCH_JSON)
@@ -122,14 +123,6 @@ def run_dir(top: str | Path, row: Mapping[str, Any]) -> Path:
     `top`: runs/<id> for the design's runs, calibrate/runs/<id> for ./study calibrate's), else runs/<run_id>."""
     rel = row.get("run_dir")
     return Path(top) / (rel if isinstance(rel, str) and rel else f"{RUNS}/{row['run_id']}")
-
-
-def tables_dir(cfg: Config, profile: str, top: Path) -> Path:
-    """The folder whose batch/ tables hold the runs a profile's analysis counts: `top`/calibrate (top =
-    results/<profile>) for a profile calibrating sequentially ([profiles.P] calibration) once ./study
-    calibrate wrote its tables, else `top` (the Latin hypercube of ./study design, which any profile may run)."""
-    sequential = cfg["profiles"][profile]["calibration"] == "sequential"
-    return top / CALIBRATE if sequential and (top / CALIBRATE / BATCH).is_dir() else top
 
 
 def check_paths(results: Path, out: str | Path | None = None) -> None:

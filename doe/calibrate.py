@@ -27,7 +27,6 @@ from typing import Any, Callable, Mapping, Sequence
 import pandas as pd
 
 from core import atomic, config, jsonio, layout, names, provenance
-from core.config import Config
 from core.names import FACTORS, TESTS
 from core.problem import RESPONSE, CalibrationProblem, targets
 from core.schema import ConfigError
@@ -39,19 +38,21 @@ from runs import runners
 from runs.launch import RunFailed
 from runs.tables import write_table
 
-def seed_sd(cfg: Config, profile: str, top: str | Path, root: str | Path) -> tuple[dict[str, Any], str]:
-    """({response: seed-to-seed sd [deg]}, where from) for the calibration in `root`: the one fixed
-    in root/seed_sd.json at its first start; else the profile's sequential.seed_sd_deg (the rigs'
-    pooled replicate sd, committed with their reference data); else the replicates of ./study
-    analyze under `top` (analysis/calibration.json) when they exist, else the lab sd (a
-    conservative stand-in); then fixed in seed_sd.json."""
+def seed_sd(study: Study, root: str | Path) -> tuple[dict[str, Any], str]:
+    """({response: seed-to-seed sd [deg]}, where from) for the study's calibration in `root` (its
+    calibrate/ folder, study.paths.calibrate): the one fixed in root/seed_sd.json at its first start; else
+    the profile's sequential.seed_sd_deg (the rigs' pooled replicate sd, committed with their reference
+    data); else the replicates of ./study analyze in the study's results folder
+    (analysis/calibration.json) when they exist, else the lab sd (a conservative stand-in); then fixed
+    in seed_sd.json."""
     fixed = Path(root) / layout.SEED_SD_JSON
     if fixed.is_file():
         doc = jsonio.read_json(fixed)
         return doc["sd"], f"{doc['source']}, fixed at the first start ({fixed})"
-    seq = config.sequential(cfg, profile) or {}
+    cfg = study.config
+    seq = config.sequential(cfg, study.profile) or {}
     given = seq.get("seed_sd_deg")
-    path = layout.Paths(Path(top)).calibration_json
+    path = study.paths.calibration_json
     noise = jsonio.read_json(path)["noise"] if path.is_file() else {}
     sds = {r: (noise.get(r) or {}).get("sd") for r in RESPONSE.values()}
     source = f"replicates ({path})"
@@ -108,12 +109,14 @@ class Rounds:
     """evaluate(points) for doe.sequential.run_rounds: each call is the next round, run on both rigs;
     check(points) runs the set check (set_check) after the last round."""
 
-    def __init__(self, cfg: Config, profile: str, shape: int, root: str | Path, runner: runners.Runner,
+    def __init__(self, study: Study, shape: int, runner: runners.Runner,
                  density: float | None = None, log: Callable[[str], Any] = print,
                  progress: Callable[[], str] | None = None, keep: keeper.Keeper | None = None) -> None:
-        """progress(): a line on the whole study's progress, logged after each round (None: none); keep: a
-        doe.keeper.Keeper that keeps every run in the repository as it finishes (None: none)."""
-        self.cfg, self.profile, self.shape, self.root = cfg, profile, shape, Path(root)
+        """Rounds under study.paths.calibrate; progress(): a line on the whole study's progress, logged
+        after each round (None: none); keep: a doe.keeper.Keeper that keeps every run in the repository as
+        it finishes (None: none)."""
+        self.cfg, self.profile, self.shape, self.root = study.config, study.profile, shape, study.paths.calibrate
+        self.design_runs = study.paths.runs
         self.runner, self.density, self.log, self.round = runner, density, log, 0
         self.progress, self.keep = progress, keep
 
@@ -141,7 +144,7 @@ class Rounds:
         jobs = [j for j in runners.load_jobs(self.root) if j.table in tables]
         self.log(f"[calibrate] {label}: {len(points)} points on both rigs")
         runners.check_rows(self.cfg, jobs)
-        runners.reuse_finished(self.cfg, jobs, self.root.parent / layout.RUNS)
+        runners.reuse_finished(self.cfg, jobs, self.design_runs)
         with self.keep.keeping(keeper.job_runs(self.cfg, jobs)) if self.keep else contextlib.nullcontext():
             failed = runners.run_design(self.cfg, jobs, self.runner, self.cfg["runner"]["retries"])
         if failed:

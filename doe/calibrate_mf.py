@@ -28,6 +28,7 @@ import pandas as pd
 from core import jsonio, layout, names, reference
 from core.config import Config
 from core.names import FACTORS, TESTS
+from core.study import Study
 from core.versions import versions
 from doe import committed, keeper, multifidelity
 from core.problem import RESPONSE, CalibrationProblem, targets
@@ -58,12 +59,12 @@ def reference_folders(cfg: Config, shape: int, campaign: str | Path) -> list[Pat
     return reference.usable(cfg, refs + own)
 
 
-def low_data(cfg: Config, low_profile: str, shape: int,
-             top: Path) -> tuple[dict[str, tuple[pd.DataFrame, np.ndarray]], pd.DataFrame]:
-    """({response: (X, y)}, committed.runs_table) of the low-fidelity runs (module doc) under `top`
-    (results/<low_profile>); ConfigError without 3 runs on each rig."""
+def low_data(study: Study, shape: int) -> tuple[dict[str, tuple[pd.DataFrame, np.ndarray]], pd.DataFrame]:
+    """({response: (X, y)}, committed.runs_table) of the low-fidelity runs (module doc) of `study`, the
+    low-fidelity profile's (results/LOW: Study.sibling); ConfigError without 3 runs on each rig."""
     from core.schema import ConfigError
-    found = [d for base in (top / layout.CALIBRATE / layout.RUNS, top / layout.RUNS) if base.is_dir()
+    cfg, low_profile, paths = study.config, study.profile, study.paths
+    found = [d for base in (paths.calibrate / layout.RUNS, paths.runs) if base.is_dir()
              for d in sorted(base.iterdir())]
     found += reference.usable(cfg, [p.parent for p in sorted(layout.reference_dir(cfg).glob(
         f"*/{low_profile}_s{shape}/**/{names.RESULT}"))])
@@ -71,7 +72,8 @@ def low_data(cfg: Config, low_profile: str, shape: int,
     low = committed.low_runs(table)
     if set(low) != set(RESPONSE.values()) or min(len(y) for _, y in low.values()) < 3:
         raise ConfigError("--low-fidelity", low_profile, f"a profile with 3+ finished runs of shape {shape} on both "
-                          f"rigs under {top} (run ./study calibrate --profile {low_profile} --shape {shape} first)")
+                          f"rigs under {paths.root} (run ./study calibrate --profile {low_profile} --shape {shape} "
+                          "first)")
     return low, table
 
 
@@ -94,10 +96,10 @@ class Rounds:
     """evaluate(points, r) for doe.multifidelity.run_rounds: round r's points on both rigs at full size,
     committed as they finish; state() the rounds committed so far."""
 
-    def __init__(self, cfg: Config, profile: str, shape: int, root: str | Path, campaign: str | Path,
-                 runner: runners.Runner, command: str, density: float | None = None,
-                 log: Callable[[str], Any] = print) -> None:
-        self.cfg, self.profile, self.shape, self.root = cfg, profile, shape, Path(root)
+    def __init__(self, study: Study, shape: int, campaign: str | Path, runner: runners.Runner, command: str,
+                 density: float | None = None, log: Callable[[str], Any] = print) -> None:
+        """Rounds under study.paths.calibrate_mf, committed to the campaign folder `campaign`."""
+        self.cfg, self.profile, self.shape, self.root = study.config, study.profile, shape, study.paths.calibrate_mf
         self.campaign, self.runner, self.command, self.density, self.log = Path(campaign), runner, command, density, log
 
     def plan(self) -> list[dict[str, Any]]:

@@ -43,14 +43,13 @@ def check_study(study: Study, jobs: Sequence[Any]) -> None:
     """The tables of `jobs` (study.tables_dir) are the profile's whole study: the calibration's
     (doe.calibrate.check_tables) where ./study calibrate wrote them, else design.csv's
     (doe.design.check_study); ConfigError naming the first missing table or bad row."""
-    cfg, profile, root = study.config, study.profile, study.tables_dir
-    sequential = cfg["profiles"][profile]["calibration"] == "sequential"
-    if not jobs and sequential:
-        raise ConfigError("--profile", profile, f"a profile with tables in {root / layout.BATCH}: "
+    root = study.tables_dir
+    if not jobs and study.calibrates_sequentially:
+        raise ConfigError("--profile", study.profile, f"a profile with tables in {root / layout.BATCH}: "
                           "run ./study calibrate first (or ./study design for its Latin hypercube)")
-    if root.name != layout.CALIBRATE:                  # the design's tables (any profile may run them)
-        return design.check_study(cfg, profile, root, jobs)
-    check_rows(cfg, jobs)
+    if root == study.paths.root:                       # the design's tables (any profile may run them)
+        return design.check_study(study, jobs)
+    check_rows(study.config, jobs)
     calibrate.check_tables(root, jobs)
 
 

@@ -13,6 +13,7 @@ from core import atomic, config, layout, names
 from core.config import Config
 from core.names import FACTORS, TESTS
 from core.schema import ConfigError
+from core.study import Study
 from doe.density import profile_density
 from runs import runners
 from runs.tables import write_table
@@ -44,14 +45,14 @@ def density_column(density: float | None) -> dict[str, float]:
     return {} if density is None else {"density_kg_m3": float(density)}
 
 
-def check_study(cfg: Config, profile: str, root: str | Path, jobs: Sequence[runners.Job]) -> None:
+def check_study(study: Study, jobs: Sequence[runners.Job]) -> None:
     """The tables of `jobs` (runs.runners.load_jobs) are the whole study of design.csv and the config:
     ConfigError naming the first missing table, bad value or row that differs (nothing is run)."""
     if not jobs:
-        raise ConfigError("--profile", profile, f"a profile with tables in {Path(root) / layout.BATCH}: "
+        raise ConfigError("--profile", study.profile, f"a profile with tables in {study.paths.batch}: "
                           "run ./study design first")
-    runners.check_rows(cfg, jobs)                      # values in range first, then the match with design.csv
-    check_tables(cfg, profile, root, jobs)
+    runners.check_rows(study.config, jobs)             # values in range first, then the match with design.csv
+    check_tables(study, jobs)
 
 
 def clear_tables(root: str | Path) -> None:
@@ -103,38 +104,37 @@ def table_rows(design: pd.DataFrame, test: str, shape: int, profile: str, seed: 
             for rec in design.to_dict("records")]
 
 
-def tables(cfg: Config, profile: str, root: str | Path) -> tuple[pd.DataFrame, dict[Path, list[dict[str, Any]]]]:
-    """(design, {table path: rows}) of a profile: per (test, shape) the Latin hypercube points in
+def tables(study: Study) -> tuple[pd.DataFrame, dict[Path, list[dict[str, Any]]]]:
+    """(design, {table path: rows}) of the study's profile: per (test, shape) the Latin hypercube points in
     batch/<test>_s<shape>.table, the replicates at the centre in batch/<test>_s<shape>_replicates.table
     and, with doe.fill = "shared", the fill the design points start from in
     batch/fills/<test>_s<shape>.table (listed first)."""
-    prof, root = cfg["profiles"][profile], Path(root)
+    cfg, profile, batch = study.config, study.profile, study.paths.batch
+    prof = cfg["profiles"][profile]
     design = sample(cfg["doe"]["bounds"], prof["doe_points"], cfg["doe"]["seed"])
-    density = {shape: profile_density(cfg, profile, shape, root) for shape in prof["shapes"]}
+    density = {shape: profile_density(study, shape) for shape in prof["shapes"]}
     out, seed, shared = {}, cfg["doe"]["seed"], cfg["doe"]["fill"] == "shared"
     for test in TESTS:
         for shape in prof["shapes"]:
             fill = None
             if shared:
                 row = fill_row(test, shape, profile, seed, density[shape])
-                out[root / layout.BATCH / layout.FILLS / f"{test}_s{shape}.table"] = [row]
+                out[batch / layout.FILLS / f"{test}_s{shape}.table"] = [row]
                 fill = f"{row['out']}/{names.FILL_NPZ}"
-            out[root / layout.BATCH / f"{test}_s{shape}.table"] = table_rows(design, test, shape, profile, seed,
-                                                                              density[shape], fill)
+            out[batch / f"{test}_s{shape}.table"] = table_rows(design, test, shape, profile, seed, density[shape], fill)
             if config.replicates(cfg, profile):
-                out[root / layout.BATCH / f"{test}_s{shape}_replicates.table"] = replicate_rows(
-                    cfg, test, shape, profile, density[shape])
+                out[batch / f"{test}_s{shape}_replicates.table"] = replicate_rows(cfg, test, shape, profile,
+                                                                                  density[shape])
     return design, out
 
 
-def write(cfg: Config, profile: str, root: str | Path) -> tuple[pd.DataFrame, dict[Path, list[dict[str, Any]]]]:
-    """design.csv and the tables of `tables` under `root`, all or nothing: the tables are written into
-    a folder aside and swapped in for batch/ whole (core.atomic.swap_dir), then design.csv; an
-    interrupted design leaves the old tables or the new (run and collect refuse a design.csv that
-    does not match them). Returns (design, {table path: rows})."""
-    root = Path(root)
-    design, rows = tables(cfg, profile, root)          # a bad density or config fails before anything is written
-    batch = atomic.restore(root / layout.BATCH)
+def write(study: Study) -> tuple[pd.DataFrame, dict[Path, list[dict[str, Any]]]]:
+    """design.csv and the tables of `tables` in the study's results folder, all or nothing: the tables
+    are written into a folder aside and swapped in for batch/ whole (core.atomic.swap_dir), then
+    design.csv; an interrupted design leaves the old tables or the new (run and collect refuse a
+    design.csv that does not match them). Returns (design, {table path: rows})."""
+    design, rows = tables(study)                       # a bad density or config fails before anything is written
+    batch = atomic.restore(study.paths.batch)
     new = atomic.aside(batch)
     try:
         for path, table in rows.items():
@@ -142,15 +142,15 @@ def write(cfg: Config, profile: str, root: str | Path) -> tuple[pd.DataFrame, di
         atomic.swap_dir(new, batch)
     finally:
         shutil.rmtree(new, ignore_errors=True)
-    atomic.write_csv(root / layout.DESIGN_CSV, design)
+    atomic.write_csv(study.paths.design_csv, design)
     return design, {p: r for p, r in rows.items() if p.parent.name == layout.BATCH}
 
 
-def check_tables(cfg: Config, profile: str, root: str | Path, jobs: Sequence[runners.Job]) -> None:
+def check_tables(study: Study, jobs: Sequence[runners.Job]) -> None:
     """Every table row of `jobs` is the row ./study design writes for the design.csv and config of
     now: ConfigError naming the table, line and column of the first difference (nothing is run)."""
-    design, expected = tables(cfg, profile, root)
-    written = Path(root) / layout.DESIGN_CSV
+    design, expected = tables(study)
+    written = study.paths.design_csv
     if not written.is_file() or not pd.read_csv(written).equals(design):
         raise ConfigError(str(written), layout.DESIGN_CSV, "the design of the current config: run ./study design")
     by_table: dict[Path, list[runners.Job]] = {}

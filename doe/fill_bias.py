@@ -8,7 +8,6 @@ corner's friction. The shared fill is accepted at a corner when the mean
 paired difference of the angle (shared - own) is smaller than the
 seed-to-seed standard deviation of the own-fill angles.
 """
-from pathlib import Path
 from typing import Iterable, Sequence
 
 import pandas as pd
@@ -17,6 +16,7 @@ from core import layout, names
 from core.config import Config
 from core.jsonio import read_json
 from core.names import TESTS
+from core.study import Study
 from doe.design import clear_tables, corners, fill_row, run_row
 from runs.runners import Job, is_done
 from runs.tables import write_table
@@ -24,11 +24,10 @@ from runs.tables import write_table
 MODES = ("own", "shared")
 
 
-def write(cfg: Config, profile: str, shape: int, seeds: Sequence[int], root: str | Path,
-          density: float | None = None) -> None:
-    """Fill and run tables under `root`/batch (batch/fills: one fill per test and seed);
+def write(study: Study, shape: int, seeds: Sequence[int], density: float | None = None) -> None:
+    """Fill and run tables under fill_bias/batch (batch/fills: one fill per test and seed);
     density [kg/m3] when not the config's."""
-    root = Path(root)
+    cfg, profile, root = study.config, study.profile, study.paths.fill_bias
     clear_tables(root)
     for test in TESTS:
         fills = [dict(fill_row(test, shape, profile, seed, density), description=f"{test}_s{shape}_seed{seed}_fill",

@@ -13,9 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from core import layout, provenance
-from core.config import Config
 from core.jsonio import read_json
 from core.names import FACTORS
+from core.study import Study
 from doe.validate import sequential_point
 
 TOLERANCE = 1e-12        # factor values written and read back as JSON numbers
@@ -44,18 +44,18 @@ def check_calibration(root: str | Path) -> None:
         _raise(provenance.stale(cal.get("made_from"), root, "calibrate/", f"calibrate --shape {cal['shape']}"))
 
 
-def current_point(cfg: Config, profile: str, root: str | Path) -> tuple[int, dict[str, float]] | None:
+def current_point(study: Study) -> tuple[int, dict[str, float]] | None:
     """(shape, {factor: value}) ./study validate runs at now, None when its input is absent."""
-    if cfg["profiles"][profile]["calibration"] == "sequential":
-        cal = _read(layout.Paths(Path(root)).calibrate_json)
-        return None if cal is None else (cal["shape"], sequential_point(cfg, cal)[0])
-    opt = _read(layout.Paths(Path(root)).optimum_json)
+    if study.calibrates_sequentially:
+        cal = _read(study.paths.calibrate_json)
+        return None if cal is None else (cal["shape"], sequential_point(study.config, cal)[0])
+    opt = _read(study.paths.optimum_json)
     return None if opt is None else (opt["best_shape"], opt["optimum"])
 
 
-def check_validation(cfg: Config, profile: str, root: str | Path) -> None:
+def check_validation(study: Study) -> None:
     """Stale unless validation/validation.json (when there) was made at current_point."""
-    paths = layout.Paths(Path(root))
+    paths = study.paths
     v = _read(paths.validation_json)
     if v is None:
         return
@@ -63,17 +63,16 @@ def check_validation(cfg: Config, profile: str, root: str | Path) -> None:
     if point is not None and (point["shape"] != v["shape"] or point["point"] != v["optimum"]):
         _raise(f"validation/{layout.POINT} and validation.json name other points (an interrupted ./study "
                "validate): run ./study validate")
-    now = current_point(cfg, profile, root)
+    now = current_point(study)
     if now is None or now[0] != v["shape"] or any(abs(now[1][f] - v["optimum"][f]) > TOLERANCE for f in FACTORS):
-        source = (layout.CALIBRATE_JSON if cfg["profiles"][profile]["calibration"] == "sequential"
-                  else f"{layout.ANALYSIS}/{layout.OPTIMUM_JSON}")
+        source = layout.CALIBRATE_JSON if study.calibrates_sequentially else f"{layout.ANALYSIS}/{layout.OPTIMUM_JSON}"
         _raise(f"validation/ was made at another parameter point than {source} gives: run ./study validate")
 
 
-def check_report_inputs(cfg: Config, profile: str, root: str | Path) -> None:
+def check_report_inputs(study: Study) -> None:
     """Every check above, in the order of the pipeline (the first stale step is named)."""
-    root = Path(root)
+    root = study.paths.root
     _raise(provenance.stale(_read(root / layout.COST_RECORD), root, layout.COST_CSV, "collect"))
     check_calibration(root)
     check_analysis(root)
-    check_validation(cfg, profile, root)
+    check_validation(study)

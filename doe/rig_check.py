@@ -6,7 +6,6 @@ under results/<profile>/rig_check/). postproc.rig_check turns the angles into th
 (monotone, not_saturated, tracks_paper, pass) against the paper-scale reference runs kept in
 reference/ (postproc.rig_check.reference_runs), where they exist.
 """
-from pathlib import Path
 from typing import Iterable
 
 import pandas as pd
@@ -15,6 +14,7 @@ from core import layout, names
 from core.config import Config
 from core.jsonio import read_json
 from core.names import FACTORS, TESTS
+from core.study import Study
 from doe.design import clear_tables, corners, run_row
 from runs.runners import Job, is_done
 from runs.tables import write_table
@@ -33,14 +33,14 @@ def points(cfg: Config) -> dict[str, dict[str, float]]:
     return {"low": corner["low"], "table2": {f: float(table2[f]) for f in FACTORS}, "high": corner["high"]}
 
 
-def write(cfg: Config, profile: str, shape: int, seeds: Iterable[int], root: str | Path,
-          density: float | None = None) -> None:
-    """One table per rig under `root`/batch: every point x seed; density [kg/m3] when not the config's."""
+def write(study: Study, shape: int, seeds: Iterable[int], density: float | None = None) -> None:
+    """One table per rig under rig_check/batch: every point x seed; density [kg/m3] when not the config's."""
+    root = study.paths.rig_check
     clear_tables(root)
     for rig in TESTS:
-        rows = [run_row(f"{rig}_s{shape}_{point}_seed{seed}", shape, profile, seed, values, density)
-                for point, values in points(cfg).items() for seed in seeds]
-        write_table(Path(root) / layout.BATCH / f"{rig}_s{shape}.table", rows)
+        rows = [run_row(f"{rig}_s{shape}_{point}_seed{seed}", shape, study.profile, seed, values, density)
+                for point, values in points(study.config).items() for seed in seeds]
+        write_table(root / layout.BATCH / f"{rig}_s{shape}.table", rows)
 
 
 def angles(cfg: Config, jobs: Iterable[Job]) -> pd.DataFrame:

@@ -13,6 +13,7 @@ from core import config, layout, names
 from core.config import Config
 from core.jsonio import read_json
 from core.names import TESTS
+from core.study import Study
 from postproc.validation import speeds
 
 
@@ -42,10 +43,10 @@ def finished(top: Path) -> dict[str, list[float]]:
     return out
 
 
-def line(cfg: Config, profile: str, top: str | Path, workers: int) -> str:
-    """'[study] k of n runs done (...), about T min left on W workers' for the results folder `top`."""
-    plan, at_budget = planned(cfg, profile)
-    done = finished(Path(top))
+def line(study: Study, workers: int) -> str:
+    """'[study] k of n runs done (...), about T min left on W workers' for the study's results folder."""
+    plan, at_budget = planned(study.config, study.profile)
+    done = finished(study.paths.root)
     every = [c for cs in done.values() for c in cs]
     mean_all = float(np.mean(every)) if every else None
     counted = {r: min(len(done.get(r, [])), n) for r, n in plan.items()}

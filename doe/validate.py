@@ -18,6 +18,7 @@ from core.config import Config
 from core.names import FACTORS, TESTS
 from core.params import child_input, steel_from_acrylic
 from core.problem import targets
+from core.study import Study
 from doe.calibrate import check_tag, run_name
 from doe.density import profile_density
 from doe.keeper import Keeper
@@ -47,15 +48,16 @@ def sequential_point(cfg: Config, cal: Mapping[str, Any]) -> tuple[dict[str, flo
     return {f: float(checked[i][f]) for f in FACTORS}, SEQUENTIAL_RULE, runs
 
 
-def run_specs(cfg: Config, profile: str, optimum: Mapping[str, float], shape: int, seed: int, root: str | Path,
+def run_specs(study: Study, optimum: Mapping[str, float], shape: int, seed: int,
               verify: bool = True) -> dict[str, tuple[str, dict[str, Any]]]:
-    """{run name: (rig, explicit parameters)} of the validation runs (verify: with verification runs;
-    their replicate seeds for a Latin hypercube profile only)."""
-    rho = profile_density(cfg, profile, shape, root)
+    """{run name: (rig, explicit parameters)} of the study's validation runs (verify: with verification
+    runs; their replicate seeds for a Latin hypercube profile only)."""
+    cfg, profile = study.config, study.profile
+    rho = profile_density(study, shape)
     base = {"profile": profile, "shape": int(shape), "seed": int(seed), **optimum,
             **({} if rho is None else {"density_kg_m3": rho})}
     specs = {}
-    reps = config.replicates(cfg, profile) if cfg["profiles"][profile]["calibration"] == "lhs" else 1
+    reps = 1 if study.calibrates_sequentially else config.replicates(cfg, profile)
     for test in TESTS if verify else ():     # verify_<test> at the design seed, then the replicates' seeds
         specs[f"verify_{test}"] = (test, base)
         for k in range(1, reps):

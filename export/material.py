@@ -57,11 +57,12 @@ def check_factors(key, values, cfg):
                               f"{checker.describe()} ([doe] bounds.{f})") from None
 
 
-def build(cfg, profile, root, point):
-    """The material of `profile` (results folder `root`) at the checked `point` (read_point):
+def build(study, point):
+    """The material of the study's profile (core.study.Study) at the checked `point` (read_point):
     {source, shape, point, set, doc (the run document: params, setup), kernel (the lab's [kernel], T1),
     template_m, clump, dt_s, krot_n_m_per_rad}."""
-    specs = run_specs(cfg, profile, point["point"], point["shape"], cfg["doe"]["seed"], root)
+    cfg, profile = study.config, study.profile
+    specs = run_specs(study, point["point"], point["shape"], cfg["doe"]["seed"])
     rig, explicit = next(spec for spec in specs.values() if spec[0] == "auger")
     run = child_input(cfg, rig, explicit, "export")
     doc = {"rig": "export", "run_token": "export", "params": {k: v for k, v in run["params"].items() if k in COMMON},

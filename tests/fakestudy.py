@@ -14,7 +14,9 @@ import pandas as pd
 from conftest import ROOT
 from core import config, names
 from core.jsonio import write_json
+from core.layout import Paths
 from core.names import FACTORS, TESTS
+from core.study import Study
 from doe import calibrate, design
 from runs import folder, runners
 from runs.tables import write_table
@@ -78,7 +80,7 @@ def make(folder, noise_deg=1.0):
     run finished; returns (env for ./study, results/smoke)."""
     path = config_copy(folder)
     cfg, root = config.load(path), Path(folder) / "results" / "smoke"
-    design.write(cfg, "smoke", root)
+    design.write(Study(cfg, "smoke", Paths(root)))
     finish_all(cfg, root, noise_deg)
     return {"STUDY_CONFIG": str(path), "STUDY_RESULTS": str(root.parent)}, root
 

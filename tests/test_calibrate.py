@@ -11,8 +11,10 @@ import pytest
 
 from conftest import ROOT, study
 from core import config, jsonio
+from core.layout import Paths
 from core.names import FACTORS
 from core.problem import CalibrationProblem
+from core.study import Study
 from doe import calibrate, sequential
 
 ARGS = ("calibrate", "--profile", "smoke", "--shape", "1", "--init", "3", "--batch", "2", "--budget", "5",
@@ -48,17 +50,18 @@ def test_calibrate_runs_rounds_and_resumes_after_a_kill(tmp_path):
 def test_seed_sd_is_fixed_at_the_first_start(tmp_path):
     cfg = config.load()
     top, root = tmp_path / "top", tmp_path / "top" / "calibrate"
-    sds, source = calibrate.seed_sd(cfg, "paper", top, root)
+    paper, quick = Study(cfg, "paper", Paths(top)), Study(cfg, "quick", Paths(top))
+    sds, source = calibrate.seed_sd(paper, root)
     assert source.startswith("lab sd") and sds == {"bucket_aor_deg": cfg["lab"]["bucket_aor_sd_deg"],
                                                    "anchor_aor_deg": cfg["lab"]["anchor_aor_sd_deg"]}
     (top / "analysis").mkdir()
     jsonio.write_json(top / "analysis" / "calibration.json",
                       {"noise": {"bucket_aor_deg": {"sd": 0.7}, "anchor_aor_deg": {"sd": 4.0}}})
-    again, source = calibrate.seed_sd(cfg, "paper", top, root)        # a resume after ./study analyze
+    again, source = calibrate.seed_sd(paper, root)        # a resume after ./study analyze
     assert again == sds and "fixed at the first start" in source
-    fresh, source = calibrate.seed_sd(cfg, "paper", top, tmp_path / "other")   # a new calibration: the replicates
+    fresh, source = calibrate.seed_sd(paper, tmp_path / "other")   # a new calibration: the replicates
     assert fresh == {"bucket_aor_deg": 0.7, "anchor_aor_deg": 4.0} and source.startswith("replicates")
-    pooled, source = calibrate.seed_sd(cfg, "quick", top, tmp_path / "quick")  # the rigs' committed pooled sd first
+    pooled, source = calibrate.seed_sd(quick, tmp_path / "quick")  # the rigs' committed pooled sd first
     assert pooled == cfg["profiles"]["quick"]["sequential"]["seed_sd_deg"] and "pooled replicate sd" in source
 
 

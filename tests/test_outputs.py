@@ -16,6 +16,8 @@ import pytest
 import fakestudy
 from conftest import ROOT, study
 from core import config
+from core.layout import Paths
+from core.study import Study
 
 
 @pytest.fixture(scope="module")
@@ -172,7 +174,7 @@ def test_an_interrupted_design_leaves_the_old_tables_and_a_whole_design_replaces
         return real(path, rows)
     monkeypatch.setattr(design, "write_table", write_table)
     with pytest.raises(KeyboardInterrupt):
-        design.write(cfg, "smoke", root)
+        design.write(Study(cfg, "smoke", Paths(root)))
     assert {p.name: p.read_bytes() for p in root.glob("batch/**/*.table")} == before
     assert study("run", "--profile", "smoke", env=env).returncode == 0        # the study as it was
     path = Path(env["STUDY_CONFIG"])
