@@ -109,8 +109,11 @@ def gp_models(cfg, design, seed, sds, discrepancy=False):
     return models
 
 
-def run(name, doc, out, report, argv=None):
-    """The main() of analysis `name` (analyses.<module>) whose report(cfg) gives its text: the command line
-    (arguments(doc, out)), then write()."""
-    cfg, args = arguments(doc, out, argv)
-    write(args.out, name, report(cfg))
+def main_of(name, doc, out, text, extra=(), options=()):
+    """The main(argv=None) of analysis `name` (analyses.<module>), each analysis' in one line
+    (`main = main_of(...)`): its command line (arguments(doc, out, argv, extra, options)), then
+    write(args.out, name, text(cfg, args)), text(cfg, args) giving the analysis' text."""
+    def main(argv=None):
+        cfg, args = arguments(doc, out, argv, extra, options)
+        write(args.out, name, text(cfg, args))
+    return main

@@ -9,7 +9,7 @@ replicates. Then the calibrated set of ./study analyze from the chosen surrogate
 import numpy as np
 import pandas as pd
 
-from analyses.common import CALIBRATE_VS_LHS, angle, arguments, comparison, factors, runs, write
+from analyses.common import CALIBRATE_VS_LHS, angle, comparison, factors, main_of, runs
 from core.names import TESTS
 from postproc import calibrated_set, calibration
 from core.problem import CalibrationProblem, bounds as factor_bounds
@@ -53,9 +53,8 @@ def report(cfg, lhs27=False):
     return "\n".join(lines)
 
 
-def main(argv=None):
-    cfg, args = arguments(__doc__, OUT, argv, [("--lhs27", "the 27-point LHS and its replicates instead")])
-    write(args.out, "analyses.default_run_cv", report(cfg, args.lhs27))
+main = main_of("analyses.default_run_cv", __doc__, OUT, lambda cfg, args: report(cfg, args.lhs27),
+               [("--lhs27", "the 27-point LHS and its replicates instead")])
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from sklearn.gaussian_process import kernels
 
-from analyses.common import CALIBRATE_VS_LHS, angle, comparison, factors, run, runs
+from analyses.common import CALIBRATE_VS_LHS, angle, comparison, factors, main_of, runs
 from core.names import FACTORS
 from postproc import surrogates
 from core.problem import bounds as factor_bounds
@@ -65,8 +65,7 @@ def report(cfg):
     return "\n".join(lines)
 
 
-def main(argv=None):
-    run("analyses.kernels_tried", __doc__, OUT, report, argv)
+main = main_of("analyses.kernels_tried", __doc__, OUT, lambda cfg, args: report(cfg))
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ runs share. Writes the folders it recorded, their hash and differences to --out.
 """
 from pathlib import Path
 
-from analyses.common import arguments, write
+from analyses.common import main_of
 from core import layout, names, reference
 from core.jsonio import read_json
 from core.params import material_hash, physics_hash, setup
@@ -51,15 +51,19 @@ def record_all(cfg, top, force=False):
     return done
 
 
-def main(argv=None):
-    cfg, args = arguments(__doc__, OUT, argv, [("--force", "record again the folders that have a record")],
-                          options=[("--folder", "a folder of kept runs (default the reference folder)")])
-    top = Path(args.folder).resolve() if args.folder else layout.reference_dir(cfg)
+def report(cfg, folder=None, force=False):
+    """Record the runs under `folder` (default the reference folder; record_all); the analysis' text."""
+    top = Path(folder).resolve() if folder else layout.reference_dir(cfg)
     lines = [f"study material {material_hash(cfg)}; {top}"]
-    for folder, digest, differences in record_all(cfg, top, args.force):
-        lines.append(f"{folder.relative_to(top)}: {digest or 'NOT RECORDED (made with what cannot be told)'}"
+    for done, digest, differences in record_all(cfg, top, force):
+        lines.append(f"{done.relative_to(top)}: {digest or 'NOT RECORDED (made with what cannot be told)'}"
                      + "".join(f"; {d}" for d in differences))
-    write(args.out, "analyses.material_record", "\n".join(lines))
+    return "\n".join(lines)
+
+
+main = main_of("analyses.material_record", __doc__, OUT, lambda cfg, args: report(cfg, args.folder, args.force),
+               [("--force", "record again the folders that have a record")],
+               [("--folder", "a folder of kept runs (default the reference folder)")])
 
 
 if __name__ == "__main__":

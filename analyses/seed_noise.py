@@ -9,7 +9,7 @@ seed_sd_deg.
 import numpy as np
 from scipy import stats
 
-from analyses.common import CALIBRATE_VS_LHS, angle, comparison, run, runs
+from analyses.common import CALIBRATE_VS_LHS, angle, comparison, main_of, runs
 from core.names import TESTS
 
 OUT = CALIBRATE_VS_LHS / "replicates" / "seed_noise.txt"
@@ -49,8 +49,7 @@ def report(cfg):
     return "\n".join(lines)
 
 
-def main(argv=None):
-    run("analyses.seed_noise", __doc__, OUT, report, argv)
+main = main_of("analyses.seed_noise", __doc__, OUT, lambda cfg, args: report(cfg))
 
 
 if __name__ == "__main__":

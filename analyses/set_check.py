@@ -8,7 +8,7 @@ seed sd^2), one new run); per design, how many of its points match both bands as
 import numpy as np
 import pandas as pd
 
-from analyses.common import CALIBRATE_VS_LHS, angle, comparison, half_bands, run, runs, seed_sd
+from analyses.common import CALIBRATE_VS_LHS, angle, comparison, half_bands, main_of, runs, seed_sd
 from core.problem import targets as lab_targets
 
 OUT = CALIBRATE_VS_LHS / "set_check" / "check.txt"
@@ -46,8 +46,7 @@ def report(cfg):
     return "\n".join(lines)
 
 
-def main(argv=None):
-    run("analyses.set_check", __doc__, OUT, report, argv)
+main = main_of("analyses.set_check", __doc__, OUT, lambda cfg, args: report(cfg))
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ of its kept sample, which is uniform), rounded as the design tables round. Write
 """
 import pandas as pd
 
-from analyses.common import CALIBRATE_VS_LHS, arguments, gp_models, paired, problem, seed_sd, write
+from analyses.common import CALIBRATE_VS_LHS, gp_models, main_of, paired, problem, seed_sd
 from core.names import FACTORS
 from doe.design import DECIMALS
 from postproc.calibrated_set import calibrated_set
@@ -36,12 +36,15 @@ def draw(cfg):
     return pd.DataFrame(rows), lines
 
 
-def main(argv=None):
-    cfg, args = arguments(__doc__, OUT, argv)
+def report(cfg, out):
+    """The drawn points (draw) written to points.csv beside `out` (--out); the analysis' text."""
     points, lines = draw(cfg)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    points.to_csv(args.out.with_name("points.csv"), index=False)
-    write(args.out, "analyses.set_draw", "\n".join([*lines, points.round(4).to_string(index=False)]))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    points.to_csv(out.with_name("points.csv"), index=False)
+    return "\n".join([*lines, points.round(4).to_string(index=False)])
+
+
+main = main_of("analyses.set_draw", __doc__, OUT, lambda cfg, args: report(cfg, args.out))
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ run, and the set's verdict against the measured one at those runs).
 import numpy as np
 import pandas as pd
 
-from analyses.common import CALIBRATE_VS_LHS, gp_models, half_bands, paired, problem, run, seed_sd
+from analyses.common import CALIBRATE_VS_LHS, gp_models, half_bands, main_of, paired, problem, seed_sd
 from core.names import FACTORS
 from core.problem import K, bounds as factor_bounds, targets as lab_targets
 from doe import sequential
@@ -79,8 +79,7 @@ def report(cfg):
     return "\n".join(lines)
 
 
-def main(argv=None):
-    run("analyses.sets_vs_all", __doc__, OUT, report, argv)
+main = main_of("analyses.sets_vs_all", __doc__, OUT, lambda cfg, args: report(cfg))
 
 
 if __name__ == "__main__":
