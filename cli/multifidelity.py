@@ -96,8 +96,7 @@ def cmd_validate_set(study, args):
                           f"./study calibrate --profile {args.profile} --shape {args.shape} --low-fidelity quick, of the "
                           "study's material (calibrate resumes from the committed runs and rewrites it)")
     points, log = doc["validation_points"], (lambda m: print(m, flush=True))
-    specs = validate_set.specs(cfg, args.profile, args.shape, points, profile_density(cfg, args.profile, args.shape,
-                                                                                      paths.root))
+    specs = validate_set.specs(cfg, args.profile, args.shape, points, profile_density(study, args.shape))
     root = paths.calibrate_mf
     log(f"[validate-set] {len(points)} points x {len(specs) // len(points)} speeds: {validate_set.RULE}")
     with owned(root, "./study validate-set"):
