@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from analyses.common import factors, run, runs
+from analyses.common import factors, main_of, runs
 from core import layout, names
 from core.jsonio import read_json
 from core.names import FACTORS
@@ -168,8 +168,7 @@ def report(cfg):
     return "\n".join(lines)
 
 
-def main(argv=None):
-    run("analyses.anchor_estimators", __doc__, OUT, report, argv)
+main = main_of("analyses.anchor_estimators", __doc__, OUT, lambda cfg, args: report(cfg))
 
 
 if __name__ == "__main__":
