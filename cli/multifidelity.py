@@ -1,5 +1,8 @@
 """`./study calibrate --low-fidelity LOW`: the two-fidelity calibration (doe.calibrate_mf); without
---low-fidelity, ./study calibrate is the single-fidelity one (cli.calibration.cmd_calibrate)."""
+--low-fidelity, ./study calibrate is the single-fidelity one (cli.calibration.cmd_calibrate).
+`./study validate-set`: the full-size auger across the set that calibration ends with (doe.validate_set)."""
+import os
+import sys
 from pathlib import Path
 
 from core import jsonio, layout, reference
@@ -35,13 +38,13 @@ def cmd_calibrate(study, args):
     for key, value, least in (("--batch", q, 1), ("--budget", args.budget, 1), ("--core-hours", args.core_hours, 0)):
         if value < least or value != value:
             raise ConfigError(key, value, f"a number >= {least}")
-    top, root = paths.root, paths.calibrate_mf
+    root = paths.calibrate_mf
     campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(cfg, args.profile, args.shape)
-    low_top = paths.sibling(args.low_fidelity).root
-    low, low_table = calibrate_mf.low_data(cfg, args.low_fidelity, args.shape, low_top)
-    density = profile_density(cfg, args.profile, args.shape, top)
-    rounds = calibrate_mf.Rounds(cfg, args.profile, args.shape, root, campaign, make_runner(cfg, args), command_line(),
-                                 density, log=lambda m: print(m, flush=True))
+    low_study = study.sibling(args.low_fidelity)
+    low, low_table = calibrate_mf.low_data(low_study, args.shape)
+    density = profile_density(study, args.shape)
+    rounds = calibrate_mf.Rounds(study, args.shape, campaign, make_runner(cfg, args), command_line(), density,
+                                 log=lambda m: print(m, flush=True))
     round0 = committed.points(committed.runs_table(cfg, calibrate_mf.reference_folders(cfg, args.shape, campaign),
                                                    args.profile, args.shape))
     if round0.empty:
@@ -49,7 +52,7 @@ def cmd_calibrate(study, args):
                           f"of the study's material in {layout.reference_dir(cfg)} or {campaign} (round 0)")
     with owned(root, "./study calibrate --low-fidelity"):
         sds, source = calibrate_mf.high_seed_sd(cfg, campaign, round0)
-        sds_low, source_low = calibrate.seed_sd(cfg, args.low_fidelity, low_top, low_top / layout.CALIBRATE)
+        sds_low, source_low = calibrate.seed_sd(low_study, low_study.paths.calibrate)
         print(f"[calibrate] two-fidelity, {args.shape}-sphere: low {args.low_fidelity} ({len(low_table)} runs, seed "
               f"sd from {source_low}), high {args.profile} ({len(round0)} committed points; seed sd: {source}); "
               f"batches of {q}, budget {args.budget} points / {args.core_hours:g} core-h; campaign {campaign}",
@@ -73,3 +76,50 @@ def cmd_calibrate(study, args):
           + f"; set check {check['matched']} of {check['checked']}; full-size {spent['high']:.1f} core-h "
           f"({spent['high_runs']} runs), low {spent['low']:.1f} core-h -> {root / layout.CALIBRATE_JSON}")
     return 0
+
+
+def cmd_validate_set(study, args):
+    """./study validate-set: the full-size auger across the two-fidelity set (doe.validate_set)."""
+    from cli.common import command_line, owned
+    from doe import calibrate_mf, validate, validate_set
+    from doe.density import profile_density
+    from doe.keeper import Keeper
+    from postproc import validation_set
+    from cli.common import check_shape_and_seeds
+    cfg, paths = study.config, study.paths
+    check_shape_and_seeds(cfg, args, seeds=False)
+    campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(cfg, args.profile, args.shape)
+    cal = campaign / layout.CALIBRATE_JSON
+    doc = jsonio.read_json(cal) if cal.is_file() and reference.usable(cfg, [campaign]) else None
+    if doc is None or "validation_points" not in doc:
+        raise ConfigError("--campaign", str(campaign), "a folder with the calibrate.json (with validation_points) of "
+                          f"./study calibrate --profile {args.profile} --shape {args.shape} --low-fidelity quick, of the "
+                          "study's material (calibrate resumes from the committed runs and rewrites it)")
+    points, log = doc["validation_points"], (lambda m: print(m, flush=True))
+    specs = validate_set.specs(cfg, args.profile, args.shape, points, profile_density(study, args.shape))
+    root = paths.calibrate_mf
+    log(f"[validate-set] {len(points)} points x {len(specs) // len(points)} speeds: {validate_set.RULE}")
+    with owned(root, "./study validate-set"):
+        codes = validate.run_all(cfg, root, specs, args.jobs or os.cpu_count() or 1, log,
+                                 keep=Keeper(cfg, campaign, command_line(), log=log))
+    failed = [n for n, c in codes.items() if c != 0]
+    if failed:
+        print(f"[validate-set] FAILED: {', '.join(failed)} (logs in {root / layout.VALIDATION})", file=sys.stderr)
+        return 1
+    summary = validation_set.summarise(cfg, root / layout.VALIDATION, args.shape, points, validate_set.RULE)
+    for where in (root, campaign):                 # the campaign's copy feeds ./study report
+        jsonio.write_json(where / layout.VALIDATION_SET_JSON, summary)
+    print(f"[validate-set] {validation_set.sentence(summary)} -> {campaign / layout.VALIDATION_SET_JSON}")
+    return 0
+
+
+def add_validate_set(command):
+    """The validate-set subcommand."""
+    from cli.common import jobs_option, shape_option
+    s = command("validate-set", "the full-size auger at 250 and 450 rpm across the two-fidelity calibrated set "
+                "(after ./study calibrate --low-fidelity)", cmd_validate_set, profile="paper",
+                interrupted="the runs in flight are stopped; ./study validate-set resumes from the committed runs")
+    shape_option(s)
+    jobs_option(s)
+    s.add_argument("--campaign", help="folder of the committed campaign (default reference/<profile>_calibration/s<shape>)")
+    return s
