@@ -116,3 +116,28 @@ def test_jobs_below_one_is_named_and_runs_nothing(tmp_path, args):
     p = study(*args, "--profile", "smoke", env={"STUDY_RESULTS": str(tmp_path)})
     assert p.returncode == 2 and f"--jobs = {args[-1]}: allowed an integer >= 1" in p.stderr, p.stderr
     assert "Traceback" not in p.stderr and not any(tmp_path.iterdir())
+
+
+def tree(folder):
+    """Every path under `folder` with its size (what a refused command must leave as it was)."""
+    return {str(p): p.stat().st_size for p in sorted(folder.rglob("*"))}
+
+
+@pytest.mark.parametrize("args", [["run", "--jobs", "-1"], ["run", "--jobs", "0"], ["validate", "--jobs", "-1"],
+                                  ["validate", "--jobs", "0"]])
+def test_jobs_below_one_on_a_study_ready_for_the_step_runs_nothing(tmp_path, args):
+    """The same on a study the step would work on (run: designed, no run finished; validate: analysed), so
+    that nothing but --jobs stops it (on the old main run started a job, validate a traceback or 8 runs)."""
+    import fakestudy
+    root = tmp_path / "results" / "smoke"
+    env = {"STUDY_CONFIG": str(fakestudy.config_copy(tmp_path)), "STUDY_RESULTS": str(root.parent)}
+    if args[0] == "run":
+        assert study("design", "--profile", "smoke", env=env).returncode == 0
+    else:
+        env, root = fakestudy.make(tmp_path / "analysed")
+        for step in ("collect", "analyze"):
+            assert study(step, "--profile", "smoke", env=env).returncode == 0, step
+    before = tree(root)
+    p = study(*args, "--profile", "smoke", env=env)
+    assert p.returncode == 2 and f"--jobs = {args[-1]}: allowed an integer >= 1" in p.stderr, p.stderr
+    assert "Traceback" not in p.stderr and tree(root) == before
