@@ -66,6 +66,16 @@ def _at(*parts: str) -> property:
     return property(lambda self: self.root.joinpath(*parts))
 
 
+def _each(*names: str) -> tuple[property, ...]:
+    """The properties naming root/<name> of a Paths, one per name."""
+    return tuple(_at(n) for n in names)
+
+
+def _folder(folder: str, *files: str) -> tuple[property, ...]:
+    """The properties naming root/<folder> and each root/<folder>/<file> of a Paths."""
+    return (_at(folder), *(_at(folder, f) for f in files))
+
+
 @dataclass(frozen=True)
 class Paths:
     """The files of one results folder, root = <results root>/<profile>."""
@@ -79,43 +89,20 @@ class Paths:
         """analysis/<name>.csv (the calibration's tables: calibrated_set, surrogates, sobol, pareto)."""
         return self.root / ANALYSIS / f"{name}.csv"
 
-    runs = _at(RUNS)
-    batch = _at(BATCH)
-    runs_csv = _at(RUNS_CSV)
-    design_csv = _at(DESIGN_CSV)
-    cost_csv = _at(COST_CSV)
-    cost_estimate = _at(COST_ESTIMATE)
-    density = _at(DENSITY)
-    density_json = _at(DENSITY, DENSITY_JSON)
+    runs, batch, runs_csv, design_csv, cost_csv, cost_estimate, calibrate_mf, export = _each(
+        RUNS, BATCH, RUNS_CSV, DESIGN_CSV, COST_CSV, COST_ESTIMATE, CALIBRATE_MF, EXPORT)
+    density, density_json = _folder(DENSITY, DENSITY_JSON)
     bench = property(lambda self: self.root.parent / BENCH)     # results/bench: ./study bench's folder
     bench_json = property(lambda self: self.bench / BENCH_JSON)
-    analysis = _at(ANALYSIS)
-    mse_csv = _at(ANALYSIS, MSE_CSV)
-    shapes_csv = _at(ANALYSIS, SHAPES_CSV)
-    profiles_csv = _at(ANALYSIS, PROFILES_CSV)
-    metamodels_json = _at(ANALYSIS, METAMODELS_JSON)
-    optimum_json = _at(ANALYSIS, OPTIMUM_JSON)
-    calibration_json = _at(ANALYSIS, CALIBRATION_JSON)
-    validation = _at(VALIDATION)
-    validation_json = _at(VALIDATION, VALIDATION_JSON)
-    point_json = _at(VALIDATION, POINT)
-    calibrate = _at(CALIBRATE)
-    calibrate_json = _at(CALIBRATE, CALIBRATE_JSON)
-    rounds_csv = _at(CALIBRATE, ROUNDS_CSV)
-    calibrate_mf = _at(CALIBRATE_MF)
-    rig_check = _at(RIG_CHECK)
-    rig_check_json = _at(RIG_CHECK, f"{RIG_CHECK}.json")
-    rig_check_csv = _at(RIG_CHECK, f"{RIG_CHECK}.csv")
-    fill_bias = _at(FILL_BIAS)
-    fill_bias_csv = _at(FILL_BIAS, f"{FILL_BIAS}.csv")
-    auger_assumptions = _at(AUGER_ASSUMPTIONS)
-    assumptions_csv = _at(AUGER_ASSUMPTIONS, ASSUMPTIONS_CSV)
-    crosscheck = _at(CROSSCHECK)
-    crosscheck_json = _at(CROSSCHECK, CROSSCHECK_JSON)
-    report = _at(REPORT)
-    index_html = _at(REPORT, INDEX_HTML)
-    summary_json = _at(REPORT, SUMMARY_JSON)
-    export = _at(EXPORT)
+    analysis, mse_csv, shapes_csv, profiles_csv, metamodels_json, optimum_json, calibration_json = _folder(
+        ANALYSIS, MSE_CSV, SHAPES_CSV, PROFILES_CSV, METAMODELS_JSON, OPTIMUM_JSON, CALIBRATION_JSON)
+    validation, validation_json, point_json = _folder(VALIDATION, VALIDATION_JSON, POINT)
+    calibrate, calibrate_json, rounds_csv = _folder(CALIBRATE, CALIBRATE_JSON, ROUNDS_CSV)
+    rig_check, rig_check_json, rig_check_csv = _folder(RIG_CHECK, f"{RIG_CHECK}.json", f"{RIG_CHECK}.csv")
+    fill_bias, fill_bias_csv = _folder(FILL_BIAS, f"{FILL_BIAS}.csv")
+    auger_assumptions, assumptions_csv = _folder(AUGER_ASSUMPTIONS, ASSUMPTIONS_CSV)
+    crosscheck, crosscheck_json = _folder(CROSSCHECK, CROSSCHECK_JSON)
+    report, index_html, summary_json = _folder(REPORT, INDEX_HTML, SUMMARY_JSON)
     wall_log = _at(LOGS, WALL_LOG)
 
 
