@@ -1,5 +1,5 @@
 """Anchor heap angles [deg] that use more of the heap than heap_angles' per-side flank fits (numpy only;
-lengths in metres; heights above the floor = the rim top; issue 36 item 5, docs/statistics.md).
+lengths in metres; heights above the floor = the rim top; issue 36 item 5, docs/multifidelity.md).
 
 Both fit one cone with a shared apex to the whole heap. A cone of slope t whose apex stands at height H,
 offset (x0, y0) from the tube axis, reads h = H - t |p - (x0, y0)| at a horizontal point p; to first
