@@ -80,12 +80,11 @@ def cmd_calibrate(study, args):
 
 def cmd_validate_set(study, args):
     """./study validate-set: the full-size auger across the two-fidelity set (doe.validate_set)."""
-    from cli.common import command_line, owned
+    from cli.common import check_shape_and_seeds, command_line, owned
     from doe import calibrate_mf, validate, validate_set
     from doe.density import profile_density
     from doe.keeper import Keeper
     from postproc import validation_set
-    from cli.common import check_shape_and_seeds
     cfg, paths = study.config, study.paths
     check_shape_and_seeds(cfg, args, seeds=False)
     campaign = Path(args.campaign).resolve() if args.campaign else calibrate_mf.campaign_dir(cfg, args.profile, args.shape)

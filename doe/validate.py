@@ -33,6 +33,11 @@ EMPTY_RULE = ("the calibrated set is EMPTY (nothing matched both lab targets whe
               "point of the rounds nearest both lab targets (calibrate.json best), verified by its own runs")
 
 
+def worst_z(lab: Mapping[str, tuple[float, float]], seed_sd: Mapping[str, float], measured: Mapping[str, float]) -> float:
+    """Largest |measured - lab| / sqrt(lab sd^2 + seed sd^2) over the angles [-]; lab {response: (mean, sd)} [deg]."""
+    return max(abs(measured[r] - mean) / hypot(sd, seed_sd[r]) for r, (mean, sd) in lab.items())
+
+
 def sequential_point(cfg: Config, cal: Mapping[str, Any]) -> tuple[dict[str, float], str, dict[str, str] | None]:
     """(point {factor: value}, rule text, {test: run folder relative to the results folder} of its
     verification runs, or None when they must be run) of the calibration `cal` (calibrate.json)."""
@@ -40,9 +45,7 @@ def sequential_point(cfg: Config, cal: Mapping[str, Any]) -> tuple[dict[str, flo
     if not checked:
         return {f: float(cal["best"][f]) for f in FACTORS}, EMPTY_RULE, None
 
-    def worst(p: Mapping[str, float]) -> float:
-        return max(abs(p[r] - lab) / hypot(lab_sd, cal["seed_sd"][r]) for r, (lab, lab_sd) in targets(cfg).items())
-    i = min(range(len(checked)), key=lambda k: worst(checked[k]))
+    i = min(range(len(checked)), key=lambda k: worst_z(targets(cfg), cal["seed_sd"], checked[k]))
     runs = {test: f"{layout.CALIBRATE}/{layout.RUNS}/{run_name(test, cal['shape'], check_tag(cal['round']), i)}"
             for test in TESTS}
     return {f: float(checked[i][f]) for f in FACTORS}, SEQUENTIAL_RULE, runs

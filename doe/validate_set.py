@@ -14,7 +14,6 @@ corn-steel friction from the point's corn-acrylic friction (steel_from_acrylic),
 profile's density, under results/<profile>/calibrate_mf/validation/, kept in the campaign folder as
 they finish (doe.keeper) so the validation resumes on a new machine.
 """
-from math import hypot
 from typing import Any, Mapping, Sequence
 
 import pandas as pd
@@ -23,9 +22,11 @@ from core.config import Config
 from core.names import FACTORS
 from core.params import mass_flow_only, steel_from_acrylic
 from core.problem import CalibrationProblem
+from doe.validate import worst_z
 from postproc.validation import speeds
+from postproc.validation_set import TABLE2, run_name
 
-TABLE2, NEAREST = "table2", "nearest"
+NEAREST = "nearest"
 RULE = ("the full-size auger at the paper's Table 2 optimum and at points of the final full-size set: the two "
         "ends of its least identified factor and the set-check point nearest both lab targets; the band is "
         "over the set's points (Table 2 apart)")
@@ -34,11 +35,6 @@ RULE = ("the full-size auger at the paper's Table 2 optimum and at points of the
 def least_identified(set_size: Mapping[str, Any]) -> str:
     """The factor whose set interval is the widest share of its bounds (set_size "frac")."""
     return max(FACTORS, key=lambda f: set_size["frac"][f])
-
-
-def _worst(problem: CalibrationProblem, measured: Mapping[str, float]) -> float:
-    """Largest |measured - lab| / sqrt(lab sd^2 + seed sd^2) over the angles [-]."""
-    return max(abs(measured[r] - lab) / hypot(sd, problem.seed_sd[r]) for r, (lab, sd) in problem.targets.items())
 
 
 def choose(kept: pd.DataFrame, set_size: Mapping[str, Any], checked: Sequence[Mapping[str, Any]],
@@ -53,16 +49,12 @@ def choose(kept: pd.DataFrame, set_size: Mapping[str, Any], checked: Sequence[Ma
     for tag, i in ((f"lo_{f}", kept[f].idxmin()), (f"hi_{f}", kept[f].idxmax())):
         points[tag] = {k: float(kept.loc[i, k]) for k in FACTORS}
     if checked:
-        best = min(checked, key=lambda p: _worst(problem, p))
+        best = min(checked, key=lambda p: worst_z(problem.targets, problem.seed_sd, p))
     else:
         unit = (kept[list(FACTORS)] - kept[list(FACTORS)].median()) / (kept[list(FACTORS)].std() + 1e-12)
         best = kept.loc[(unit ** 2).sum(axis=1).idxmin()]
     points[NEAREST] = {k: float(best[k]) for k in FACTORS}
     return points
-
-
-def run_name(tag: str, rpm: str) -> str:
-    return f"auger_{tag}_{rpm}"
 
 
 def specs(cfg: Config, profile: str, shape: int, points: Mapping[str, Mapping[str, float]],

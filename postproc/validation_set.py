@@ -20,6 +20,11 @@ TABLE2 = "table2"
 TWIN_PROFILE = "quick"   # the LIGGGHTS twins of ./study crosscheck run the full-size auger of the quick profile
 
 
+def run_name(tag, rpm):
+    """The run folder of point `tag` at `rpm` [rpm, as text]."""
+    return f"auger_{tag}_{rpm}"
+
+
 def band(values):
     """{min, max, mean, sd (ddof 1, None for one), n} of mass flows [kg/s]."""
     v = np.asarray(values, float)
@@ -34,7 +39,7 @@ def summarise(cfg, base, shape, points, rule):
     for rpm in speeds(cfg):
         flows = {}
         for tag in points:
-            r = result_schema.load("auger", Path(base) / f"auger_{tag}_{rpm}" / names.RESULT)
+            r = result_schema.load("auger", Path(base) / run_name(tag, rpm) / names.RESULT)
             flows[tag], cpu = r["mass_flow_kg_s"], cpu + r["cpu_s"]
         ours = [v for t, v in flows.items() if t != TABLE2]
         b = band(ours) if ours else None

@@ -65,7 +65,7 @@ def write_runs(base):
     template = json.loads(TEMPLATE.read_text())
     for rpm, flows in FLOWS.items():
         for tag, flow in flows.items():
-            run = base / validate_set.run_name(tag, rpm)
+            run = base / validation_set.run_name(tag, rpm)
             run.mkdir(parents=True)
             (run / "result.json").write_text(json.dumps({**template, "rpm": float(rpm), "mass_flow_kg_s": flow}))
 
