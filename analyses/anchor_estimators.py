@@ -2,7 +2,7 @@
 (measure.angles.heap_angles, the mean of 4 per-side flank fits, recomputed from particles.npz beside
 result.json's aor_deg) against two that fit one shared-apex cone to more of the heap (measure.heap_fit:
 "silhouettes", the 4 whole side silhouettes; "surface", the plate's top-surface map). Full size (profile
-paper): the Table 2 seeds' mean and sd (1 df) and the other points; quick (reference/default_run/quick_s2):
+paper): the Table 2 seeds' mean and sd (1 df) and the other points; quick (reference/default_run_2026-12-21/quick_s2):
 each estimator's residual sd about a linear fit in the 4 factors (its df), the mean difference new - current
 (its sd and standard error), the slopes d(angle)/d(cc_stat) and d(angle)/d(ca_stat) [deg per unit] with
 their standard errors; per estimator the within-run sd of its 4 pieces (sides or quadrants, pooled, 3 df a
@@ -28,7 +28,7 @@ NEW = ("silhouettes", "surface")
 ESTIMATORS = ("current", *NEW)
 DIAGNOSTICS = ("sides", "top_margin")
 FULL = ("anchor_table2_s2*", "paper_calibration/s2/anchor_table2_s2*", "paper_calibration/s2/anchor_s2_*")
-QUICK = ("default_run/quick_s2/anchor_s2_*",)
+QUICK = ("default_run_2026-12-21/quick_s2/anchor_s2_*",)
 
 
 def snapshot_runs(cfg, patterns):

@@ -28,17 +28,19 @@ def bounds(cfg: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
 class CalibrationProblem:
     """bounds {factor: (lo, hi)}; targets {response: (lab mean, lab sd)}; seed_sd {response: seed-to-seed
     sd}; seed: seeds everything random of one call (rounds derive theirs, doe.sequential.round_seed);
-    k: a response matches within lab +- k sqrt(lab_sd^2 + seed_sd^2)."""
+    k: a response matches within lab +- k sqrt(lab_sd^2 + seed_sd^2); warp: the input warp exponent of the
+    calibrations' GPs (postproc.surrogates.GPSurrogate; 1 = none)."""
     bounds: Mapping[str, tuple[float, float]]
     targets: Mapping[str, tuple[float, float]]
     seed_sd: Mapping[str, float]
     seed: int
     k: float = K
+    warp: float = 1.0
 
     @classmethod
     def of(cls, cfg: Mapping[str, Any], seed_sd: Mapping[str, float]) -> "CalibrationProblem":
-        """The study's problem: the config's bounds, lab targets and doe.seed, with `seed_sd`."""
-        return cls(bounds(cfg), targets(cfg), dict(seed_sd), cfg["doe"]["seed"])
+        """The study's problem: the config's bounds, lab targets, doe.seed and analysis.gp_warp, with `seed_sd`."""
+        return cls(bounds(cfg), targets(cfg), dict(seed_sd), cfg["doe"]["seed"], warp=cfg["analysis"]["gp_warp"])
 
     def reseeded(self, seed: int) -> "CalibrationProblem":
         """The same problem seeded `seed`."""

@@ -37,9 +37,9 @@ def fit_models(X: pd.DataFrame, Y: Responses, problem: CalibrationProblem) -> di
     """{response: GP surrogate} of Y {response: (n,)} at X; problem.seed seeds the optimizer restarts; each
     GP's white noise starts at the response's problem.seed_sd and may not fall below half of it
     (postproc.surrogates.NOISE_FLOOR): with ~10 runs a free GP interpolates the seed noise and
-    pins the calibrated set to it (synthetic study, tests/test_sequential.py)."""
+    pins the calibrated set to it (synthetic study, tests/test_sequential.py); inputs warped by problem.warp."""
     return {r: surrogates.fit("gp", X, np.asarray(y, dtype=float), problem.bounds, problem.seed,
-                              noise_sd=problem.seed_sd[r]) for r, y in Y.items()}
+                              noise_sd=problem.seed_sd[r], warp=problem.warp) for r, y in Y.items()}
 
 
 def _bands(models: Models, X: pd.DataFrame,

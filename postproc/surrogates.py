@@ -19,7 +19,10 @@ Families:
   "stepwise"  postproc.stepwise term selection (main effects, two-way interactions), then OLS;
   "quadratic" OLS on all main effects, squares and two-way interactions (1 + 2d + d(d-1)/2 terms);
   "gp"        Gaussian process, ConstantKernel * RBF(one length scale per factor) + WhiteKernel,
-              on inputs scaled to [0, 1] by the bounds and a standardized y. Given the response's
+              on inputs scaled to [0, 1] by the bounds (then warped u -> u ** warp where fit is given
+              a warp below 1: it stretches each factor's low end and squeezes its high end, as an
+              angle of repose steep at low friction and saturating at high wants) and a standardized
+              y. Given the response's
               replicate sd (noise_sd), the white noise starts there and may not fall below half of
               it (NOISE_FLOOR): with ~10 runs a free GP otherwise interpolates the seed noise.
 """
@@ -91,11 +94,12 @@ class GPSurrogate(Surrogate):
     2 random restarts of the kernel hyperparameter optimizer; noise_sd (response units, or None):
     the replicate sd that sets the white-noise start and floor (module docstring); kernel: a fitted
     kernel (another GPSurrogate's gp.kernel_) to start the optimizer from, without restarts (fast
-    refits of a subset, e.g. CV folds)."""
+    refits of a subset, e.g. CV folds); warp: inputs seen as u ** warp (module docstring)."""
     family = "gp"
 
-    def __init__(self, bounds, X, y, seed=0, noise_sd=None, kernel=None):
+    def __init__(self, bounds, X, y, seed=0, noise_sd=None, kernel=None, warp=1.0):
         super().__init__(bounds)
+        self.warp = float(warp)
         self.y_mean, self.y_sd = float(np.mean(y)), float(np.std(y)) or 1.0
         known = noise_sd is not None and np.isfinite(noise_sd) and noise_sd > 0
         level, lo = ((noise_sd / self.y_sd) ** 2, (NOISE_FLOOR * noise_sd / self.y_sd) ** 2) if known else (0.1, 1e-6)
@@ -114,8 +118,10 @@ class GPSurrogate(Surrogate):
         return math.sqrt(self.gp.kernel_.k2.noise_level) * self.y_sd
 
     def _unit(self, X):
+        """X's factors scaled to [0, 1] by the bounds, as u ** warp (a value below its lower bound counts as at it)."""
         lo, hi = np.array([self.bounds[f] for f in self.factors]).T
-        return (X[self.factors].to_numpy(dtype=float) - lo) / (hi - lo)
+        u = (X[self.factors].to_numpy(dtype=float) - lo) / (hi - lo)
+        return u if self.warp == 1.0 else np.clip(u, 0.0, None) ** self.warp
 
     def _moments(self, X, return_std):
         """(mean, variance of the mean or None, white-noise variance) at X."""
@@ -150,16 +156,17 @@ def _inputs(X, y, bounds):
     return X[factors].reset_index(drop=True), y, bounds
 
 
-def fit(family, X, y, bounds=None, seed=0, noise_sd=None, discrepancy_sd=0.0):
+def fit(family, X, y, bounds=None, seed=0, noise_sd=None, discrepancy_sd=0.0, warp=1.0):
     """Fit one surrogate family (a FAMILIES key) to y (n,) at X (n, d); returns a Surrogate.
 
     seed: seeds the GP optimizer restarts (the OLS families are deterministic); noise_sd: the
     response's replicate sd (response units), the GP's white-noise floor (module docstring);
-    discrepancy_sd: added in quadrature to the predicted sd of the mean (compare's discrepancy_sd)."""
+    discrepancy_sd: added in quadrature to the predicted sd of the mean (compare's discrepancy_sd);
+    warp: the GP's input warp exponent (1 = none; the OLS families take none)."""
     if family not in FAMILIES:
         raise ValueError(f"unknown surrogate family {family!r}; choose from {list(FAMILIES)}")
     X, y, bounds = _inputs(X, y, bounds)
-    model = FAMILIES[family](bounds, X, y, seed, noise_sd)
+    model = GPSurrogate(bounds, X, y, seed, noise_sd, warp=warp) if family == "gp" else FAMILIES[family](bounds, X, y, seed, noise_sd)
     model.discrepancy_sd = float(discrepancy_sd)
     return model
 

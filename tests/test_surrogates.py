@@ -144,3 +144,35 @@ def test_gp_given_the_replicate_sd_does_not_interpolate_the_noise():
         floored = surrogates.fit("gp", X, y, BOUNDS, seed=seed, noise_sd=1.0)
         assert floored.noise_sd >= surrogates.NOISE_FLOOR * 1.0 - 1e-6
     assert collapsed >= 3
+
+
+def saturating(X):
+    """An angle of repose [deg] steep at low friction and flat at high (as the quick bucket's in cc_stat and
+    ca_stat): each friction's effect 1 - exp(-u / 0.15) of its unit coordinate u."""
+    u = unit(X)
+    return 12 + 14 * (1 - np.exp(-u[:, 0] / 0.15)) + 8 * (1 - np.exp(-u[:, 2] / 0.15)) + 3 * u[:, 1]
+
+
+def test_warped_gp_predicts_a_saturating_angle_better_from_few_runs():
+    ratios = []
+    for seed in range(8):
+        X, Xnew = lhs(seed, n=16), lhs(seed + 10, n=400)
+        y = saturating(X) + np.random.default_rng(seed).normal(0.0, 1.0, len(X))
+        rmse = {w: np.sqrt(np.mean((surrogates.fit("gp", X, y, BOUNDS, seed, noise_sd=1.0, warp=w).predict(Xnew)
+                                    - saturating(Xnew)) ** 2)) for w in (1.0, 1 / 3)}
+        ratios.append(rmse[1 / 3] / rmse[1.0])
+    # measured: warped / unwarped RMSE 0.38-0.87 over the 8 seeds, mean 0.64
+    assert max(ratios) < 1 and np.mean(ratios) < 0.75, ratios
+
+
+def test_the_config_warp_reaches_the_calibrations_gps():
+    from core import config
+    from core.problem import CalibrationProblem
+    from doe.sequential import fit_models
+    cfg = config.load()
+    problem = CalibrationProblem.of(cfg, {"bucket_aor_deg": 1.0, "anchor_aor_deg": 1.0})
+    assert problem.warp == cfg["analysis"]["gp_warp"] < 1
+    X = lhs(0, n=12)
+    models = fit_models(X, {"bucket_aor_deg": saturating(X), "anchor_aor_deg": linear(X)}, problem)
+    assert {m.warp for m in models.values()} == {problem.warp}
+    assert np.allclose(models["bucket_aor_deg"]._unit(X), unit(X) ** problem.warp)
