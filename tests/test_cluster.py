@@ -82,8 +82,7 @@ def test_a_study_on_a_two_worker_cluster_survives_a_lost_worker(tmp_path, config
     runner = start_run(env, "--backend", "dask", "--scheduler", address)
     try:
         def busy():
-            return {worker_of(p, workers) for p in pids_under(root)
-                    if b"yade" in Path(f"/proc/{p}/cmdline").read_bytes()} - {None}
+            return {worker_of(p, workers) for p in pids_under(root, "yade")} - {None}
         wait_for(lambda: list(root.glob("runs/*/result.json")) and busy(), 600)
         lost = sorted(busy())[0]
         os.killpg(workers[lost].pid, signal.SIGKILL)            # the node is gone, its YADE child with it

@@ -56,8 +56,9 @@ def results(root):
     return {p.parent.name: p.stat().st_mtime for p in root.glob("runs/*/result.json")}
 
 
-def pids_under(root):
-    """PIDs of live processes whose command line or working directory is under `root`."""
+def pids_under(root, command=""):
+    """PIDs of live processes whose command line or working directory is under `root` (and whose command line
+    holds `command`), each read once: a process that ends while it is read is not counted."""
     found = []
     for d in Path("/proc").iterdir():
         if not d.name.isdigit():
@@ -68,7 +69,7 @@ def pids_under(root):
             cwd, cmd = os.readlink(d / "cwd"), (d / "cmdline").read_bytes().decode(errors="replace")
         except OSError:
             continue
-        if cwd.startswith(str(root)) or str(root) in cmd:
+        if (cwd.startswith(str(root)) or str(root) in cmd) and command in cmd:
             found.append(int(d.name))
     return found
 
@@ -93,8 +94,7 @@ def wait_for(cond, timeout=600):
 
 
 def yade_running(root):
-    return any("yade" in Path(f"/proc/{p}/cmdline").read_bytes().decode(errors="replace") for p in pids_under(root)
-               if Path(f"/proc/{p}").exists())
+    return bool(pids_under(root, "yade"))
 
 
 def yade_jobs(root):

@@ -145,7 +145,7 @@ def test_run_one_keeps_the_stall_rule(tmp_path, config_copy):
     proc = subprocess.Popen([str(ROOT / "study"), "run-one", "bucket", "--profile", "smoke", "--out", str(out)],
                             env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        pid, _ = beating(lambda: {p: out for p in pids_under(out) if b"yade" in Path(f"/proc/{p}/cmdline").read_bytes()})
+        pid, _ = beating(lambda: {p: out for p in pids_under(out, "yade")})
         os.kill(pid, signal.SIGSTOP)
         stdout, stderr = proc.communicate(timeout=120)
     finally:
