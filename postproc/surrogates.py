@@ -166,7 +166,8 @@ def fit(family, X, y, bounds=None, seed=0, noise_sd=None, discrepancy_sd=0.0, wa
     if family not in FAMILIES:
         raise ValueError(f"unknown surrogate family {family!r}; choose from {list(FAMILIES)}")
     X, y, bounds = _inputs(X, y, bounds)
-    model = GPSurrogate(bounds, X, y, seed, noise_sd, warp=warp) if family == "gp" else FAMILIES[family](bounds, X, y, seed, noise_sd)
+    extra = {"warp": warp} if family == "gp" else {}
+    model = FAMILIES[family](bounds, X, y, seed, noise_sd, **extra)
     model.discrepancy_sd = float(discrepancy_sd)
     return model
 
