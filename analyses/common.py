@@ -60,16 +60,21 @@ def factors(folder):
     return {f: params[f] for f in FACTORS}
 
 
-def paired(cfg, folder, pattern):
-    """DataFrame (run, factors, bucket_aor_deg, anchor_aor_deg) of the runs folder/runs/bucket_s2_<pattern>
-    and their anchor twins (anchor_s2_<same>), both of the study's material."""
+def pairs(cfg, folder, pattern="*"):
+    """DataFrame (run, factors, bucket_aor_deg, anchor_aor_deg) of the runs <folder>/bucket_s2_<pattern> and
+    their anchor twins (anchor_s2_<same>), both with a result and of the study's material."""
     rows = []
-    for bucket in runs(cfg, comparison(cfg) / folder / "runs" / f"bucket_s2_{pattern}"):
+    for bucket in runs(cfg, Path(folder) / f"bucket_s2_{pattern}"):
         anchor = bucket.with_name(bucket.name.replace("bucket_", "anchor_", 1))
-        if reference.usable(cfg, [anchor]):
+        if runs(cfg, anchor):
             rows.append({"run": bucket.name.split("_s2_")[1], **factors(bucket),
                          "bucket_aor_deg": angle(bucket), "anchor_aor_deg": angle(anchor)})
     return pd.DataFrame(rows)
+
+
+def paired(cfg, folder, pattern):
+    """pairs of the comparison's `folder`/runs (e.g. "lhs27", "p*")."""
+    return pairs(cfg, comparison(cfg) / folder / "runs", pattern)
 
 
 def write(path, module, text):

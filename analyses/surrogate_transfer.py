@@ -4,9 +4,10 @@ checks and replicates):
 
 1. transfer: GPs (doe.sequential.fit_models) fitted to one design's points predict every other point's angles;
    RMSE [deg] and z rms (error / sqrt(sd of the mean^2 + seed sd^2); 1 for an honest sd), warped and not;
-2. pseudo-truth: the default chain (init 8, batches of 2, budget 16, check 8; doe.sequential.run_rounds and
-   doe.calibrate.set_check) run REPS times on a truth fitted to all those runs (bucket: quadratic OLS, anchor:
-   stepwise OLS: neither family is warped) plus normal seed noise of the default run's seed sd; per variant the
+2. pseudo-truth: the default chain (the quick profile's init, budget and check, batches of Q;
+   doe.sequential.run_rounds and doe.calibrate.set_check) run REPS times on a truth fitted to all those runs
+   (bucket: quadratic OLS, anchor: stepwise OLS: neither family is warped) plus normal seed noise of the default
+   run's seed sd; per variant the
    mean number of check points matching both bands and of check points whose true mean lies in the band; and
    the ideal check: 8 points drawn uniformly from the truth's own set.
 
@@ -19,7 +20,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analyses.common import angle, comparison, factors, main_of, problem, runs
+from analyses.common import comparison, main_of, pairs, problem
+from core import config
 from core import layout
 from core.names import FACTORS
 from doe import calibrate, sequential
@@ -27,21 +29,16 @@ from postproc import surrogates
 
 OUT = Path("default_run_2026-12-21") / "surrogate_transfer.txt"
 REPS = 32              # pseudo-truth replications per variant
+Q = 2                  # the default run's batch: ./run_all.sh on 2 cores
 RESPONSES = ("bucket_aor_deg", "anchor_aor_deg")
 
 
 def pool(cfg):
     """DataFrame of every committed paired quick run: factors, both angles, `design` (its folder) and `key`."""
-    top, rows = comparison(cfg), []
+    top = comparison(cfg)
     folders = {"default run": layout.reference_dir(cfg) / "default_run_2026-12-21" / "quick_s2",
                **{name: top / name / "runs" for name in ("calibrate", "lhs27", "set_check", "replicates")}}
-    for design, folder in folders.items():
-        for bucket in runs(cfg, folder / "bucket_s2_*"):
-            anchor = bucket.with_name(bucket.name.replace("bucket_", "anchor_", 1))
-            if runs(cfg, anchor):
-                rows.append({"design": design, "run": bucket.name.split("_s2_")[1], **factors(bucket),
-                             "bucket_aor_deg": angle(bucket), "anchor_aor_deg": angle(anchor)})
-    out = pd.DataFrame(rows)
+    out = pd.concat([pairs(cfg, folder).assign(design=design) for design, folder in folders.items()], ignore_index=True)
     out["key"] = out[list(FACTORS)].round(5).astype(str).agg("_".join, axis=1)
     return out
 
@@ -73,15 +70,16 @@ def transfer(data, prob, warps):
     return pd.DataFrame(rows)
 
 
-def chain(truth, prob, rep):
-    """(matched, true means in the band, checked) of one default chain on the pseudo-truth, replication `rep`."""
+def chain(truth, prob, rep, seq):
+    """(matched, true means in the band, checked) of one default chain (seq: the quick profile's sequential table:
+    init, budget, check) on the pseudo-truth, replication `rep`."""
     rng = np.random.default_rng(1000 + rep)
 
     def evaluate(X):
         return {r: m.predict(X[list(FACTORS)]) + rng.normal(0.0, prob.seed_sd[r], len(X)) for r, m in truth.items()}
     p = prob.reseeded(prob.seed + rep)
-    records = sequential.run_rounds(evaluate, p, 8, 2, 16)
-    check = calibrate.set_check(records, p, 8, evaluate)
+    records = sequential.run_rounds(evaluate, p, seq["init"], Q, seq["budget"])
+    check = calibrate.set_check(records, p, seq["check"], evaluate)
     pts = pd.DataFrame(check["points"])
     inside = int(p.matches({r: m.predict(pts[list(FACTORS)]) for r, m in truth.items()}).sum()) if len(pts) else 0
     return check["matched"], inside, check["checked"]
@@ -103,16 +101,18 @@ def ideal(truth, prob, n=200000, draws=4000):
 def report(cfg):
     """The analysis' text (module doc)."""
     warnings.simplefilter("ignore")
-    sds = cfg["profiles"]["quick"]["sequential"]["seed_sd_deg"]
+    seq = config.sequential(cfg, "quick")
+    sds = seq["seed_sd_deg"]
     prob, data, warps = problem(cfg, sds), pool(cfg), variants(cfg)
     lines = [f"{len(data)} paired runs at {data.key.nunique()} points; seed sd {sds}",
              "1. transfer (fit on one design, predict the others' points):",
              transfer(data, prob, warps).round(2).to_string(index=False)]
     truth = {"bucket_aor_deg": surrogates.fit("quadratic", data[list(FACTORS)], data.bucket_aor_deg.to_numpy(), prob.bounds),
              "anchor_aor_deg": surrogates.fit("stepwise", data[list(FACTORS)], data.anchor_aor_deg.to_numpy(), prob.bounds)}
-    lines.append(f"2. pseudo-truth, {REPS} default chains per variant (init 8, batches of 2, budget 16, check 8):")
+    lines.append(f"2. pseudo-truth, {REPS} default chains per variant (init {seq['init']}, batches of {Q}, "
+                 f"budget {seq['budget']}, check {seq['check']}):")
     for name, warp in warps.items():
-        out = np.array([chain(truth, replace(prob, warp=warp), rep) for rep in range(REPS)])
+        out = np.array([chain(truth, replace(prob, warp=warp), rep, seq) for rep in range(REPS)])
         lines.append(f"  {name}: matched {out[:, 0].mean():.2f} of {out[:, 2].mean():.2f} checked "
                      f"(sd {out[:, 0].std(ddof=1):.2f}; >= 6 in {np.mean(out[:, 0] >= 6):.0%} of chains); "
                      f"true mean in the band {out[:, 1].mean():.2f}")
