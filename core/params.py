@@ -108,7 +108,11 @@ def resolve(cfg: Config, rig: str, explicit: Mapping[str, Any]) -> dict[str, Any
         checkers[k](k, v)
         params[k] = v
     if rig == "auger" and params["keep_pile"] != "stream":
-        params.pop("record_s")      # unused: left out so that runs made before the key existed stay current
+        params.pop("record_s")      # unused: left out so that runs made before the keys existed stay current
+        params.pop("record_drop_mm")
+    elif rig == "auger" and not params["record_drop_mm"] < params["plate_drop_mm"]:
+        raise ConfigError("record_drop_mm", params["record_drop_mm"],
+                          f"> 0 and < plate_drop_mm = {params['plate_drop_mm']!r} (the stream is recorded above the plate)")
     if rig == "pile" and not params["stream_file"]:
         raise ConfigError("stream_file", "", "the stream.npz of an auger run with keep_pile=stream (--set stream_file=...)")
     if str(params["shape"]) not in cfg["clumps"]:

@@ -178,7 +178,7 @@ RIGS = {
                     "shaft_diameter_mm": POS, "pitch_mm": POS, "length_mm": POS, "intake_length_mm": POS,
                     "rpm": NONNEG, "feed_rate_kg_s": POS, "hopper_height_mm": POS, "plate_drop_mm": POS,
                     "plate_size_mm": POS, "sample_hz": POS, "steady_window_s": POS, "steady_tol": Num(0.0, 1.0),
-                    "keep_pile": Str(("yes", "settled", "no", "stream")), "record_s": POS,
+                    "keep_pile": Str(("yes", "settled", "no", "stream")), "record_s": POS, "record_drop_mm": POS,
                     "pile_masses_kg": Vec(POS), "time_cap_s": POS,
                     "screw_stl": Str(), "stl_scale": POS}),
     "pile": Table({"source": SRC, "stream_file": Str(), "plate_size_mm": POS, "pile_masses_kg": Vec(POS),

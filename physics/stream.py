@@ -2,9 +2,12 @@
 (plain numpy; lengths in metres, times in seconds).
 
 Record (stream.npz, written by yade_scripts/auger.py with keep_pile = "stream"): every kernel that
-left the tube during `duration_s` of steady flow, in the state it had when it first stood clear of
-the tube (no member sphere can touch it: centre more than the kernel's reach beyond the tube's end
-or below its bottom): time `t_s` (from the window's start), member sphere centres `members` (n, k, 3),
+left the tube during `duration_s` of steady flow, in the state it had when it was first seen (every
+FEED_S) below the record plane, record_drop_mm under the outlet's lower edge: falling free, clear of
+the tube and of the kernels the screw still pushes out of it, so that its flight from there is
+ballistic but for collisions (recorded at the tube's end instead, kernels still pushed from behind
+were carried into the path of the next ones: docs/validation.md). Time `t_s` (from the window's
+start), member sphere centres `members` (n, k, 3),
 velocity `vel`, angular velocity `angvel` (n, 3, world frame), orientation `ori` (n, 4, w x y z),
 the clump `template` (k, 4, centres and radii) of `shape`, mass `kernel_mass_kg`, the plate height
 `plate_z_m`, the auger's fitted flow `auger_flow_kg_s` and the parameters of its run (`params`).
@@ -23,7 +26,8 @@ import numpy as np
 
 REPLAY_RULE = ("the record cycled; each pass turned by a random angle in [-{turn:g}, {turn:g}] deg about the "
                "vertical through the stream's mean position, each kernel shifted by a random jitter of at most "
-               "{jitter:g} mm; a kernel overlapping one already there by more than {tol:.0%} of a radius waits")
+               "{jitter:g} mm; a kernel overlapping one already there by more than {tol:.0%} of a radius waits, held "
+               "where it was due")
 OVERLAP_TOL = 0.02      # a new sphere may overlap an existing one by this fraction of the smaller radius
 KEYS = ("t_s", "members", "vel", "angvel", "ori", "template", "shape", "kernel_mass_kg", "duration_s",
         "plate_z_m", "auger_flow_kg_s", "params")

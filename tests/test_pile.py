@@ -23,9 +23,11 @@ AT = "0.2"                   # [kg] the pile compared between runs
 GOOD_PILE = {**GOOD["pile"], **RUN}
 
 
-def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0.1, speed=0.3, seed=0):
+def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0.1, speed=0.3, seed=0, twins=False):
     """Write a stream record of kernels of `shape` leaving a square lattice `height` [m] above the plate
-    (z = 0) downwards at `speed` [m/s], one layer per `tick` [s], at `rate_kg_s`; returns its rate."""
+    (z = 0) downwards at `speed` [m/s], one layer per `tick` [s], at `rate_kg_s`; returns its rate. With
+    `twins`, a layer every second tick, each kernel beside a twin that overlaps it by 3/4 of its largest
+    radius (a dense stream: every twin must wait a tick for room)."""
     p = P.resolve(CFG, "pile", {"profile": "smoke", "shape": shape, "stream_file": str(path)})
     tpl = np.array(CFG["clumps"][str(shape)]["spheres_mm"]) * 1e-3
     mass = (4 / 3 * np.pi * tpl[:, 3] ** 3).sum() * p["density_kg_m3"]
@@ -35,10 +37,11 @@ def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0
     lattice = np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2)[:per_tick] * pitch
     rng = np.random.default_rng(seed)
     t, members = [], []
-    for k in range(int(round(duration / tick))):
-        for x, y in lattice:
+    shifts = ([0.0, 0.0, 0.0], [2 * tpl[:, 3].max() - 0.75 * tpl[:, 3].max(), 0.0, 0.0]) if twins else ([0.0, 0.0, 0.0],)
+    for k in range(0, int(round(duration / tick)), len(shifts)):
+        for (x, y), shift in ((site, shift) for site in lattice for shift in shifts):
             t.append(k * tick)
-            members.append(np.array([x, y, height]) + rng.uniform(-2e-4, 2e-4, 3) + tpl[:, :3])
+            members.append(np.array([x, y, height]) + shift + rng.uniform(-2e-4, 2e-4, 3) + tpl[:, :3])
     n = len(t)
     stream.save(path, t, members, np.tile([0.0, 0.0, -speed], (n, 1)), np.zeros((n, 3)), np.tile([1.0, 0, 0, 0], (n, 1)),
                 tpl, shape, mass, duration, 0.0, rate_kg_s, {"density_kg_m3": p["density_kg_m3"], "length_mm": 0.0})
@@ -103,8 +106,8 @@ def test_silhouette_angle_reads_a_cone_and_a_layer_is_no_heap():
 
 # ---------------------------------------------------------------- YADE: record and replay
 def test_auger_records_its_steady_outlet_stream(tmp_path):
-    """keep_pile = "stream": the kernels recorded clear of the tube over >= record_s of steady flow carry
-    the auger's mass flow."""
+    """keep_pile = "stream": the kernels recorded below the record plane (record_drop_mm under the outlet)
+    over >= record_s of steady flow carry the auger's mass flow."""
     r = run_rig(tmp_path / "a", "auger", "rpm=450", "keep_pile=stream", "time_cap_s=3.0", shape=1)
     rec = stream.load(tmp_path / "a" / r["stream_file"])
     assert r["stream_steady"] and rec["duration_s"] >= 0.5 and r["stream_kernels"] == len(rec["t_s"]) > 100
@@ -113,7 +116,7 @@ def test_auger_records_its_steady_outlet_stream(tmp_path):
     assert 0 < rec["t_s"].min() and rec["t_s"].max() <= rec["duration_s"] + 1e-9
     length, radius = rec["params"]["length_mm"] * 1e-3, rec["params"]["tube_inner_diameter_mm"] * 0.5e-3
     centre = rec["members"].mean(axis=1)
-    assert np.all((centre[:, 0] > length + 0.004) | (centre[:, 2] < -radius - 0.004))    # clear of the tube
+    assert np.all(centre[:, 0] > length) and np.all(centre[:, 2] < -radius - rec["params"]["record_drop_mm"] * 1e-3)
     assert np.linalg.norm(rec["ori"], axis=1) == pytest.approx(1.0)
 
 
@@ -184,6 +187,18 @@ def test_a_frozen_core_keeps_the_angle(pours):
     assert abs(mean(frozen) - mean([pours[f"s{k}"] for k in (1, 2, 3)])) <= pours["seed_sd_deg"]
 
 
+def test_a_dense_stream_waits_where_it_was_due_and_nothing_is_inserted_below_the_plate(tmp_path):
+    """Every twin of the dense stream overlaps its kernel: it waits, held where it was due, and finds room at the
+    next insertion (its kernel has fallen on). Carried on in free flight beside its kernel instead, it would overlap
+    it all the way down, then the pile, and be inserted below the plate and lost (the fault of the first full-size
+    replays, 15 % of their mass; this stream lost 1.8 of 2.2 kg inserted that way, flow ratio 0.13)."""
+    synthetic_stream(tmp_path / "s.npz", RATE, twins=True, speed=0.6)
+    lumpy = [h for h in HIGH if not h.startswith("steady_window_s")] + ["steady_window_s=0.4"]   # a layer per 40 ms
+    r = run_rig(tmp_path / "d", "pile", f"stream_file={tmp_path / 's.npz'}", *lumpy, "pile_masses_kg=[0.3]", shape=1)
+    assert r["kernels_waited"] > 100 and r["kernels_dropped"] == 0 and r["lost_kg"] == 0.0
+    assert r["fit_method"] == "steady" and r["flow_ratio"] == pytest.approx(1.0, abs=0.05)
+
+
 def test_a_pile_needs_a_stream_of_its_kernels(tmp_path):
     p = study("run-one", "pile", "--profile", "smoke", "--out", tmp_path / "n")
     assert p.returncode == 2 and "stream_file" in p.stderr and not (tmp_path / "n" / "params.json").exists()
@@ -191,6 +206,10 @@ def test_a_pile_needs_a_stream_of_its_kernels(tmp_path):
     p = study("run-one", "pile", "--profile", "smoke", "--shape", "2", "--set", f"stream_file={tmp_path / 's.npz'}",
               "--out", tmp_path / "m")
     assert p.returncode == 2 and "template" in p.stderr
+    p = study("run-one", "auger", "--profile", "smoke", "--set", "keep_pile=stream", "--set", "record_drop_mm=60",
+              "--out", tmp_path / "r")
+    assert p.returncode == 2 and "record_drop_mm" in p.stderr and "plate_drop_mm = 60.0" in p.stderr
+    assert not (tmp_path / "r" / "params.json").exists()
 
 
 def test_table4_layout_of_pile_runs(tmp_path):

@@ -24,9 +24,11 @@ past the outlet) and, once the flow is steady, stops the screw, removes all
 but the pile and measures it at rest (at most SETTLE_CAP_S); "no" removes
 kernels once counted (the mass flow alone does not need the pile), as "yes"
 does after the last mass; "stream" is "no" that also records the outlet stream
-(physics.stream: every kernel in its state when it first stands clear of the
-tube) and runs until the flow has been steady for record_s, then writes the
-steady part to stream.npz, the input of the pile rig (yade_scripts/pile.py).
+(physics.stream: every kernel in its state when it is first seen record_drop_mm
+below the outlet's lower edge, falling free of the tube and of the kernels still
+pushed out of it) and runs until the flow has been steady for record_s, then
+writes the steady part to stream.npz, the input of the pile rig
+(yade_scripts/pile.py).
 Printed beside: the
 analytic volumetric capacity (swept annulus x pitch x speed x T1 bulk density).
 
@@ -77,8 +79,15 @@ class Auger(scene.Rig):
         self.slab_lo = np.array([0.0, -half_w, hopper_top - SLAB_M])
         self.slab_hi = np.array([p["intake_length_mm"] * 1e-3, half_w, hopper_top])
         self.per_refill = max(1, int(p["feed_rate_kg_s"] * FEED_S / run.clump_mass))
-        self.reach = float(np.max(np.linalg.norm(run.template[:, :3], axis=1) + run.template[:, 3]))
         self.records = [] if p["keep_pile"] == "stream" else None       # [(t [s], bed.states)] of the stream
+        if self.records is not None:
+            reach = float(np.max(np.linalg.norm(run.template[:, :3], axis=1) + run.template[:, 3]))
+            if p["record_drop_mm"] * 1e-3 < reach:
+                print(f"record_drop_mm = {p['record_drop_mm']!r}: must be >= the kernel's reach {reach * 1e3:.2f} mm "
+                      "(a recorded kernel is clear of the tube)")
+                raise SystemExit(2)
+            self.record_z = -self.R - p["record_drop_mm"] * 1e-3        # the stream's record plane
+            self.record_lag = math.sqrt(2 * p["record_drop_mm"] * 1e-3 / run.setup["numerics"]["gravity_m_s2"])
 
     def in_slab(self, pts, r):
         return bool(((pts - r[:, None] > self.slab_lo) & (pts + r[:, None] < self.slab_hi)).all())
@@ -113,9 +122,8 @@ class Auger(scene.Rig):
                     self.discharged += O.bodies[i].state.mass
                     if self.open:
                         self.pile.add(i)
-                if self.records is not None and i in counted and i not in recorded and (
-                        x > L + self.reach or z < -R - self.reach):
-                    clear.append(i)                                 # no member can touch the tube any more
+                if self.records is not None and i in counted and i not in recorded and z < self.record_z:
+                    clear.append(i)                                 # falling free: past the tube and the push
                     recorded.add(i)
                 if z < plate_z - 0.05:
                     lost.append(i)                                  # fell off the plate
@@ -164,14 +172,20 @@ class Auger(scene.Rig):
         return massflow.steady_since(t, m, self.p["steady_window_s"], self.p["steady_tol"])
 
     def done(self):
-        """Steady (and, recording the stream, steady for record_s)?"""
-        start = self.steady_start()
-        return start is not None and (self.records is None or O.time - start >= self.p["record_s"] - 1e-9)
+        """Steady (and, recording the stream, its window record_s long)?"""
+        if self.records is None:
+            return self.steady_start() is not None
+        start, steady = self.stream_window()
+        return steady and O.time - start >= self.p["record_s"] - 1e-9
 
     def stream_window(self):
-        """(start [s], steady) of the stream written: the steady part, else the last record_s."""
+        """(start [s], steady) of the stream written: the steady part, else the last record_s; from
+        record_lag [s] (a kernel's fall from the outlet to the record plane from rest) after its start, so
+        that the kernels of the steady flow have reached the plane."""
         start = self.steady_start()
-        return (start, True) if start is not None else (max(O.time - self.p["record_s"], 0.0), False)
+        if start is None:
+            return max(O.time - self.p["record_s"], 0.0), False
+        return start + self.record_lag, True
 
     def take_pile(self, members, **settled):
         """Snapshot and angle of the pile on the plate: those of the kernels `members` at rest and touching,

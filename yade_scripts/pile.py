@@ -6,8 +6,11 @@ kernel in its state when it first stood clear of the tube, over the steady flow)
 the recorded plate height, centred under the outlet. Every FEED_S the kernels whose replay time has
 come (physics.stream.REPLAY_RULE: the record cycled, each pass turned about the vertical and each
 kernel jittered) are inserted in their recorded state, carried ballistically from their replay time
-to the insertion; one whose spheres would overlap a sphere already there (physics.stream.overlapping)
-waits for the next insertion, up to MAX_WAITS times, then is dropped (counted).
+to the insertion (less than FEED_S); one whose spheres would overlap a sphere already there
+(physics.stream.overlapping) waits for the next insertion where it was due, held in that state, up to
+MAX_WAITS times, then is dropped (counted). Held, not carried on: a waiting kernel carried on in free
+flight falls into the growing pile, keeps overlapping it, and finds room only below the plate, where
+it is inserted and lost (measured at full size: every kernel lost below the plate was inserted there).
 
 Measured: the mass on the plate against time (a kernel counts once it has landed: touching
 something and slower than bed.IN_FLIGHT_M_S; it stops counting if it falls off the plate), read at
@@ -102,7 +105,8 @@ class Pile(scene.Rig):
         near = np.all((c > lo) & (c < hi), axis=1)
         c, r = c[near], r[near]
         for members, vel, angvel, since, waits in due:
-            members, vel = stream.ballistic(members, self.radii, vel, angvel, t - since, self.g)
+            if not waits:                                   # a waiting kernel is held where it was due
+                members, vel = stream.ballistic(members, self.radii, vel, angvel, t - since, self.g)
             if stream.overlapping(members, self.radii, c, r):
                 if waits < MAX_WAITS:
                     s["waiting"].append((members, vel, angvel, t, waits + 1))
