@@ -2,8 +2,8 @@
 tube, screw or hopper, so that a pile's cost does not carry the auger's.
 
 Input: stream_file, the stream.npz of an auger run with keep_pile = "stream" (physics.stream: each
-kernel in its state when it first stood clear of the tube, over the steady flow). The plate lies at
-the recorded plate height, centred under the outlet. Every FEED_S the kernels whose replay time has
+kernel in its state when first seen below the record plane under the outlet, over the steady flow).
+The plate lies at the recorded plate height, centred under the outlet. Every FEED_S the kernels whose replay time has
 come (physics.stream.REPLAY_RULE: the record cycled, each pass turned about the vertical and each
 kernel jittered) are inserted in their recorded state, carried ballistically from their replay time
 to the insertion (less than FEED_S); one whose spheres would overlap a sphere already there
