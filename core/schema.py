@@ -181,7 +181,7 @@ RIGS = {
                     "keep_pile": Str(("yes", "settled", "no", "stream")), "record_s": POS, "record_drop_mm": POS,
                     "pile_masses_kg": Vec(POS), "time_cap_s": POS,
                     "screw_stl": Str(), "stl_scale": POS}),
-    "pile": Table({"source": SRC, "stream_file": Str(), "plate_size_mm": POS, "pile_masses_kg": Vec(POS),
+    "pile": Table({"source": SRC, "stream_file": Str(), "plate_size_mm": POS, "plate_drop_mm": POS, "pile_masses_kg": Vec(POS),
                    "replay_turn_deg": Num(0.0, 180.0), "replay_jitter_mm": NONNEG, "sample_hz": POS,
                    "steady_window_s": POS, "steady_tol": Num(0.0, 1.0), "checkpoint_s": POS,
                    "freeze": Num(0, 1, integer=True), "freeze_depth_kernels": POS, "freeze_speed_m_s": POS,

@@ -25,7 +25,8 @@ GOOD_PILE = {**GOOD["pile"], **RUN}
 
 def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0.1, speed=0.3, seed=0, twins=False):
     """Write a stream record of kernels of `shape` leaving a square lattice `height` [m] above the plate
-    (z = 0) downwards at `speed` [m/s], one layer per `tick` [s], at `rate_kg_s`; returns its rate. With
+    (z = 0: the record's auger had its plate where the pile rig puts it) downwards at `speed` [m/s], one layer
+    per `tick` [s], at `rate_kg_s`; returns its rate. With
     `twins`, a layer every second tick, each kernel beside a twin that overlaps it by 3/4 of its largest
     radius (a dense stream: every twin must wait a tick for room)."""
     p = P.resolve(CFG, "pile", {"profile": "smoke", "shape": shape, "stream_file": str(path)})
@@ -44,7 +45,8 @@ def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0
             members.append(np.array([x, y, height]) + shift + rng.uniform(-2e-4, 2e-4, 3) + tpl[:, :3])
     n = len(t)
     stream.save(path, t, members, np.tile([0.0, 0.0, -speed], (n, 1)), np.zeros((n, 3)), np.tile([1.0, 0, 0, 0], (n, 1)),
-                tpl, shape, mass, duration, 0.0, rate_kg_s, {"density_kg_m3": p["density_kg_m3"], "length_mm": 0.0})
+                tpl, shape, mass, duration, 0.0, rate_kg_s,
+                {"density_kg_m3": p["density_kg_m3"], "length_mm": 0.0, "plate_drop_mm": p["plate_drop_mm"]})
     return n * mass / duration
 
 
@@ -206,6 +208,9 @@ def test_a_pile_needs_a_stream_of_its_kernels(tmp_path):
     p = study("run-one", "pile", "--profile", "smoke", "--shape", "2", "--set", f"stream_file={tmp_path / 's.npz'}",
               "--out", tmp_path / "m")
     assert p.returncode == 2 and "template" in p.stderr
+    p = study("run-one", "pile", "--profile", "smoke", "--shape", "1", "--set", f"stream_file={tmp_path / 's.npz'}",
+              "--set", "plate_drop_mm=200", "--out", tmp_path / "p")                   # the stream 250 mm under the outlet
+    assert p.returncode == 2 and "plate_drop_mm = 200.0" in p.stdout + p.stderr and "the plate must lie below" in p.stdout + p.stderr
     p = study("run-one", "auger", "--profile", "smoke", "--set", "keep_pile=stream", "--set", "record_drop_mm=60",
               "--out", tmp_path / "r")
     assert p.returncode == 2 and "record_drop_mm" in p.stderr and "plate_drop_mm = 60.0" in p.stderr

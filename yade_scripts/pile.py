@@ -3,7 +3,8 @@ tube, screw or hopper, so that a pile's cost does not carry the auger's.
 
 Input: stream_file, the stream.npz of an auger run with keep_pile = "stream" (physics.stream: each
 kernel in its state when first seen below the record plane under the outlet, over the steady flow).
-The plate lies at the recorded plate height, centred under the outlet. Every FEED_S the kernels whose replay time has
+The plate lies plate_drop_mm under the outlet's lower edge (the auger's plate_drop_mm above its own
+plate), centred under it. Every FEED_S the kernels whose replay time has
 come (physics.stream.REPLAY_RULE: the record cycled, each pass turned about the vertical and each
 kernel jittered) are inserted in their recorded state, carried ballistically from their replay time
 to the insertion (less than FEED_S); one whose spheres would overlap a sphere already there
@@ -60,7 +61,13 @@ class Pile(scene.Rig):
             print(f"stream_file {path}: " + ", ".join(f"{k} = {a!r} where this run has {b!r}" for k, a, b in bad))
             raise SystemExit(2)
         self.fingerprint = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
-        self.plate_z = self.rec["plate_z_m"]
+        outlet_z = self.rec["plate_z_m"] + self.rec["params"]["plate_drop_mm"] * 1e-3    # the outlet's lower edge
+        self.plate_z = outlet_z - p["plate_drop_mm"] * 1e-3
+        lowest = float((self.rec["members"][:, :, 2] - run.template[:, 3]).min())
+        if lowest <= self.plate_z:
+            print(f"plate_drop_mm = {p['plate_drop_mm']!r}: the plate must lie below the recorded stream, whose lowest "
+                  f"sphere is {(outlet_z - lowest) * 1e3:.1f} mm under the outlet")
+            raise SystemExit(2)
         x0 = self.rec["params"].get("length_mm", 0.0) * 1e-3            # the auger's outlet, as in its rig
         self.plate = meshes.plate((x0, 0.0, self.plate_z), p["plate_size_mm"] * 1e-3)
         run.add_mesh(*self.plate, "steel_plate")
