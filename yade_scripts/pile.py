@@ -2,12 +2,16 @@
 tube, screw or hopper, so that a pile's cost does not carry the auger's.
 
 Input: stream_file, the stream.npz of an auger run with keep_pile = "stream" (physics.stream: each
-kernel in its state when it first stood clear of the tube, over the steady flow). The plate lies at
-the recorded plate height, centred under the outlet. Every FEED_S the kernels whose replay time has
+kernel in its state when first seen below the record plane under the outlet, over the steady flow).
+The plate lies plate_drop_mm under the outlet's lower edge (the auger's plate_drop_mm above its own
+plate), centred under it. Every FEED_S the kernels whose replay time has
 come (physics.stream.REPLAY_RULE: the record cycled, each pass turned about the vertical and each
 kernel jittered) are inserted in their recorded state, carried ballistically from their replay time
-to the insertion; one whose spheres would overlap a sphere already there (physics.stream.overlapping)
-waits for the next insertion, up to MAX_WAITS times, then is dropped (counted).
+to the insertion (less than FEED_S); one whose spheres would overlap a sphere already there
+(physics.stream.overlapping) waits for the next insertion where it was due, held in that state, up to
+MAX_WAITS times, then is dropped (counted). Held, not carried on: a waiting kernel carried on in free
+flight falls into the growing pile, keeps overlapping it, and finds room only below the plate, where
+it is inserted and lost (measured at full size: every kernel lost below the plate was inserted there).
 
 Measured: the mass on the plate against time (a kernel counts once it has landed: touching
 something and slower than bed.IN_FLIGHT_M_S; it stops counting if it falls off the plate), read at
@@ -57,7 +61,13 @@ class Pile(scene.Rig):
             print(f"stream_file {path}: " + ", ".join(f"{k} = {a!r} where this run has {b!r}" for k, a, b in bad))
             raise SystemExit(2)
         self.fingerprint = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
-        self.plate_z = self.rec["plate_z_m"]
+        outlet_z = self.rec["plate_z_m"] + self.rec["params"]["plate_drop_mm"] * 1e-3    # the outlet's lower edge
+        self.plate_z = outlet_z - p["plate_drop_mm"] * 1e-3
+        lowest = float((self.rec["members"][:, :, 2] - run.template[:, 3]).min())
+        if lowest <= self.plate_z:
+            print(f"plate_drop_mm = {p['plate_drop_mm']!r}: the plate must lie below the recorded stream, whose lowest "
+                  f"sphere is {(outlet_z - lowest) * 1e3:.1f} mm under the outlet")
+            raise SystemExit(2)
         x0 = self.rec["params"].get("length_mm", 0.0) * 1e-3            # the auger's outlet, as in its rig
         self.plate = meshes.plate((x0, 0.0, self.plate_z), p["plate_size_mm"] * 1e-3)
         run.add_mesh(*self.plate, "steel_plate")
@@ -102,7 +112,8 @@ class Pile(scene.Rig):
         near = np.all((c > lo) & (c < hi), axis=1)
         c, r = c[near], r[near]
         for members, vel, angvel, since, waits in due:
-            members, vel = stream.ballistic(members, self.radii, vel, angvel, t - since, self.g)
+            if not waits:                                   # a waiting kernel is held where it was due
+                members, vel = stream.ballistic(members, self.radii, vel, angvel, t - since, self.g)
             if stream.overlapping(members, self.radii, c, r):
                 if waits < MAX_WAITS:
                     s["waiting"].append((members, vel, angvel, t, waits + 1))
