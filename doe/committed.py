@@ -6,7 +6,9 @@ A committed run folder holds params.json and result.json (unchanged: the run tok
 profile.csv where the run wrote one (the bucket's height profile: the analysis's MSE), material.json
 (the material it belongs to: core.reference), command.txt (how it was made) and, where the run folder
 had its final particle snapshot (particles.vtk), particles.npz: member-sphere centres [m] (float32,
-(n, 3)), radii [m] (float32) and kernel ids (int32), ~1/3 of the VTK.
+(n, 3)), radii [m] (float32) and kernel ids (int32), ~1/3 of the VTK; likewise pile_<mass>.npz of each
+pile snapshot (pile_<mass>.vtk: auger and pile rigs), and as they are the stream record (stream.npz: a pile
+rig replays it) and the pile rig's checkpoint (checkpoint.npz: the pour continues from it).
 """
 import json
 import shutil
@@ -67,6 +69,11 @@ def commit(cfg: Config, run_dir: str | Path, dest: str | Path, command: str) -> 
     reference.record(tmp, material_hash(cfg))
     if (run_dir / names.SNAPSHOT).is_file():
         compact_particles(run_dir / names.SNAPSHOT, tmp / names.PARTICLES_NPZ)
+    for vtk in sorted(run_dir.glob("pile_*.vtk")):
+        compact_particles(vtk, tmp / f"{vtk.stem}.npz")
+    for name in (names.STREAM_NPZ, names.CHECKPOINT_NPZ):
+        if (run_dir / name).is_file():
+            shutil.copy2(run_dir / name, tmp / name)
     shutil.rmtree(target, ignore_errors=True)
     tmp.rename(target)
     return target

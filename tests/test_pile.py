@@ -238,3 +238,41 @@ def test_table4_layout_of_pile_runs(tmp_path):
     assert twenty["ours_deg"] == 24.0 and not twenty["heap"]
     assert rows[2]["ours_deg"] is None and rows[2]["n_runs"] == 0                       # 30 kg: not poured yet
     assert {r["rpm"] for r in rows} == {"250", "450"} and len(rows) == 8
+
+
+def test_replay_and_auger_piles_compared_ring_by_ring(tmp_path):
+    """analyses.pile_ab: piles of the same cone (25 deg, each seed +- 0.5 deg) agree on every ring within 2 pooled
+    sd; a replay whose cones are 7 deg flatter is said not to be faithful."""
+    from types import SimpleNamespace
+    from core.jsonio import write_json
+    from analyses import pile_ab
+
+    rng = np.random.default_rng(3)
+
+    def run(name, angle, flow):                     # spheres at random under the cone's surface: each pile its own
+        (tmp_path / name).mkdir()
+        c = rng.uniform([-0.15, -0.15, 0.004], [0.15, 0.15, 0.1], (60000, 3))
+        c = c[c[:, 2] + 0.004 <= (0.15 - np.hypot(c[:, 0], c[:, 1])) * np.tan(np.radians(angle))]
+        np.savez(tmp_path / name / "pile_3.npz", centres=c, radii=np.full(len(c), 0.004))
+        write_json(tmp_path / name / "result.json", {"mass_flow_kg_s": flow, "piles": {
+            "3": {"file": "pile_3.vtk", "mass_kg": 3.0, "base_radius_m": 0.15}}})
+    for seed, tilt in ((1, -0.5), (2, 0.5)):
+        run(f"auger_seed{seed}", 25.0 + tilt, 1.97 + tilt / 50)
+        run(f"replay_seed{seed}", 25.0 - tilt * 0.6, 1.96 + tilt / 50)
+        run(f"flat_seed{seed}", 18.0 + tilt, 1.96 + tilt / 50)
+    args = SimpleNamespace(replay=str(tmp_path / "replay_seed*"), auger=str(tmp_path / "auger_seed*"))
+    text = pile_ab.report(CFG, args)
+    assert "the replay is faithful" in text and "-0.010 kg/s = -0.7 pooled sd" in text
+    args.replay = str(tmp_path / "flat_seed*")
+    assert "the replay is NOT faithful" in pile_ab.report(CFG, args)
+    args.replay = str(tmp_path / "none*")
+    assert pile_ab.report(CFG, args).startswith("not yet: 0 replay and 2 auger runs")
+
+
+def test_a_committed_pile_run_keeps_its_piles_compact_and_its_checkpoint(pours, tmp_path):
+    from doe import committed
+    kept = committed.commit(CFG, pours["base"] / "s1", tmp_path, "./study run-one pile ...")
+    assert {"pile_0.1.npz", "pile_0.2.npz", "pile_0.3.npz", "checkpoint.npz", "command.txt"} <= {f.name for f in kept.iterdir()}
+    with np.load(kept / "pile_0.3.npz") as d:
+        assert len(d["radii"]) == len(d["centres"]) == len(d["kernel"]) > 0
+    assert (kept / "pile_0.3.npz").stat().st_size < (pours["base"] / "s1" / "pile_0.3.vtk").stat().st_size

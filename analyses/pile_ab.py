@@ -1,0 +1,113 @@
+"""Is the replay faithful? Piles of the pile rig (yade_scripts/pile.py: the auger's recorded stream replayed) against
+piles of the full auger (keep_pile = "yes"), at a mass both can afford (issue 37: 3 kg, 2 seeds each, the replay's
+plate where the auger's is: --set plate_drop_mm=150):
+
+1. flow onto the plate: each run's steady rate (the replay's mass on the plate, the auger's mass past the outlet:
+   the same kernels a fall later) [kg/s]; the rigs' means, seed sd and their difference in pooled sd;
+2. the pile's height profile h(r) [mm] on RING_MM rings about each pile's own centre (measure.surface.radial_surface;
+   floor: the plate, the lowest sphere's bottom), each auger pile against the replay's pile nearest its mass on the
+   plate; per ring the rigs' means and |difference| / pooled sd (sqrt of the mean of the two rigs' seed variances),
+   out to the smaller mean base radius. Even two rigs that agree see some rings beyond AGREE pooled sd by chance
+   (with 2 seeds each, |t| > 2 on 2 degrees of freedom: 18 % of rings): the replay is faithful where no more rings
+   are beyond than the 95th percentile of that chance count (binomial; rings taken as independent).
+
+A run folder's pile snapshot: pile_<mass>.npz (doe.committed.compact_particles: a committed run) or pile_<mass>.vtk.
+
+    python3 -m analyses.pile_ab [--replay GLOB] [--auger GLOB] [--config PATH] [--out FILE]
+"""
+import glob
+from pathlib import Path
+
+import meshio
+import numpy as np
+from scipy import stats
+
+from analyses.common import main_of
+from core import layout, names
+from core.jsonio import read_json
+from measure import surface
+
+AB = Path("table4") / "ab_450_t2"
+OUT = AB / "pile_ab.txt"
+RING_MM = 10.0
+AGREE = 2.0                # rings within this many pooled sd
+
+
+def spheres(run, name):
+    """(centres (n, 3), radii (n,)) [m] of the pile snapshot `name` (pile_<mass>) of a run folder."""
+    npz, vtk = run / f"{name}.npz", run / f"{name}.vtk"
+    if npz.is_file():
+        with np.load(npz) as d:
+            return d["centres"].astype(float), d["radii"].astype(float)
+    mesh = meshio.read(vtk)
+    return np.asarray(mesh.points, float), np.asarray(mesh.point_data["radius"], float)
+
+
+def profile(c, r, n_rings):
+    """h(r) [mm] on n_rings rings of RING_MM about the pile's mass-weighted centre, above the lowest sphere's bottom."""
+    axis = np.average(c[:, :2], axis=0, weights=r ** 3)
+    edges = np.arange(n_rings + 1) * RING_MM * 1e-3
+    return 1e3 * surface.radial_surface(c, r, axis, edges, float((c[:, 2] - r).min()))
+
+
+def piles(pattern):
+    """[(run folder, result, {mass: pile record})] of the finished runs matching `pattern`."""
+    out = []
+    for d in sorted(Path(p) for p in glob.glob(str(pattern))):
+        if (d / names.RESULT).is_file():
+            r = read_json(d / names.RESULT)
+            out.append((d, r, {k: v for k, v in r["piles"].items() if v.get("file")}))
+    return out
+
+
+def pooled(a, b):
+    """Pooled sd of two groups' values along axis 0 (each group >= 2 values): sqrt of the mean of the variances."""
+    return np.sqrt((np.var(a, axis=0, ddof=1) + np.var(b, axis=0, ddof=1)) / 2)
+
+
+def report(cfg, args):
+    """The analysis' text (module doc)."""
+    replay = piles(args.replay or layout.reference_dir(cfg) / AB / "replay_seed*")
+    auger = piles(args.auger or layout.reference_dir(cfg) / AB / "auger_seed*")
+    if len(replay) < 2 or len(auger) < 2:
+        return f"not yet: {len(replay)} replay and {len(auger)} auger runs finished (2 seeds each needed)"
+    lines = ["1. flow onto the plate [kg/s]:"]
+    flows = {}
+    for rig, runs in (("replay", replay), ("auger", auger)):
+        flows[rig] = np.array([r["mass_flow_kg_s"] for _, r, _ in runs])
+        lines.append(f"  {rig}: " + ", ".join(f"{d.name} {f:.3f}" for (d, _, _), f in zip(runs, flows[rig]))
+                     + f"; mean {flows[rig].mean():.3f}, sd {flows[rig].std(ddof=1):.3f}")
+    sd = pooled(flows["replay"], flows["auger"])
+    lines.append(f"  difference {flows['replay'].mean() - flows['auger'].mean():+.3f} kg/s = "
+                 f"{(flows['replay'].mean() - flows['auger'].mean()) / sd:+.1f} pooled sd")
+    target = np.mean([p["mass_kg"] for _, _, pl in auger for p in pl.values()])     # the auger runs' pile mass
+    chosen = {rig: [(d, pl[min(pl, key=lambda k: abs(pl[k]["mass_kg"] - target))]) for d, _, pl in runs]
+              for rig, runs in (("auger", auger), ("replay", replay))}
+    n = int(np.ceil(max(p["base_radius_m"] for rig in chosen.values() for _, p in rig) * 1e3 / RING_MM)) + 1
+    h = {rig: np.array([profile(*spheres(d, Path(p["file"]).stem), n) for d, p in runs]) for rig, runs in chosen.items()}
+    reach = min(np.mean([p["base_radius_m"] for _, p in runs]) for runs in chosen.values()) * 1e3
+    rings = int(reach // RING_MM)
+    z = np.abs(h["replay"].mean(0) - h["auger"].mean(0))[:rings] / np.maximum(pooled(h["replay"], h["auger"])[:rings], 1e-9)
+    lines.append(f"2. h(r) [mm] on {RING_MM:g} mm rings out to {reach:.0f} mm, at the pile masses on the plate "
+                 + "; ".join(f"{rig} " + ", ".join(f"{p['mass_kg']:.2f}" for _, p in runs) + " kg"
+                             for rig, runs in chosen.items()) + ":")
+    lines.append("  r_mm  auger  replay  |diff|/pooled sd")
+    for i in range(rings):
+        lines.append(f"  {(i + 0.5) * RING_MM:4.0f}  {h['auger'][:, i].mean():5.1f}  {h['replay'][:, i].mean():6.1f}  {z[i]:5.2f}")
+    worst, beyond = int(np.argmax(z)), int((z > AGREE).sum())
+    na, nb = len(h["replay"]), len(h["auger"])
+    p = 2 * stats.t.sf(AGREE / np.sqrt(1 / na + 1 / nb), na + nb - 2)      # chance a ring of agreeing rigs is beyond
+    allowed = int(stats.binom.ppf(0.95, rings, p))
+    lines.append(f"  {beyond} of {rings} rings beyond {AGREE:g} pooled sd (worst {z[worst]:.2f} at "
+                 f"{(worst + 0.5) * RING_MM:.0f} mm); by chance {p:.0%} of rings, at most {allowed} of {rings} (95 %): "
+                 "the replay is " + ("faithful" if beyond <= allowed else "NOT faithful"))
+    return "\n".join(lines)
+
+
+main = main_of("analyses.pile_ab", __doc__, OUT, report,
+               options=(("--replay", "glob of the replay pile runs (default reference/table4/ab_450_t2/replay_seed*)"),
+                        ("--auger", "glob of the auger pile runs (default reference/table4/ab_450_t2/auger_seed*)")))
+
+
+if __name__ == "__main__":
+    main()
