@@ -1,5 +1,6 @@
 """The tools' commands: clumps, run-one, density, bench."""
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -42,6 +43,9 @@ def cmd_run_one(study, args):
     from runs import folder, procs
     from runs.launch import run_one
     from runs.watch import Limits
+    cores = os.cpu_count() or 1
+    if not 1 <= args.threads <= cores:
+        raise ConfigError("--threads", args.threads, f"an integer in [1, {cores}] (this machine's cores)")
     out = folder.check_out(args.out, args.force)
     explicit = parse_sets(args.set)
     explicit["profile"] = args.profile
@@ -55,7 +59,7 @@ def cmd_run_one(study, args):
                 raise ConfigError(key, explicit[key], what)
     doc = child_input(cfg, args.rig, explicit, out.name)          # a bad parameter stops here, nothing written
     with procs.Children(out):
-        rc = run_one(doc, out, Limits.of(cfg))
+        rc = run_one(doc, out, Limits.of(cfg), threads=args.threads)
     why = folder.problem(out)
     if rc != 0 or why:
         print(f"run-one {args.rig} FAILED (exit {rc}{'; ' + why if why else ''}); log: {out / names.LOG}",
@@ -116,6 +120,8 @@ def add_commands(sub, command):
     s.add_argument("--out", required=True, help="run folder (new, empty or an earlier run folder)")
     s.add_argument("--force", action="store_true", help="write into --out even if it is a non-empty folder of "
                    "something else")
+    s.add_argument("--threads", type=int, default=1, help="YADE's OpenMP threads for this run (default 1): a long "
+                   "run's wall time falls, its CPU does not")
     s = command("density", "adjust the particle density so the loose fill reaches a bulk density", cmd_density,
                 interrupted="the fill in flight is stopped")
     shape_option(s, None, "one shape (default: the profile's shapes)")

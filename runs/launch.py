@@ -24,9 +24,9 @@ class RunFailed(RuntimeError):
     """A run a study step needs did not finish; the message names its log."""
 
 
-def yade_command(script: str, *args: Any) -> list[str]:
-    """Command line of a YADE script (yade_scripts/<script>.py): no GUI, one thread."""
-    return ["yade", "-j1", "-n", "-x", str(SCRIPTS / f"{script}.py"), *map(str, args)]
+def yade_command(script: str, *args: Any, threads: int = 1) -> list[str]:
+    """Command line of a YADE script (yade_scripts/<script>.py): no GUI, `threads` OpenMP threads (YADE's -j)."""
+    return ["yade", f"-j{threads}", "-n", "-x", str(SCRIPTS / f"{script}.py"), *map(str, args)]
 
 
 def yade_batch_command(table: str | Path, script: str, jobs: int, logs: str | Path) -> list[str]:
@@ -39,9 +39,9 @@ def yade_batch_command(table: str | Path, script: str, jobs: int, logs: str | Pa
             str(table), shlex.quote(str(SCRIPTS / f"{script}.py"))]
 
 
-def child_env(table: str | Path | None = None, line: int | None = None) -> dict[str, str]:
-    """Environment of a YADE child: the project importable, one OpenMP thread, the table row to read."""
-    env = dict(os.environ, OMP_NUM_THREADS="1",
+def child_env(table: str | Path | None = None, line: int | None = None, threads: int = 1) -> dict[str, str]:
+    """Environment of a YADE child: the project importable, `threads` OpenMP threads, the table row to read."""
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads),
                PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
     if table is not None:
         env["YADE_BATCH"] = f"{table}:{line}"
@@ -83,23 +83,24 @@ def start(cmd: Sequence[Any], cwd: str | Path, log_path: str | Path, root: str |
 
 
 def run_yade(script: str, table: str | Path, line: int, cwd: str | Path, run_dir: str | Path, root: str | Path | None,
-             limits: Limits | None = None) -> int:
+             limits: Limits | None = None, threads: int = 1) -> int:
     """yade_scripts/<script>.py on row `line` of `table` (its `out` = `run_dir`) under runs.watch.Limits
-    `limits`; returns the exit code."""
-    return start(yade_command(script), cwd, Path(run_dir) / names.LOG, root, child_env(table, line), limits,
-                 run_dir=run_dir)
+    `limits`, on `threads` threads; returns the exit code."""
+    return start(yade_command(script, threads=threads), cwd, Path(run_dir) / names.LOG, root,
+                 child_env(table, line, threads), limits, run_dir=run_dir)
 
 
 def run_one(doc: Mapping[str, Any], out: str | Path, limits: Limits | None = None,
-            root: str | Path | None = None) -> int:
+            root: str | Path | None = None, threads: int = 1) -> int:
     """Write `out`/params.json of the resolved run `doc` (core.params.child_input), then run its
     script there under runs.watch.Limits `limits`; returns the exit code. Old results in `out` are
     removed before YADE starts; `root`: the results folder whose registry lists the child (default
-    `out`). The table names the folder as "." (YADE runs in it), so any path fits a table cell."""
+    `out`). The table names the folder as "." (YADE runs in it), so any path fits a table cell. `threads`:
+    YADE's OpenMP threads for this one run (lower wall time, not CPU: docs/performance.md)."""
     out = Path(out).resolve()
     folder.prepare(out, doc)
     table = write_table(out / "run.table", [{"description": "run", "out": "."}])
-    return run_yade(doc["script"], table, 2, out, out, root or out, limits)
+    return run_yade(doc["script"], table, 2, out, out, root or out, limits, threads)
 
 
 def run_many(docs: Mapping[str, Mapping[str, Any]], base: str | Path, limits: Limits | None, root: str | Path | None,

@@ -140,3 +140,17 @@ def test_a_finished_run_of_the_same_input_is_copied_not_run_again(tmp_path):
     assert params["run_id"] == "anchor_s2_r00_00" and params[folder.REUSED_FROM] == str(pool / "anchor_s2_p01")
     assert jsonio.read_json(jobs[0].run_dir / names.RESULT) == jsonio.read_json(pool / "anchor_s2_p01" / names.RESULT)
     assert runners.reuse_finished(cfg, jobs, pool) == 0                          # done runs are left alone
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs 2 cores")
+def test_run_one_on_yade_threads(tmp_path):
+    """--threads N runs one simulation on N OpenMP threads (recorded in result.json) and gives back the same physics;
+    a thread count outside [1, cores] is refused before anything is written."""
+    one = study("run-one", "drop", "--profile", "smoke", "--out", tmp_path / "one")
+    two = study("run-one", "drop", "--profile", "smoke", "--threads", "2", "--out", tmp_path / "two")
+    assert one.returncode == two.returncode == 0, one.stderr + two.stderr
+    a, b = (json.loads((tmp_path / d / "result.json").read_text()) for d in ("one", "two"))
+    assert (a["threads"], b["threads"]) == (1, 2) and b["restitution"] == pytest.approx(a["restitution"], rel=1e-6)
+    bad = study("run-one", "drop", "--profile", "smoke", "--threads", "0", "--out", tmp_path / "bad")
+    assert bad.returncode == 2 and "--threads" in bad.stderr and "[1, " in bad.stderr
+    assert not (tmp_path / "bad" / "params.json").exists()

@@ -184,8 +184,8 @@ class Run:
     def finish(self, result):
         """result.json (atomic) with clocks, derived values, versions and the run token added;
         exit code 3 if any value is NaN."""
-        result = dict(result, sim_time_s=O.time, steps=O.iter, cpu_s=time.process_time() - self.cpu0,
-                      wall_s=time.time() - self.wall0, scale=self.scale, profile=self.p["profile"],
+        result = dict(result, sim_time_s=O.time, steps=O.iter, threads=O.numThreads,
+                      cpu_s=time.process_time() - self.cpu0, wall_s=time.time() - self.wall0, scale=self.scale, profile=self.p["profile"],
                       shape=self.p["shape"], derived=self.derived, versions=versions(CHILD_PACKAGES), run_token=self.token)
         if has_nan(result):
             write_json(self.out / names.RESULT_NAN, result)
