@@ -276,3 +276,14 @@ def test_a_committed_pile_run_keeps_its_piles_compact_and_its_checkpoint(pours, 
     with np.load(kept / "pile_0.3.npz") as d:
         assert len(d["radii"]) == len(d["centres"]) == len(d["kernel"]) > 0
     assert (kept / "pile_0.3.npz").stat().st_size < (pours["base"] / "s1" / "pile_0.3.vtk").stat().st_size
+
+
+def test_stream_overlap_scores_a_record_that_runs_into_itself(tmp_path):
+    """analyses.stream_overlap: kernels recorded at rest, a layer per 20 ms at the same place, overlap the layer
+    before (fallen 2 mm); kernels leaving at 0.6 m/s are 14 mm on, clear of the next layer."""
+    from analyses import stream_overlap
+    synthetic_stream(tmp_path / "slow.npz", RATE, speed=0.0)
+    synthetic_stream(tmp_path / "free.npz", RATE, speed=0.6)
+    slow, depth = stream_overlap.overlaps(stream.load(tmp_path / "slow.npz"))
+    assert slow == pytest.approx(0.9) and depth > 0.5                  # every layer but the first
+    assert stream_overlap.overlaps(stream.load(tmp_path / "free.npz")) == (0.0, 0.0)
