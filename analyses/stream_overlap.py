@@ -42,8 +42,8 @@ def report(cfg, args):
     for f in map(Path, files):
         rec = stream.load(f)
         share, depth = overlaps(rec, cfg["numerics"]["gravity_m_s2"])
-        lines.append(f"{f.parent.name}/{f.name}: {len(rec['t_s'])} kernels, {stream.rate(rec):.3f} kg/s; {share:.1%} overlap an earlier one "
-                     f"carried ballistically (median depth {depth:.2f} of a radius)")
+        lines.append(f"{f.parent.name}/{f.name}: {len(rec['t_s'])} kernels, {stream.rate(rec):.3f} kg/s; "
+                     f"{share:.1%} overlap an earlier one carried ballistically (median depth {depth:.2f} of a radius)")
     return "\n".join(lines)
 
 
