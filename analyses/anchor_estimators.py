@@ -22,6 +22,7 @@ from core.jsonio import read_json
 from core.names import FACTORS
 from geometry import rigs
 from measure import angles, heap_fit
+from postproc.report_data import particles
 
 OUT = "paper_calibration/anchor_estimators.txt"
 NEW = ("silhouettes", "surface")
@@ -46,8 +47,7 @@ def estimates(folder):
     no shared apex) and "top_margin" (silhouettes with heap_angles' top margin: a shared apex, today's cells)."""
     doc, res = read_json(folder / names.PARAMS), read_json(folder / names.RESULT)
     p = doc["params"]
-    with np.load(folder / names.PARTICLES_NPZ) as z:
-        c, r = z["centres"].astype(float), z["radii"].astype(float)
+    c, r = particles(folder / names.PARTICLES_NPZ)
     rig = dict(floor=rigs.ANCHOR_PLATE_Z + res["lift_sim_time_s"] * p["lift_speed_m_s"] + p["anchor_wall_mm"] * 1e-3,
                tube_radius=p["anchor_tube_diameter_mm"] * 0.5e-3)
     half = p["anchor_side_mm"] * 0.5e-3

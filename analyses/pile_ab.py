@@ -18,7 +18,6 @@ A run folder's pile snapshot: pile_<mass>.npz (doe.committed.compact_particles: 
 import glob
 from pathlib import Path
 
-import meshio
 import numpy as np
 from scipy import stats
 
@@ -26,6 +25,7 @@ from analyses.common import main_of
 from core import layout, names
 from core.jsonio import read_json
 from measure import surface
+from postproc.report_data import particles
 
 AB = Path("table4") / "ab_450_t2"
 OUT = AB / "pile_ab.txt"
@@ -35,12 +35,8 @@ AGREE = 2.0                # rings within this many pooled sd
 
 def spheres(run, name):
     """(centres (n, 3), radii (n,)) [m] of the pile snapshot `name` (pile_<mass>) of a run folder."""
-    npz, vtk = run / f"{name}.npz", run / f"{name}.vtk"
-    if npz.is_file():
-        with np.load(npz) as d:
-            return d["centres"].astype(float), d["radii"].astype(float)
-    mesh = meshio.read(vtk)
-    return np.asarray(mesh.points, float), np.asarray(mesh.point_data["radius"], float)
+    npz = run / f"{name}.npz"
+    return particles(npz if npz.is_file() else run / f"{name}.vtk")
 
 
 def profile(c, r, n_rings):

@@ -125,7 +125,11 @@ def cost(study, cpu):
                     "or kept run"}
 
 def particles(path):
-    """(centres [m] (n, 3), radii [m]) of a VTK point cloud with point_data 'radius'."""
+    """(centres [m] (n, 3), radii [m]) of a particle snapshot: a VTK point cloud with point_data 'radius', or
+    its compact .npz (doe.committed.compact_particles)."""
+    if Path(path).suffix == ".npz":
+        with np.load(path) as z:
+            return z["centres"].astype(float), z["radii"].astype(float)
     mesh = meshio.read(path)
     return np.asarray(mesh.points, float), np.asarray(mesh.point_data["radius"], float)
 
@@ -134,8 +138,7 @@ def run_particles(study, entry):
     particles.vtk, else the particles.npz of a run copied from the kept runs (doe.committed); Missing if neither."""
     npz = study.root / entry["run_dir"] / names.PARTICLES_NPZ
     if npz.is_file() and not (study.root / entry["run_dir"] / names.SNAPSHOT).is_file():
-        with np.load(npz) as z:
-            return z["centres"].astype(float), z["radii"].astype(float)
+        return particles(npz)
     return particles(study.run_file(entry, names.SNAPSHOT))
 
 
