@@ -15,13 +15,12 @@ A run folder's pile snapshot: pile_<mass>.npz (doe.committed.compact_particles: 
 
     python3 -m analyses.pile_ab [--replay GLOB] [--auger GLOB] [--config PATH] [--out FILE]
 """
-import glob
 from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
-from analyses.common import main_of
+from analyses.common import main_of, runs as study_runs
 from core import layout, names
 from core.jsonio import read_json
 from measure import surface
@@ -46,13 +45,12 @@ def profile(c, r, n_rings):
     return 1e3 * surface.radial_surface(c, r, axis, edges, float((c[:, 2] - r).min()))
 
 
-def piles(pattern):
-    """[(run folder, result, {mass: pile record})] of the finished runs matching `pattern`."""
+def piles(cfg, pattern):
+    """[(run folder, result, {mass: pile record})] of the finished runs of the study's material matching `pattern`."""
     out = []
-    for d in sorted(Path(p) for p in glob.glob(str(pattern))):
-        if (d / names.RESULT).is_file():
-            r = read_json(d / names.RESULT)
-            out.append((d, r, {k: v for k, v in r["piles"].items() if v.get("file")}))
+    for d in study_runs(cfg, pattern):
+        r = read_json(d / names.RESULT)
+        out.append((d, r, {k: v for k, v in r["piles"].items() if v.get("file")}))
     return out
 
 
@@ -63,8 +61,8 @@ def pooled(a, b):
 
 def report(cfg, args):
     """The analysis' text (module doc)."""
-    replay = piles(args.replay or layout.reference_dir(cfg) / AB / "replay_seed*")
-    auger = piles(args.auger or layout.reference_dir(cfg) / AB / "auger_seed*")
+    replay = piles(cfg, args.replay or layout.reference_dir(cfg) / AB / "replay_seed*")
+    auger = piles(cfg, args.auger or layout.reference_dir(cfg) / AB / "auger_seed*")
     if len(replay) < 2 or len(auger) < 2:
         return f"not yet: {len(replay)} replay and {len(auger)} auger runs finished (2 seeds each needed)"
     lines = ["1. flow onto the plate [kg/s]:"]

@@ -246,6 +246,8 @@ def test_replay_and_auger_piles_compared_ring_by_ring(tmp_path):
     from types import SimpleNamespace
     from core.jsonio import write_json
     from analyses import pile_ab
+    from core.params import material_hash
+    from core.reference import record
 
     rng = np.random.default_rng(3)
 
@@ -256,6 +258,7 @@ def test_replay_and_auger_piles_compared_ring_by_ring(tmp_path):
         np.savez(tmp_path / name / "pile_3.npz", centres=c, radii=np.full(len(c), 0.004))
         write_json(tmp_path / name / "result.json", {"mass_flow_kg_s": flow, "piles": {
             "3": {"file": "pile_3.vtk", "mass_kg": 3.0, "base_radius_m": 0.15}}})
+        record(tmp_path / name, material_hash(CFG))
     for seed, tilt in ((1, -0.5), (2, 0.5)):
         run(f"auger_seed{seed}", 25.0 + tilt, 1.97 + tilt / 50)
         run(f"replay_seed{seed}", 25.0 - tilt * 0.6, 1.96 + tilt / 50)
