@@ -16,7 +16,7 @@ from physics import stream
 
 OUT = Path("table4") / "stream_overlap.txt"
 WINDOW_S = 0.06                 # [s] how far back the earlier kernels are carried from
-STREAMS = ("stream_450_t2", "stream_450_t2_plane")      # under table4/: the tube's end rule, the record plane
+STREAMS = ("stream_450_t2_tube_end", "stream_450_t2")      # under table4/: the tube's end rule, the record plane
 
 
 def overlaps(rec, g=9.81):

@@ -1,19 +1,19 @@
 """./study: one command line for the whole study (`./study -h` lists the steps). Each group of
-commands lives in its own module (cli.pipeline, cli.calibration, cli.side, cli.tools, cli.export)
+commands lives in its own module (cli.pipeline, cli.calibration, cli.side, cli.table4, cli.tools, cli.export)
 and registers its subcommands here; errors and Ctrl-C are handled once, in main."""
 import argparse
 import os
 import sys
 from pathlib import Path
 
-from cli import calibration, export, pipeline, side, tools
+from cli import calibration, export, pipeline, side, table4, tools
 from cli.common import EXIT_BAD_INPUT
 from core import layout, names
 from core.study import Study
 from core.schema import ConfigError
 
 INTERRUPTED = "the runs in flight are stopped and not counted"
-GROUPS = (pipeline, calibration, side, tools, export)
+GROUPS = (pipeline, calibration, side, table4, tools, export)
 
 
 def build_parser():

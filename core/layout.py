@@ -45,6 +45,7 @@ SAMPLES_CSV = "desirability_samples.csv"
 RIG_CHECK, FILL_BIAS = "rig_check", "fill_bias"            # side studies: <name>/<name>.json|csv, runs.csv
 AUGER_ASSUMPTIONS, ASSUMPTIONS_CSV = "auger_assumptions", "assumptions.csv"
 CROSSCHECK, CROSSCHECK_JSON = "crosscheck", "crosscheck.json"
+TABLE4 = "table4"            # ./study table4: its run folders (results/<profile>/table4/), its kept runs (reference/table4/)
 
 
 def reference_dir(cfg: Mapping[str, Any]) -> Path:

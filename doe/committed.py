@@ -9,7 +9,13 @@ had its final particle snapshot (particles.vtk), particles.npz: member-sphere ce
 (n, 3)), radii [m] (float32) and kernel ids (int32), ~1/3 of the VTK; likewise pile_<mass>.npz of each
 pile snapshot (pile_<mass>.vtk: auger and pile rigs), and as they are the stream record (stream.npz: a pile
 rig replays it) and the pile rig's checkpoint (checkpoint.npz: the pour continues from it).
+
+A long pile run travels before it finishes: commit_checkpoint keeps an unfinished run's params.json, its
+latest checkpoint.npz and the piles measured so far (pile_<mass>.npz) in dest/<run name>/ (no result.json:
+nothing counts it), and reuse copies them into a run folder of the same run that has no newer checkpoint,
+so that the run resumes from it (yade_scripts/pile_state.resume) on a new machine.
 """
+import filecmp
 import json
 import shutil
 from pathlib import Path
@@ -30,9 +36,17 @@ COMMAND = "command.txt"
 RESPONSE = {test: f"{test}_aor_deg" for test in TESTS}
 
 
+INPUT_FILES = ("stream_file", "fill_file")     # parameters naming an input file: matched by its folder and name
+
+
 def run_key(doc: Mapping[str, Any]) -> str:
-    """What a run simulates, for matching a committed run: rig, resolved parameters, physics hash."""
-    return json.dumps({k: doc.get(k) for k in ("rig", "params", "physics_hash")}, sort_keys=True)
+    """What a run simulates, for matching a committed run: rig, resolved parameters (an input file by its
+    last folder and name, so that a run made on another machine matches), physics hash."""
+    params = dict(doc.get("params") or {})
+    for key in INPUT_FILES:
+        if params.get(key):
+            params[key] = "/".join(Path(str(params[key])).parts[-2:])
+    return json.dumps({"rig": doc.get("rig"), "params": params, "physics_hash": doc.get("physics_hash")}, sort_keys=True)
 
 
 def compact_particles(vtk: str | Path, npz: str | Path) -> None:
@@ -59,24 +73,50 @@ def commit(cfg: Config, run_dir: str | Path, dest: str | Path, command: str) -> 
     target = dest / run_dir.name
     if is_kept(run_dir, dest):
         return target
-    tmp = dest / f".{run_dir.name}.partial"
+    _write(cfg, run_dir, target, command, (names.PARAMS, names.RESULT, names.PROFILE_CSV, names.STREAM_NPZ,
+                                             names.CHECKPOINT_NPZ))
+    return target
+
+
+def _write(cfg: Config, run_dir: Path, target: Path, command: str, files: Iterable[str]) -> None:
+    """target = the `files` of run_dir that exist, its compact snapshots (module doc), command.txt and the
+    material record; written beside target and renamed, so that no half-written copy is left."""
+    tmp = target.with_name(f".{target.name}.partial")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
-    for name in (names.PARAMS, names.RESULT, names.PROFILE_CSV):
-        if name != names.PROFILE_CSV or (run_dir / name).is_file():
+    for name in files:
+        if (run_dir / name).is_file():
             shutil.copy2(run_dir / name, tmp / name)
     (tmp / COMMAND).write_text(command)
     reference.record(tmp, material_hash(cfg))
     if (run_dir / names.SNAPSHOT).is_file():
         compact_particles(run_dir / names.SNAPSHOT, tmp / names.PARTICLES_NPZ)
+    for npz in sorted(run_dir.glob("pile_*.npz")):          # piles measured before a resume on this machine
+        shutil.copy2(npz, tmp / npz.name)
     for vtk in sorted(run_dir.glob("pile_*.vtk")):
         compact_particles(vtk, tmp / f"{vtk.stem}.npz")
-    for name in (names.STREAM_NPZ, names.CHECKPOINT_NPZ):
-        if (run_dir / name).is_file():
-            shutil.copy2(run_dir / name, tmp / name)
     shutil.rmtree(target, ignore_errors=True)
     tmp.rename(target)
+
+
+def commit_checkpoint(cfg: Config, run_dir: str | Path, dest: str | Path, command: str) -> Path | None:
+    """Keep the unfinished run `run_dir`'s latest checkpoint (module doc) in dest/<run name>/, unless that
+    folder holds a finished run or the same checkpoint; returns the folder written, else None."""
+    run_dir, target = Path(run_dir), Path(dest) / Path(run_dir).name
+    mine, kept = run_dir / names.CHECKPOINT_NPZ, target / names.CHECKPOINT_NPZ
+    if (folder.finished(run_dir) or not mine.is_file() or folder.finished(target)
+            or (kept.is_file() and filecmp.cmp(mine, kept, shallow=False))):
+        return None
+    _write(cfg, run_dir, target, command, (names.PARAMS, names.CHECKPOINT_NPZ))
     return target
+
+
+def checkpoint_time(path: str | Path) -> float:
+    """The pour time [s] a pile checkpoint was taken at (-1 without one)."""
+    if not Path(path).is_file():
+        return -1.0
+    with np.load(path) as data:
+        return float(json.loads(str(data["book"]))["t"])
 
 
 def finished_runs(cfg: Config, dest: str | Path) -> dict[str, Path]:
@@ -89,17 +129,36 @@ def finished_runs(cfg: Config, dest: str | Path) -> dict[str, Path]:
     return found
 
 
+def checkpoints(cfg: Config, dest: str | Path) -> dict[str, Path]:
+    """{run_key: folder} of the unfinished runs of the study's material whose checkpoint is kept under dest."""
+    dest = Path(dest)
+    runs = [run for run in (sorted(dest.iterdir()) if dest.is_dir() else [])
+            if (run / names.CHECKPOINT_NPZ).is_file() and not folder.finished(run) and (run / names.PARAMS).is_file()]
+    return {run_key(folder.read(run, names.PARAMS)): run for run in reference.usable(cfg, runs, log=lambda m: None)}
+
+
 def reuse(cfg: Config, runs: Iterable[tuple[Path, Mapping[str, Any]]], dest: str | Path,
           log: Callable[[str], Any] = print) -> int:
     """Copy into each folder of `runs` [(run folder, its params.json doc)] not yet done the committed run
-    of the same run_key (folder.adopt); returns how many."""
-    found = finished_runs(cfg, dest)
-    reused = 0
+    of the same run_key (folder.adopt), else the kept checkpoint of that run when the folder has none as
+    late (it resumes from it); returns how many runs were copied."""
+    found, partial = finished_runs(cfg, dest), checkpoints(cfg, dest)
+    reused = resumed = 0
     for run_dir, doc in runs:
-        source = found.get(run_key(doc))
-        if source and not folder.current(run_dir, doc["physics_hash"]):
-            folder.adopt(run_dir, source, Path(run_dir).name)
+        key = run_key(doc)
+        if folder.current(run_dir, doc["physics_hash"]):
+            continue
+        if key in found:
+            folder.adopt(run_dir, found[key], Path(run_dir).name)
             reused += 1
+        elif key in partial and checkpoint_time(partial[key] / names.CHECKPOINT_NPZ) > checkpoint_time(
+                Path(run_dir) / names.CHECKPOINT_NPZ):
+            Path(run_dir).mkdir(parents=True, exist_ok=True)
+            for f in [partial[key] / names.CHECKPOINT_NPZ, *sorted(partial[key].glob("pile_*.npz"))]:
+                shutil.copy2(f, Path(run_dir) / f.name)
+            resumed += 1
+            log(f"[keep] {Path(run_dir).name} resumes from the checkpoint kept in {partial[key]} "
+                f"(t = {checkpoint_time(partial[key] / names.CHECKPOINT_NPZ):.2f} s)")
     if reused:
         log(f"[keep] {reused} runs copied from the committed runs in {dest}: same parameters and physics")
     return reused

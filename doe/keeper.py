@@ -5,7 +5,8 @@ A Keeper serves one folder: before a step runs, every run folder not yet done ge
 the same rig, parameters and physics hash (doe.committed.reuse); while the step runs, a thread commits
 every finished run every POLL_S (doe.committed.commit), and once more when the step ends or is
 interrupted. The sequential chain keeps its runs in layout.kept_dir ([profiles.P.sequential]
-keep_runs), the two-fidelity campaign in its campaign folder.
+keep_runs), the two-fidelity campaign in its campaign folder, ./study table4 its pile runs (with the
+latest checkpoint of each unfinished one) in reference/table4/.
 
 With ./run_all.sh's wall log (results/<profile>/logs/wall.log), each new commit merges that log into the
 folder's wall.log and adds '<invocation> <epoch s> kept <run>' for the invocation running now (the one
@@ -13,6 +14,7 @@ of its last 'start' line): the wall time of an invocation killed at a session's 
 last kept run (postproc.report_data.wall_seconds reads both logs).
 """
 import contextlib
+import shlex
 import threading
 import time
 from pathlib import Path
@@ -32,7 +34,7 @@ def command_text(how: str, doc: dict[str, Any]) -> str:
     """command.txt of a kept run of params.json `doc`: the project commit, the command `how` that made it
     and the ./study run-one that makes the same run alone (its explicit parameters)."""
     explicit = doc["explicit"]
-    sets = "".join(f" --set {k}={v}" for k, v in explicit.items() if k not in ("profile", "shape", "out"))
+    sets = "".join(f" --set {shlex.quote(f'{k}={v}')}" for k, v in explicit.items() if k not in ("profile", "shape", "out"))
     return (f"# made at project commit {git_commit()} by (from the project folder):\n{how}\n"
             f"# the same run alone:\n./study run-one {doc['rig']} --profile {explicit['profile']} "
             f"--shape {explicit['shape']}{sets} --out reference-scratch/{doc['run_id']}\n")
@@ -68,12 +70,15 @@ class Keeper:
         self._lock = threading.Lock()
 
     def commit(self, runs: Sequence[Run]) -> list[Path]:
-        """Commit every run of `runs` that finished with its physics and is not kept yet; returns the new ones."""
+        """Commit every run of `runs` that finished with its physics and is not kept yet, and the latest
+        checkpoint of each unfinished one (committed.commit_checkpoint); returns the finished ones new."""
         new = []
         with self._lock:
             for run_dir, doc in runs:
                 if folder.current(run_dir, doc["physics_hash"]) and not committed.is_kept(run_dir, self.dest):
                     new.append(committed.commit(self.cfg, run_dir, self.dest, command_text(self.how, doc)))
+                elif committed.commit_checkpoint(self.cfg, run_dir, self.dest, command_text(self.how, doc)):
+                    self.log(f"[keep] {Path(run_dir).name}: its latest checkpoint kept in {self.dest}")
             if new and self.wall_log is not None:
                 self._mark(self.wall_log, new)
         return new

@@ -23,7 +23,7 @@ SET_KEYS = ("cc_stat", "cc_roll", "cp_stat", "cp_roll")     # what sets a pile a
 
 def table4_dir(cfg):
     """The committed pile runs' folder: table4/ of the study's reference folder."""
-    return layout.reference_dir(cfg) / "table4"
+    return layout.reference_dir(cfg) / layout.TABLE4
 
 
 def pile_runs(cfg, folder=None):

@@ -1,0 +1,71 @@
+"""`./study table4`: paper Table 4 at one parameter set, the auger's streams then the piles
+replayed from them (doe.table4), kept in the repository as they finish and checkpoint."""
+import os
+import sys
+from pathlib import Path
+
+from core import jsonio, layout, reference
+from core.schema import ConfigError
+
+
+def point_of(cfg, profile, shape, tag):
+    """The friction factors of parameter set `tag` (doe.table4): None for Table 2, else that validation
+    point of the two-fidelity campaign's calibrate.json; ConfigError naming the tags there are."""
+    from doe import calibrate_mf, table4
+    if tag == table4.TABLE2:
+        return None
+    path = calibrate_mf.campaign_dir(cfg, profile, shape) / layout.CALIBRATE_JSON
+    doc = jsonio.read_json(path) if path.is_file() and reference.usable(cfg, [path.parent]) else {}
+    points = doc.get("validation_points") or {}
+    if tag not in points:
+        raise ConfigError("--at", tag, f"{table4.TABLE2} (the paper's Table 2) or a validation point of {path}: "
+                          f"{sorted(points) or 'none yet (./study calibrate --low-fidelity quick makes them)'}")
+    return points[tag]
+
+
+def cmd_table4(study, args):
+    from cli.common import check_shape_and_seeds, command_line, owned
+    from doe import table4, validate
+    from doe.density import profile_density
+    from doe.keeper import Keeper
+    from postproc import table4 as layout4
+    cfg = study.config
+    check_shape_and_seeds(cfg, args, seeds=False)
+    if args.seeds < 1:
+        raise ConfigError("--seeds", args.seeds, "an integer >= 1 (replay seeds per speed)")
+    point = point_of(cfg, args.profile, args.shape, args.at)
+    campaign = Path(args.campaign).resolve() if args.campaign else layout4.table4_dir(cfg)
+    density = profile_density(study, args.shape)
+    root, log = study.paths.root / layout.TABLE4, (lambda m: print(m, flush=True))
+    keep = Keeper(cfg, campaign, command_line(), log=log)
+    jobs = args.jobs or os.cpu_count() or 1
+    stages = (("streams", lambda: table4.stream_specs(cfg, args.profile, args.shape, args.at, point, density)),
+              ("piles", lambda: table4.pile_specs(cfg, args.profile, args.shape, args.at, point, density, args.seeds,
+                                                 campaign)))
+    with owned(root, "./study table4"):
+        for what, specs in stages:
+            log(f"[table4] {what} at {args.at}: {', '.join(specs())}; kept in {campaign}")
+            codes = validate.run_all(cfg, root, specs(), jobs, log, keep=keep)
+            failed = [n for n, c in codes.items() if c != 0]
+            if failed:
+                print(f"[table4] FAILED: {', '.join(failed)} (logs in {root / layout.VALIDATION})", file=sys.stderr)
+                return 1
+    rows = [r for r in layout4.layout_rows(cfg, layout4.pile_runs(cfg, campaign)) if r["n_runs"]]
+    for r in rows:
+        print(f"[table4] {r['set']}, {r['rpm']} rpm, {r['mass_kg']:g} kg: ours {r['ours_deg']:.2f} deg "
+              f"({r['n_runs']} runs), lab {r['lab_deg']}, the paper's DEM {r['paper_dem_deg']}")
+    return 0
+
+
+def add_commands(sub, command):
+    from cli.common import jobs_option, shape_option
+    s = command("table4", "paper Table 4 at one parameter set: the full-size auger's outlet streams at each speed, "
+                "replayed onto the steel plate into piles measured at each mass", cmd_table4, profile="paper",
+                interrupted="the runs in flight are stopped; ./study table4 resumes from the kept runs and checkpoints")
+    shape_option(s)
+    jobs_option(s)
+    s.add_argument("--at", default="t2", help="parameter set: t2 (the paper's Table 2, default) or a validation "
+                   "point of the two-fidelity calibration (e.g. nearest)")
+    s.add_argument("--seeds", type=int, default=1, help="replay seeds per speed (default 1)")
+    s.add_argument("--campaign", help="folder the runs are kept in (default reference/table4)")
+    return s
