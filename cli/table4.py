@@ -4,7 +4,7 @@ import os
 import sys
 from pathlib import Path
 
-from core import jsonio, layout, reference
+from core import jsonio, layout, names, reference
 from core.schema import ConfigError
 
 
@@ -39,13 +39,16 @@ def cmd_table4(study, args):
     root, log = study.paths.root / layout.TABLE4, (lambda m: print(m, flush=True))
     keep = Keeper(cfg, campaign, command_line(), log=log)
     jobs = args.jobs or os.cpu_count() or 1
-    stages = (("streams", lambda: table4.stream_specs(cfg, args.profile, args.shape, args.at, point, density)),
-              ("piles", lambda: table4.pile_specs(cfg, args.profile, args.shape, args.at, point, density, args.seeds,
-                                                 campaign)))
+    streams = table4.stream_specs(cfg, args.profile, args.shape, args.at, point, density)
+    piles = table4.pile_specs(cfg, args.profile, args.shape, args.at, point, density, args.seeds, campaign)
+    kept = {str(Path(campaign) / n / names.STREAM_NPZ) for n in table4.kept_streams(cfg, streams, campaign)}
+    ready = {n: s for n, s in piles.items() if s[1]["stream_file"] in kept}          # their stream is kept
+    stages = ({**streams, **ready}, {n: s for n, s in piles.items() if n not in ready})
+    log(f"[table4] at {args.at}: {', '.join(streams)}, then {', '.join(piles)}; kept in {campaign}")
     with owned(root, "./study table4"):
-        for what, specs in stages:
-            log(f"[table4] {what} at {args.at}: {', '.join(specs())}; kept in {campaign}")
-            codes = validate.run_all(cfg, root, specs(), jobs, log, keep=keep)
+        for specs in (stage for stage in stages if stage):
+            log(f"[table4] {', '.join(specs)}")
+            codes = validate.run_all(cfg, root, specs, jobs, log, keep=keep)
             failed = [n for n, c in codes.items() if c != 0]
             if failed:
                 print(f"[table4] FAILED: {', '.join(failed)} (logs in {root / layout.VALIDATION})", file=sys.stderr)

@@ -104,7 +104,7 @@ def commit_checkpoint(cfg: Config, run_dir: str | Path, dest: str | Path, comman
     folder holds a finished run or the same checkpoint; returns the folder written, else None."""
     run_dir, target = Path(run_dir), Path(dest) / Path(run_dir).name
     mine, kept = run_dir / names.CHECKPOINT_NPZ, target / names.CHECKPOINT_NPZ
-    if (folder.finished(run_dir) or not mine.is_file() or folder.finished(target)
+    if (not mine.is_file() or folder.finished(run_dir) or folder.finished(target)
             or (kept.is_file() and filecmp.cmp(mine, kept, shallow=False))):
         return None
     _write(cfg, run_dir, target, command, (names.PARAMS, names.CHECKPOINT_NPZ))
@@ -143,7 +143,7 @@ def reuse(cfg: Config, runs: Iterable[tuple[Path, Mapping[str, Any]]], dest: str
     of the same run_key (folder.adopt), else the kept checkpoint of that run when the folder has none as
     late (it resumes from it); returns how many runs were copied."""
     found, partial = finished_runs(cfg, dest), checkpoints(cfg, dest)
-    reused = resumed = 0
+    reused = 0
     for run_dir, doc in runs:
         key = run_key(doc)
         if folder.current(run_dir, doc["physics_hash"]):
@@ -156,7 +156,6 @@ def reuse(cfg: Config, runs: Iterable[tuple[Path, Mapping[str, Any]]], dest: str
             Path(run_dir).mkdir(parents=True, exist_ok=True)
             for f in [partial[key] / names.CHECKPOINT_NPZ, *sorted(partial[key].glob("pile_*.npz"))]:
                 shutil.copy2(f, Path(run_dir) / f.name)
-            resumed += 1
             log(f"[keep] {Path(run_dir).name} resumes from the checkpoint kept in {partial[key]} "
                 f"(t = {checkpoint_time(partial[key] / names.CHECKPOINT_NPZ):.2f} s)")
     if reused:

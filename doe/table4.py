@@ -2,7 +2,8 @@
 machine. At each speed of the lab's piles ([lab] pile_aor_deg keys) the full-size auger records its
 steady outlet stream (keep_pile = "stream", at the rig's default seed), then the pile rig replays it onto the
 steel plate (yade_scripts/pile.py) at `seeds` replay seeds, one pour per seed to the last of
-rigs.pile.pile_masses_kg, the pile measured at each mass as poured.
+rigs.pile.pile_masses_kg, the pile measured at each mass as poured. The piles whose stream is kept already
+run beside the streams still to record (cli.table4), the others once those are kept.
 
 The parameter set: "t2", the config's own friction (the paper's Table 2 optimum, its steel from [pairs]),
 or a tag of the two-fidelity calibration's validation points (calibrate.json "validation_points",
@@ -18,8 +19,9 @@ from typing import Any, Mapping
 
 from core import names
 from core.config import Config
-from core.params import steel_from_acrylic
+from core.params import child_input, steel_from_acrylic
 from core.names import FACTORS
+from doe import committed
 
 TABLE2 = "t2"
 Specs = dict[str, tuple[str, dict[str, Any]]]    # {run name: (rig, explicit parameters)}
@@ -58,3 +60,10 @@ def pile_specs(cfg: Config, profile: str, shape: int, tag: str, point: Mapping[s
     return {f"pile_{float(rpm):g}_{tag}_seed{k}": (
         "pile", {**base, "seed": k, "stream_file": str(Path(campaign) / stream_name(rpm, tag) / names.STREAM_NPZ)})
         for rpm in speeds(cfg) for k in range(1, seeds + 1)}
+
+
+def kept_streams(cfg: Config, streams: Specs, campaign: str | Path) -> set[str]:
+    """The names of `streams` whose run is kept, finished and current, in the campaign folder under that name."""
+    found = committed.finished_runs(cfg, campaign)
+    return {n for n, (rig, ex) in streams.items()
+            if found.get(committed.run_key(child_input(cfg, rig, ex, n))) == Path(campaign) / n}

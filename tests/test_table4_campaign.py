@@ -27,6 +27,7 @@ def test_the_table2_campaign_reuses_the_committed_stream_and_names_its_runs():
     found = committed.finished_runs(CFG, table4_dir(CFG))
     keys = {n: committed.run_key(child_input(CFG, rig, ex, n)) for n, (rig, ex) in streams.items()}
     assert found.get(keys["stream_450_t2"]) == table4_dir(CFG) / "stream_450_t2" and keys["stream_250_t2"] not in found
+    assert table4.kept_streams(CFG, streams, table4_dir(CFG)) == {"stream_450_t2"}   # its piles start at once
     piles = table4.pile_specs(CFG, "paper", 2, table4.TABLE2, None, None, 2, Path("/elsewhere/table4"))
     assert list(piles) == ["pile_250_t2_seed1", "pile_250_t2_seed2", "pile_450_t2_seed1", "pile_450_t2_seed2"]
     doc = child_input(CFG, *piles["pile_450_t2_seed2"], "pile_450_t2_seed2")
