@@ -35,7 +35,8 @@ def test_the_table2_campaign_reuses_the_committed_stream_and_names_its_runs():
     assert doc["params"]["pile_masses_kg"] == CFG["rigs"]["pile"]["pile_masses_kg"]
     point = {"cc_stat": 0.3, "cc_roll": 0.02, "ca_stat": 0.4, "ca_roll": 0.05}
     rig, ex = table4.pile_specs(CFG, "paper", 2, "nearest", point, None, 1, "/k")["pile_250_nearest_seed1"]
-    assert ex["cc_stat"] == 0.3 and ex["cp_stat"] == steel_from_acrylic(CFG, 0.4, 0.05)["cp_stat"] != CFG["rigs"]
+    p = child_input(CFG, rig, ex, "pile_250_nearest_seed1")["params"]       # every key a parameter of the pile rig
+    assert p["cc_stat"] == 0.3 and p["cp_stat"] == steel_from_acrylic(CFG, 0.4, 0.05)["cp_stat"]
 
 
 def test_an_input_file_is_matched_by_its_folder_and_name():
