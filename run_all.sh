@@ -2,6 +2,8 @@
 # The whole study for one profile, from a shell; the profile's calibration says which chain:
 #   sequential (smoke, quick): calibrate (rounds, then the set check) -> collect -> analyze -> validate -> report
 #   lhs (paper):               design -> run -> collect -> analyze -> validate -> report
+# A profile with a budget (quick) first times the budget's reference run on this machine (./study reference-run,
+# a few minutes): the report scales the wall time by it (postproc/budget.py).
 # Usage: ./run_all.sh [--profile smoke|quick|paper] [--backend local|dask] [--jobs N]
 # Each step logs to results/<profile>/logs/<step>.log, and logs/wall.log keeps the wall time of
 # every invocation up to its last step ended (the report's cost; a SIGKILLed step is not in it). Every step is run each time and decides itself what is
@@ -16,7 +18,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --profile) profile="$2"; shift 2 ;;
     --backend|--jobs|--scheduler) run_args+=("$1" "$2"); shift 2 ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) echo "run_all.sh: unknown option '$1' (allowed: --profile, --backend, --jobs, --scheduler)" >&2; exit 2 ;;
   esac
 done

@@ -37,6 +37,14 @@ def rpm_option(s):
     s.add_argument("--rpm", type=float, action="append", help="speed [rpm] (repeatable; default: the validation's)")
 
 
+def failed_runs(label, codes, logs):
+    """Print the runs of {name: exit code} `codes` that failed (their logs under `logs`) and return True if any did."""
+    failed = [n for n, c in codes.items() if c != 0]
+    if failed:
+        print(f"[{label}] FAILED: {', '.join(failed)} (logs in {logs})", file=sys.stderr)
+    return bool(failed)
+
+
 def command_line():
     """The ./study command line this process runs (for a kept run's command.txt)."""
     return "./study " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "./study"

@@ -2,7 +2,6 @@
 --low-fidelity, ./study calibrate is the single-fidelity one (cli.calibration.cmd_calibrate).
 `./study validate-set`: the full-size auger across the set that calibration ends with (doe.validate_set)."""
 import os
-import sys
 from pathlib import Path
 
 from core import jsonio, layout, reference
@@ -80,7 +79,7 @@ def cmd_calibrate(study, args):
 
 def cmd_validate_set(study, args):
     """./study validate-set: the full-size auger across the two-fidelity set (doe.validate_set)."""
-    from cli.common import check_shape_and_seeds, command_line, owned
+    from cli.common import check_shape_and_seeds, command_line, failed_runs, owned
     from doe import calibrate_mf, validate, validate_set
     from doe.density import profile_density
     from doe.keeper import Keeper
@@ -101,9 +100,7 @@ def cmd_validate_set(study, args):
     with owned(root, "./study validate-set"):
         codes = validate.run_all(cfg, root, specs, args.jobs or os.cpu_count() or 1, log,
                                  keep=Keeper(cfg, campaign, command_line(), log=log))
-    failed = [n for n, c in codes.items() if c != 0]
-    if failed:
-        print(f"[validate-set] FAILED: {', '.join(failed)} (logs in {root / layout.VALIDATION})", file=sys.stderr)
+    if failed_runs("validate-set", codes, root / layout.VALIDATION):
         return 1
     summary = validation_set.summarise(cfg, root / layout.VALIDATION, args.shape, points, validate_set.RULE)
     for where in (root, campaign):                 # the campaign's copy feeds ./study report

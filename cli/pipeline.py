@@ -1,11 +1,12 @@
-"""The pipeline's commands: check-config, design, run, collect, analyze, validate, report (the steps
-./run_all.sh chains, CHAINS by the profile's calibration; calibrate is cli.calibration's)."""
+"""The pipeline's commands: check-config, reference-run, design, run, collect, analyze, validate, report (the
+steps ./run_all.sh chains: CHAINS by the profile's calibration, after reference-run for a profile with a
+budget; calibrate is cli.calibration's)."""
 import os
 import sys
 
 from core import config, layout, names
 from core.jsonio import read_json, write_json
-from cli.common import backend_options, jobs_option, keeper, load_jobs, make_runner, need, owned
+from cli.common import backend_options, failed_runs, jobs_option, keeper, load_jobs, make_runner, need, owned
 
 CHAINS = {"lhs": ("design", "run", "collect", "analyze", "validate", "report"),
           "sequential": ("calibrate", "collect", "analyze", "validate", "report")}   # ./run_all.sh's steps
@@ -15,7 +16,7 @@ def cmd_check_config(study, args):
     cfg = study.config
     prof = cfg["profiles"][args.profile]
     if args.chain:
-        print(" ".join(CHAINS[prof["calibration"]]))
+        print(" ".join((("reference-run",) if prof.get("budget") else ()) + CHAINS[prof["calibration"]]))
         return 0
     print(f"config OK: {cfg['_path']} (sha256 {cfg['_hash']})")
     print(f"profile {args.profile}: {prof['description']}; shapes {prof['shapes']}, {prof['doe_points']} design points")
@@ -23,6 +24,22 @@ def cmd_check_config(study, args):
         notes = config.scale_notes(cfg, rig, args.profile)
         if notes:
             print(f"  {rig} scaled: " + ", ".join(f"{k} {a} -> {b}" for k, (a, b) in notes.items()))
+    return 0
+
+
+def cmd_reference_run(study, args):
+    budget = study.config["profiles"][args.profile].get("budget")
+    if not budget:
+        print(f"reference-run: profile {args.profile} has no budget ([profiles.{args.profile}] budget); nothing timed")
+        return 0
+    from doe import reference_run
+    from postproc.budget import command
+    print(f"reference-run: {command(budget)}, timed on this machine (the budget holds where it takes at most "
+          f"{budget['reference_cpu_s']:g} CPU s)", flush=True)
+    with owned(study.paths.root, "./study reference-run"):
+        cpu_s = reference_run.run(study, budget)
+    print(f"reference-run: {cpu_s:.0f} CPU s: this machine runs at {budget['reference_cpu_s'] / cpu_s:.2f} x the "
+          f"budget's reference ({study.paths.wall_log})")
     return 0
 
 
@@ -164,9 +181,7 @@ def cmd_validate(study, args):
     log(study_progress.line(study, jobs))
     with owned(root, "./study validate"):
         codes = validate.run_all(cfg, root, specs, jobs, log, keep=keeper(study, shape))
-    failed = [n for n, c in codes.items() if c != 0]
-    if failed:
-        print(f"[validate] FAILED: {', '.join(failed)} (logs in {paths.validation})", file=sys.stderr)
+    if failed_runs("validate", codes, paths.validation):
         return 1
     verify_dirs = {t: [f] for t, f in verify.items()} if verify else None
     summary = validation.summarise(cfg, root, shape, point, verify_dirs)
@@ -196,6 +211,8 @@ def cmd_report(study, args):
 def add_commands(sub, command):
     s = command("check-config", "validate the whole config", cmd_check_config)
     s.add_argument("--chain", action="store_true", help="print only the steps ./run_all.sh runs for the profile")
+    command("reference-run", "time the budget's reference run on this machine (./run_all.sh's first step)",
+            cmd_reference_run, interrupted="the reference run was stopped; the next ./run_all.sh times it again")
     command("design", "seeded Latin hypercube -> design.csv and yade-batch tables", cmd_design)
     backend_options(command("run", "run the design (skips finished runs)", cmd_run,
                             interrupted="the runs in flight are stopped and not counted; ./study run continues "

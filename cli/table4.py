@@ -1,7 +1,6 @@
 """`./study table4`: paper Table 4 at one parameter set, the auger's streams then the piles
 replayed from them (doe.table4), kept in the repository as they finish and checkpoint."""
 import os
-import sys
 from pathlib import Path
 
 from core import jsonio, layout, names, reference
@@ -24,7 +23,7 @@ def point_of(cfg, profile, shape, tag):
 
 
 def cmd_table4(study, args):
-    from cli.common import check_shape_and_seeds, command_line, owned
+    from cli.common import check_shape_and_seeds, command_line, failed_runs, owned
     from doe import table4, validate
     from doe.density import profile_density
     from doe.keeper import Keeper
@@ -49,9 +48,7 @@ def cmd_table4(study, args):
         for specs in (stage for stage in stages if stage):
             log(f"[table4] {', '.join(specs)}")
             codes = validate.run_all(cfg, root, specs, jobs, log, keep=keep)
-            failed = [n for n, c in codes.items() if c != 0]
-            if failed:
-                print(f"[table4] FAILED: {', '.join(failed)} (logs in {root / layout.VALIDATION})", file=sys.stderr)
+            if failed_runs("table4", codes, root / layout.VALIDATION):
                 return 1
     rows = [r for r in layout4.layout_rows(cfg, layout4.pile_runs(cfg, campaign)) if r["n_runs"]]
     for r in rows:

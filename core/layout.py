@@ -46,6 +46,7 @@ RIG_CHECK, FILL_BIAS = "rig_check", "fill_bias"            # side studies: <name
 AUGER_ASSUMPTIONS, ASSUMPTIONS_CSV = "auger_assumptions", "assumptions.csv"
 CROSSCHECK, CROSSCHECK_JSON = "crosscheck", "crosscheck.json"
 TABLE4 = "table4"            # ./study table4: its run folders (results/<profile>/table4/), its kept runs (reference/table4/)
+REFERENCE_RUN = "reference_run"   # ./study reference-run: the budget's reference run, timed in each ./run_all.sh (postproc.budget)
 
 
 def reference_dir(cfg: Mapping[str, Any]) -> Path:

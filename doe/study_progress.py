@@ -3,7 +3,8 @@ left. For a sequential profile the number of rounds is not known before the set 
 total is counted at the budget (and the line says so); a Latin hypercube's total is its tables' rows.
 
 Time left [s] = the CPU seconds of the runs still to do / workers, each run costed at the mean
-cpu_s of the finished runs of its rig (the overall mean for a rig with none finished yet).
+cpu_s of the finished runs of its rig; a rig with none finished yet is named, not costed (an auger run
+costs 10x a bucket run: no other rig's mean stands for it).
 """
 from pathlib import Path
 
@@ -47,15 +48,16 @@ def line(study: Study, workers: int) -> str:
     """'[study] k of n runs done (...), about T min left on W workers' for the study's results folder."""
     plan, at_budget = planned(study.config, study.profile)
     done = finished(study.paths.root)
-    every = [c for cs in done.values() for c in cs]
-    mean_all = float(np.mean(every)) if every else None
     counted = {r: min(len(done.get(r, [])), n) for r, n in plan.items()}
-    left = {r: n - counted[r] for r, n in plan.items()}
+    left = {r: n - counted[r] for r, n in plan.items() if n > counted[r]}
     n_done, total = sum(counted.values()), sum(plan.values())
     scope = "at the budget: the rounds stop earlier once the set converges" if at_budget else "all planned"
-    if mean_all is None:
-        eta = "time left unknown until the first run finishes"
+    untimed = ", ".join(f"{k} {r} run{'s' * (k != 1)}" for r, k in left.items() if not done.get(r))
+    timed = {r: k for r, k in left.items() if done.get(r)}
+    if not timed and untimed:
+        eta = f"time left unknown until a run of each rig finishes ({untimed} to run)"
     else:
-        cpu = sum(k * (float(np.mean(done[r])) if done.get(r) else mean_all) for r, k in left.items())
-        eta = f"about {cpu / max(workers, 1) / 60:.0f} min left on {workers} worker{'s' * (workers != 1)}"
+        cpu = sum(k * float(np.mean(done[r])) for r, k in timed.items())
+        eta = f"about {cpu / max(workers, 1) / 60:.0f} min left on {workers} worker{'s' * (workers != 1)}" \
+            + (f", and {untimed} not costed yet (no run of that rig has finished)" if untimed else "")
     return f"[study] {n_done} of {total} runs done ({scope}), {eta}"

@@ -22,14 +22,10 @@ from core.config import Config
 from core.params import child_input, steel_from_acrylic
 from core.names import FACTORS
 from doe import committed
+from postproc.validation import speeds
 
 TABLE2 = "t2"
 Specs = dict[str, tuple[str, dict[str, Any]]]    # {run name: (rig, explicit parameters)}
-
-
-def speeds(cfg: Config) -> list[str]:
-    """The auger speeds of Table 4 [rpm, as text]: the keys of [lab] pile_aor_deg, slowest first."""
-    return sorted(cfg["lab"]["pile_aor_deg"], key=float)
 
 
 def friction(cfg: Config, point: Mapping[str, float] | None) -> dict[str, float]:
@@ -49,7 +45,7 @@ def stream_specs(cfg: Config, profile: str, shape: int, tag: str, point: Mapping
     """The auger runs that record the streams, one per speed."""
     base = {"profile": profile, "shape": int(shape), "keep_pile": "stream",
             **({} if density is None else {"density_kg_m3": density}), **friction(cfg, point)}
-    return {stream_name(rpm, tag): ("auger", {**base, "rpm": float(rpm)}) for rpm in speeds(cfg)}
+    return {stream_name(rpm, tag): ("auger", {**base, "rpm": float(rpm)}) for rpm in speeds(cfg, "pile_aor_deg")}
 
 
 def pile_specs(cfg: Config, profile: str, shape: int, tag: str, point: Mapping[str, float] | None,
@@ -59,7 +55,7 @@ def pile_specs(cfg: Config, profile: str, shape: int, tag: str, point: Mapping[s
             **friction(cfg, point)}
     return {f"pile_{float(rpm):g}_{tag}_seed{k}": (
         "pile", {**base, "seed": k, "stream_file": str(Path(campaign) / stream_name(rpm, tag) / names.STREAM_NPZ)})
-        for rpm in speeds(cfg) for k in range(1, seeds + 1)}
+        for rpm in speeds(cfg, "pile_aor_deg") for k in range(1, seeds + 1)}
 
 
 def kept_streams(cfg: Config, streams: Specs, campaign: str | Path) -> set[str]:

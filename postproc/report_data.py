@@ -9,7 +9,7 @@ import pandas as pd
 from core import layout, names
 from core.jsonio import read_json
 from measure import angles
-from postproc import analysis
+from postproc import analysis, budget
 from postproc.html import fmt
 
 FILES = {"runs": "runs_csv", "cost": "cost_csv", "design": "design_csv", "errors": "mse_csv", "shapes": "shapes_csv",
@@ -96,15 +96,8 @@ def wall_seconds(*logs):
     """Wall time [s] of the ./run_all.sh invocations in the wall logs `logs` (results/<profile>/logs/wall.log
     and the copy the kept runs carry, doe.keeper; each line once): per invocation its last logged event (a
     step's end or a kept run) minus its start, summed; None without any log."""
-    lines = {ln for p in logs if p is not None and Path(p).is_file() for ln in Path(p).read_text().splitlines() if ln.strip()}
-    if not lines:
-        return None
-    spans = {}
-    for line in lines:
-        run, epoch, *_ = line.split()
-        lo, hi = spans.get(run, (float(epoch), float(epoch)))
-        spans[run] = (min(lo, float(epoch)), max(hi, float(epoch)))
-    return float(sum(hi - lo for lo, hi in spans.values()))
+    lines = budget.read_lines(*logs)
+    return float(sum(budget.spans_of(lines).values())) if lines else None
 
 
 def kept_wall_log(study):
@@ -116,9 +109,14 @@ def kept_wall_log(study):
 
 def cost(study, cpu):
     """summary.json's cost: {cpu_s (the runs the report counts, as recorded; failed attempts are not
-    recorded), wall_s (wall_seconds), runs, note}; cpu: cpu_hours(study)."""
-    return {"cpu_s": 3600.0 * (cpu["doe"] + cpu["validation"]), "wall_s": wall_seconds(study.paths.wall_log, kept_wall_log(study)),
+    recorded), wall_s (wall_seconds), runs, budget (postproc.budget.at_reference; None for a profile
+    without a budget), note}; cpu: cpu_hours(study)."""
+    logs = (study.paths.wall_log, kept_wall_log(study))
+    limit = study.cfg["profiles"][study.profile].get("budget")
+    lines = budget.read_lines(*logs)
+    return {"cpu_s": 3600.0 * (cpu["doe"] + cpu["validation"]), "wall_s": wall_seconds(*logs),
             "runs": len(study.files["runs"]) + cpu["n_validation"],
+            "budget": budget.at_reference(budget.spans_of(lines), budget.reference_cpu(lines), limit) if limit else None,
             "note": "cpu_s sums result.json cpu_s of runs.csv and the validation runs (runs reused from an earlier "
                     "invocation as they were recorded; failed attempts excluded); wall_s sums the ./run_all.sh "
                     "invocations that made them (logs/wall.log and the kept runs' copy), each up to its last finished step "

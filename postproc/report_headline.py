@@ -52,7 +52,23 @@ def _auger_items(v):
 def cost_text(c):
     """'N runs, X CPU h, wall Y h' of summary.json's cost."""
     wall = "wall time not logged (./run_all.sh logs it)" if c["wall_s"] is None else f"{fmt(c['wall_s'] / 3600, '.2f')} h wall"
-    return f"{c['runs']} runs, {fmt(c['cpu_s'] / 3600, '.2f')} CPU h ({fmt(c['cpu_s'], '.0f')} CPU s), {wall}"
+    return f"{c['runs']} runs, {fmt(c['cpu_s'] / 3600, '.2f')} CPU h ({fmt(c['cpu_s'], '.0f')} CPU s), {wall}" \
+        + budget_text(c.get("budget"))
+
+
+def budget_text(b):
+    """'; the budget: ...' of summary.json's cost.budget ('' without one)."""
+    if not b:
+        return ""
+    ref = f"on a machine whose reference run ({b['reference_command']}) takes {fmt(b['reference_cpu_s'], '.0f')} CPU s"
+    if b["wall_s_at_reference"] is None:
+        return (f"; the budget ({fmt(b['wall_h'], '.3g')} h {ref}) cannot be checked: "
+                f"{len(b['untimed'])} invocation(s) did not time the reference run")
+    measured = ", ".join(fmt(v, ".0f") for v in b["measured"].values())
+    verdict = "within" if b["within"] else "OVER"
+    return (f"; {fmt(b['wall_s_at_reference'] / 3600, '.2f')} h wall {ref} (this machine's reference run: {measured} "
+            f"CPU s): {verdict} the {fmt(b['wall_h'], '.3g')} h budget"
+            + (f", within the {fmt(b['stretch_wall_h'], '.3g')} h stretch" if b["within_stretch"] else ""))
 
 
 def sequential_headline(study, cost):

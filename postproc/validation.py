@@ -10,9 +10,10 @@ from core import layout, names, reference, result_schema
 from core.jsonio import read_json
 
 
-def speeds(cfg):
-    """The auger speeds of the validation [rpm, as text]: the keys of [lab].mass_flow_kg_s, slowest first."""
-    return sorted(cfg["lab"]["mass_flow_kg_s"], key=float)
+def speeds(cfg, measured="mass_flow_kg_s"):
+    """The auger speeds the lab measured `measured` at [rpm, as text]: the keys of [lab].<measured>
+    (the validation's mass flow, or Table 4's pile_aor_deg), slowest first."""
+    return sorted(cfg["lab"][measured], key=float)
 
 
 def rel_err_pct(ours, ref):

@@ -26,3 +26,23 @@ def test_progress_lines_count_failed_runs_out_of_the_eta():
     lines = out.getvalue().splitlines()
     assert lines[0] == "[run] 0/4 done, 0 failed, elapsed 0.0 min, ETA ?"
     assert lines[1].startswith("[run] 2/4 done, 1 failed, elapsed 1.7 min, ETA 1.7 min")
+
+
+def test_the_study_line_costs_each_rig_by_its_own_runs_and_names_a_rig_not_timed_yet(tmp_path):
+    """Two augers left after the set check: no bucket or anchor mean stands for them."""
+    import json
+    from core.study import Study
+    from doe.study_progress import line, planned
+    st = Study.open(None, tmp_path, "smoke")
+    plan, _ = planned(st.config, "smoke")
+    for rig in ("bucket", "anchor"):
+        for k in range(plan[rig]):
+            run = tmp_path / "smoke" / "calibrate" / "runs" / f"{rig}_s2_r00_{k:02d}"
+            run.mkdir(parents=True)
+            (run / "result.json").write_text(json.dumps({"cpu_s": 60.0}))
+    text = line(st, 2)
+    assert f"{2 * plan['bucket']} of {sum(plan.values())} runs done" in text
+    assert "time left unknown until a run of each rig finishes (2 auger runs to run)" in text
+    (tmp_path / "smoke" / "validation" / "auger_450").mkdir(parents=True)
+    (tmp_path / "smoke" / "validation" / "auger_450" / "result.json").write_text(json.dumps({"cpu_s": 600.0}))
+    assert "about 5 min left on 2 workers" in line(st, 2)                     # one auger of 600 s left

@@ -380,3 +380,24 @@ def test_a_sequential_profile_heads_with_its_checked_set_the_check_and_the_cost(
     assert summary["cost"]["cpu_s"] == pytest.approx(3600 * runs["cpu_h"].sum() + 4 * 360.0)   # 2 verify, 2 augers
     assert summary["cost"]["wall_s"] == 90.0 and summary["cost"]["runs"] == len(runs) + 4
     assert "Cost of this run" in page and "0.03 h wall" in page                 # 90 s
+
+
+def test_the_cost_scales_each_invocation_to_the_budgets_reference_machine(tmp_path, cfg):
+    cfg = copy.deepcopy(cfg)
+    cfg["profiles"]["smoke"]["budget"] = {"wall_h": 0.05, "stretch_wall_h": 0.02, "reference_cpu_s": 130.0,
+                                          "reference_profile": "smoke", "source": "test"}
+    root = tmp_path / "smoke"
+    make_results(root, cfg, validation=True)
+    (root / "logs").mkdir()
+    (root / "logs/wall.log").write_text("a 100 start\na 110 reference-run cpu_s=65.0\na 160 calibrate\n"
+                                        "b 200 start\nb 230 validate\n")
+    build_report(cfg, root)
+    b = json.loads((root / "report/summary.json").read_text())["cost"]["budget"]
+    assert b["untimed"] == ["b"] and b["wall_s_at_reference"] is None       # b did not time its reference run
+    (root / "logs/wall.log").write_text("a 100 start\na 110 reference-run cpu_s=65.0\na 160 calibrate\n"
+                                        "b 200 start\nb 205 reference-run cpu_s=130.0\nb 230 validate\n")
+    page = html.unescape(build_report(cfg, root).read_text())
+    b = json.loads((root / "report/summary.json").read_text())["cost"]["budget"]
+    assert b["wall_s_at_reference"] == pytest.approx(60 * 130 / 65 + 30)   # a's machine was twice as fast
+    assert b["within"] and not b["within_stretch"]                          # 150 s against 180 s and 72 s
+    assert "0.04 h wall on a machine whose reference run" in page and "within the 0.05 h budget" in page
