@@ -1,8 +1,8 @@
 """`./study bench`: throughput of the project's bucket rig, of the same bed in a
 bare YADE scene and in LIGGGHTS, and the cost of runs and of the paper design.
 
-Figures are measured in one invocation, one thread each, so their ratios are
-meaningful on a shared machine; absolute rates move with the machine's load.
+Figures are measured in one invocation, one thread each (and the bed again on 2 of YADE's threads, for
+run-one --threads), so their ratios are meaningful on a shared machine; absolute rates move with its load.
 """
 import json
 import os
@@ -80,13 +80,21 @@ def measured_core_hours(cfg, rate, costs):
     return out, source
 
 
-def bench_run(cfg, out, profile, timeout, **extra):
-    """yade_scripts/bench.py on the 2-sphere bucket into `out`; returns its result.json."""
+def bench_run(cfg, out, profile, timeout, threads=1, **extra):
+    """yade_scripts/bench.py on the 2-sphere bucket into `out` on `threads` OpenMP threads; returns its result.json."""
     doc = child_input(cfg, "bucket", {"profile": profile, "shape": SHAPE, **extra}, out.name, "bench")
-    rc = run_one(doc, out, Limits(timeout, cfg["runner"]["stall_timeout_s"]))
+    rc = run_one(doc, out, Limits(timeout, cfg["runner"]["stall_timeout_s"]), threads=threads)
     if rc != 0:
         raise RunFailed(f"bench run failed (exit {rc}); log: {out / names.LOG}")
     return read_json(out / names.RESULT)
+
+
+def threads_speedup(one, many):
+    """{threads (YADE's own count in the run `many`), wall_speedup, cpu_ratio} per phase (settled, discharge) of
+    the same bed timed on 1 and N OpenMP threads (bench results `one`, `many`): wall on 1 / on N, CPU on N / on 1."""
+    return {"threads": many["threads"],
+            "wall_speedup": {k: one[k]["wall_s"] / many[k]["wall_s"] for k in ("settled", "discharge")},
+            "cpu_ratio": {k: many[k]["cpu_s"] / one[k]["cpu_s"] for k in ("settled", "discharge")}}
 
 
 def run_bench(study, steps, timeout):
@@ -105,6 +113,9 @@ def run_bench(study, steps, timeout):
     os.environ["STUDY_BENCH_STEPS"] = str(steps)
     poured = bench_run(cfg, out / "poured", profile, timeout)
     from_fill = bench_run(cfg, out / "from_fill", profile, timeout, fill_file=str(out / "poured" / names.FILL_NPZ))
+    threads = min(2, os.cpu_count() or 1)          # a long run's wall time on YADE's threads (run-one --threads)
+    threaded = threads > 1 and bench_run(cfg, out / f"from_fill_{threads}threads", profile, timeout, threads,
+                                         fill_file=str(out / "poured" / names.FILL_NPZ))
     ours = from_fill if cfg["doe"]["fill"] == "shared" else poured
     bare = bare_yade(out / "from_fill" / "bed.yade.gz", ours["settled"]["steps"], timeout, out)
     lig = liggghts(study, ours)
@@ -124,6 +135,8 @@ def run_bench(study, steps, timeout):
         "fresh_process_speedup": {k: from_fill[k]["sphere_steps_per_s"] / poured[k]["sphere_steps_per_s"]
                                   for k in ("settled", "discharge")},
         "fill_cpu_s_by_start": fill_cpu,
+        # the same bed from the same fill on YADE's OpenMP threads: what run-one --threads buys a long run
+        "threads_speedup": threaded and threads_speedup(from_fill, threaded),
         "per_step_rolling_hook_cpu_ratio": bare["per_step_hook_cpu_ratio"],
         "liggghts_sphere_steps_per_s_core": lig and lig["sphere_steps_per_s"],
         # LIGGGHTS reports wall time only: the ratio compares wall-time rates of both engines

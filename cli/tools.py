@@ -96,6 +96,11 @@ def cmd_bench(study, args):
     print(f"          the bed reloaded in a fresh process vs in the process that poured it: {sp['settled']:.2f}x "
           f"settled, {sp['discharge']:.2f}x discharging; CPU s of the fill: "
           + ", ".join(f"{k} {v:.0f}" for k, v in r["fill_cpu_s_by_start"].items()))
+    th = r["threads_speedup"]
+    if th:
+        print(f"threads   the same bed on {th['threads']} of YADE's threads: wall time / "
+              f"{th['wall_speedup']['settled']:.2f} settled, / {th['wall_speedup']['discharge']:.2f} discharging, "
+              f"CPU x {th['cpu_ratio']['settled']:.2f} / x {th['cpu_ratio']['discharge']:.2f} (run-one --threads)")
     if r["liggghts_sphere_steps_per_s_core"]:
         print(f"LIGGGHTS  {r['liggghts_sphere_steps_per_s_core']:.3g} -> YADE/LIGGGHTS {r['yade_over_liggghts']:.3f}")
     else:

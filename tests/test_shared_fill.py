@@ -65,5 +65,7 @@ def test_bench_writes_its_keys(tmp_path):
         assert key in b, key
     assert b["sphere_steps_per_s_core"]["settled"] > 0 and b["overhead_ratio"] > 0
     assert set(b["fresh_process_speedup"]) == {"settled", "discharge"}
+    th = b["threads_speedup"]                             # the same bed on 2 threads (2-core machines and up)
+    assert th["threads"] == 2 and all(v > 0 for v in (*th["wall_speedup"].values(), *th["cpu_ratio"].values()))
     assert (b["liggghts_sphere_steps_per_s_core"] is None) == (shutil.which("liggghts") is None)
     assert b["paper_design_core_h"] == sum(h for t in b["core_h_per_run"].values() for h in t.values()) * 27
