@@ -158,6 +158,13 @@ def test_replay_pours_at_the_recorded_mass_flow(pours):
     assert np.all(np.diff(m) >= -1e-12) and r["on_plate_kg"] <= r["inserted_kg"]
     assert r["pile_masses_not_reached_kg"] == [] and r["measured"] == "as poured"
     assert set(r["piles"]) == {"0.1", "0.2", "0.3"}                                     # one pour, every mass
+    split = r["time_split"]                                    # where the time went: YADE's engines, the rig's Python
+    parts = sum(split["engines_wall_s"].values()) + sum(split["python_wall_s"].values())
+    assert {"collider", "contacts", "newton"} <= set(split["engines_wall_s"])
+    assert split["engines_wall_s"]["contacts"] > 0
+    assert set(split["python_wall_s"]) == {"insert", "count", "freeze", "piles"}
+    assert 0.5 * split["wall_s"] < parts <= split["wall_s"] <= r["wall_s"]
+    assert pours["frozen"]["time_split"]["python_wall_s"]["freeze"] > 0 == split["python_wall_s"]["freeze"]
 
 
 def test_a_heap_forms_and_its_angle_rises_with_corn_corn_friction(pours):

@@ -23,6 +23,8 @@ and not in flight are the pile, its angle measure.angles.pile_silhouette (the si
 silhouette) beside pile_angle (the ring profile); the pour ends at the last mass (or time_cap_s).
 
 Checkpoints and frozen core: yade_scripts/pile_state.py (a killed run resumes from checkpoint.npz).
+Where the time goes: result.json time_split, the wall time of each YADE engine and of the rig's Python parts
+(insert, count, freeze, piles) since the start or the resume (YADE's engine timers are wall clocks).
 
 Run: ./study run-one pile --profile paper --set stream_file=DIR/stream.npz --set "pile_masses_kg=[10, 20]" --out DIR2
 """
@@ -79,6 +81,8 @@ class Pile(scene.Rig):
         self.s = pile_state.fresh()
         self.kernels = []
         self.resumed_from = pile_state.resume(self, self.scene.out / names.CHECKPOINT_NPZ)
+        O.timingEnabled = True                  # where the steps go: each engine's time (time_split)
+        self.python_s = {"insert": 0.0, "count": 0.0, "freeze": 0.0, "piles": 0.0}
 
     # ------------------------------------------------------------ the stream
     def due(self, t):
@@ -134,21 +138,38 @@ class Pile(scene.Rig):
         targets = sorted(p["pile_masses_kg"])
         wall_mark = time.time()
         while s["t"] < p["time_cap_s"] and len(s["piles"]) < len(targets):
-            self.insert(s["t"])
+            self.timed("insert", self.insert, s["t"])
             self.scene.advance(max(1, int(round(FEED_S / O.dt))))
             s["t"] = s["t0"] + O.time
             self.scene.check_time("pouring")
-            self.count()
+            self.timed("count", self.count)
             s["ticks"] += 1
             if self.core is not None and s["ticks"] % FREEZE_EVERY == 0:
-                s["frozen"] |= self.core.freeze(self.kernels, s["landed"], s["frozen"])
+                s["frozen"] |= self.timed("freeze", self.core.freeze, self.kernels, s["landed"], s["frozen"])
                 s["frozen_max"] = max(s["frozen_max"], len(s["frozen"]))
             while len(s["piles"]) < len(targets) and s["on_plate_kg"] >= targets[len(s["piles"])]:
-                self.take_pile(targets[len(s["piles"])])          # and a checkpoint: the tick's end state
+                self.timed("piles", self.take_pile, targets[len(s["piles"])])   # and a checkpoint: the tick's end state
                 wall_mark = time.time()
             if time.time() - wall_mark >= p["checkpoint_s"]:
                 pile_state.write(self, self.scene.out / names.CHECKPOINT_NPZ)
                 wall_mark = time.time()
+
+    def timed(self, part, fn, *args):
+        """fn(*args), its wall time [s] added to the rig's Python time of `part` (time_split)."""
+        t0 = time.perf_counter()
+        out = fn(*args)
+        self.python_s[part] += time.perf_counter() - t0
+        return out
+
+    def time_split(self):
+        """Where this process's wall time went [s]: each YADE engine's (O.timingEnabled, a wall clock; the
+        InteractionLoop's, "contacts", holds the contact laws) and the rig's Python parts, since the start or resume."""
+        engines: dict[str, float] = {}
+        for e in O.engines:
+            key = e.label or type(e).__name__
+            engines[key] = engines.get(key, 0.0) + e.execTime * 1e-9
+        return {"engines_wall_s": engines, "python_wall_s": dict(self.python_s),
+                "wall_s": time.time() - self.scene.wall0}
 
     def count(self):
         """Land the kernels in flight that came to rest on something; drop those off the plate."""
@@ -206,6 +227,7 @@ class Pile(scene.Rig):
                 "inserted_kg": s["inserted_kg"], "on_plate_kg": s["on_plate_kg"], "lost_kg": s["lost_kg"],
                 "pour_time_s": s["t"], "n_clumps": len(self.kernels), "n_frozen_max": s["frozen_max"],
                 "resumed_from_s": self.resumed_from, "cpu_s_total": s["cpu_before_s"] + time.process_time() - self.scene.cpu0,
+                "time_split": self.time_split(),
                 "stream_fingerprint": self.fingerprint}
 
     def save(self, result):
