@@ -6,10 +6,12 @@ plate where the auger's is: --set plate_drop_mm=150):
    the same kernels a fall later) [kg/s]; the rigs' means, seed sd and their difference in pooled sd;
 2. the pile's height profile h(r) [mm] on RING_MM rings about each pile's own centre (measure.surface.radial_surface;
    floor: the plate, the lowest sphere's bottom), each auger pile against the replay's pile nearest its mass on the
-   plate; per ring the rigs' means and |difference| / pooled sd (sqrt of the mean of the two rigs' seed variances),
-   out to the smaller mean base radius. Even two rigs that agree see some rings beyond AGREE pooled sd by chance
-   (with 2 seeds each, |t| > 2 on 2 degrees of freedom: 18 % of rings): the replay is faithful where no more rings
-   are beyond than the 95th percentile of that chance count (binomial; rings taken as independent).
+   plate; per ring the rigs' means and |difference| / pooled sd (the seed variances pooled by their degrees of
+   freedom: a rig with one run adds none), out to the smaller mean base radius. Even two rigs that agree see some
+   rings beyond AGREE pooled sd by chance (|t| > AGREE / sqrt(1/n_a + 1/n_b) on n_a + n_b - 2 degrees of freedom:
+   with 2 seeds each, 18 % of rings): the replay is faithful where no more rings are beyond than the 95th
+   percentile of that chance count (binomial; rings taken as independent). At least 2 runs of one rig and 1 of
+   the other are needed.
 
 A run folder's pile snapshot: pile_<mass>.npz (doe.committed.compact_particles: a committed run) or pile_<mass>.vtk.
 
@@ -55,22 +57,25 @@ def piles(cfg, pattern):
 
 
 def pooled(a, b):
-    """Pooled sd of two groups' values along axis 0 (each group >= 2 values): sqrt of the mean of the variances."""
-    return np.sqrt((np.var(a, axis=0, ddof=1) + np.var(b, axis=0, ddof=1)) / 2)
+    """Pooled sd of two groups' values along axis 0: sum((n_i - 1) var_i) / sum(n_i - 1), a one-value group adding
+    no degree of freedom (together at least 3 values)."""
+    dof = [len(g) - 1 for g in (a, b)]
+    return np.sqrt(sum(k * np.var(g, axis=0, ddof=1) for k, g in zip(dof, (a, b)) if k) / sum(dof))
 
 
 def report(cfg, args):
     """The analysis' text (module doc)."""
     replay = piles(cfg, args.replay or layout.reference_dir(cfg) / AB / "replay_seed*")
     auger = piles(cfg, args.auger or layout.reference_dir(cfg) / AB / "auger_seed*")
-    if len(replay) < 2 or len(auger) < 2:
-        return f"not yet: {len(replay)} replay and {len(auger)} auger runs finished (2 seeds each needed)"
+    if min(len(replay), len(auger)) < 1 or len(replay) + len(auger) < 3:
+        return f"not yet: {len(replay)} replay and {len(auger)} auger runs finished (2 of one and 1 of the other needed)"
     lines = ["1. flow onto the plate [kg/s]:"]
     flows = {}
     for rig, runs in (("replay", replay), ("auger", auger)):
         flows[rig] = np.array([r["mass_flow_kg_s"] for _, r, _ in runs])
         lines.append(f"  {rig}: " + ", ".join(f"{d.name} {f:.3f}" for (d, _, _), f in zip(runs, flows[rig]))
-                     + f"; mean {flows[rig].mean():.3f}, sd {flows[rig].std(ddof=1):.3f}")
+                     + f"; mean {flows[rig].mean():.3f}, "
+                     + (f"sd {flows[rig].std(ddof=1):.3f}" if len(runs) > 1 else "one run, no sd"))
     sd = pooled(flows["replay"], flows["auger"])
     lines.append(f"  difference {flows['replay'].mean() - flows['auger'].mean():+.3f} kg/s = "
                  f"{(flows['replay'].mean() - flows['auger'].mean()) / sd:+.1f} pooled sd")

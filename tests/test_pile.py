@@ -275,8 +275,12 @@ def test_replay_and_auger_piles_compared_ring_by_ring(tmp_path):
     assert "the replay is faithful" in text and "-0.010 kg/s = -0.7 pooled sd" in text
     args.replay = str(tmp_path / "flat_seed*")
     assert "the replay is NOT faithful" in pile_ab.report(CFG, args)
+    args.auger = str(tmp_path / "auger_seed1")           # one auger run: the sd is the replays' alone (1 dof)
+    assert "the replay is NOT faithful" in pile_ab.report(CFG, args)
+    args.replay = str(tmp_path / "replay_seed*")
+    assert "the replay is faithful" in pile_ab.report(CFG, args)
     args.replay = str(tmp_path / "none*")
-    assert pile_ab.report(CFG, args).startswith("not yet: 0 replay and 2 auger runs")
+    assert pile_ab.report(CFG, args).startswith("not yet: 0 replay and 1 auger runs")
 
 
 def test_a_committed_pile_run_keeps_its_piles_compact_and_its_checkpoint(pours, tmp_path):
