@@ -109,14 +109,14 @@ def kept_wall_log(study):
 
 def cost(study, cpu):
     """summary.json's cost: {cpu_s (the runs the report counts, as recorded; failed attempts are not
-    recorded), wall_s (wall_seconds), runs, budget (postproc.budget.at_reference; None for a profile
+    recorded), wall_s (as wall_seconds: the invocations summed), runs, budget (postproc.budget.at_reference; None for a profile
     without a budget), note}; cpu: cpu_hours(study)."""
-    logs = (study.paths.wall_log, kept_wall_log(study))
     limit = study.cfg["profiles"][study.profile].get("budget")
-    lines = budget.read_lines(*logs)
-    return {"cpu_s": 3600.0 * (cpu["doe"] + cpu["validation"]), "wall_s": wall_seconds(*logs),
+    lines = budget.read_lines(study.paths.wall_log, kept_wall_log(study))
+    spans = budget.spans_of(lines)
+    return {"cpu_s": 3600.0 * (cpu["doe"] + cpu["validation"]), "wall_s": float(sum(spans.values())) if lines else None,
             "runs": len(study.files["runs"]) + cpu["n_validation"],
-            "budget": budget.at_reference(budget.spans_of(lines), budget.reference_cpu(lines), limit) if limit else None,
+            "budget": budget.at_reference(spans, budget.reference_cpu(lines), limit) if limit else None,
             "note": "cpu_s sums result.json cpu_s of runs.csv and the validation runs (runs reused from an earlier "
                     "invocation as they were recorded; failed attempts excluded); wall_s sums the ./run_all.sh "
                     "invocations that made them (logs/wall.log and the kept runs' copy), each up to its last finished step "
