@@ -109,8 +109,8 @@ def kept_wall_log(study):
 
 def cost(study, cpu):
     """summary.json's cost: {cpu_s (the runs the report counts, as recorded; failed attempts are not
-    recorded), wall_s (as wall_seconds: the invocations summed), runs, budget (postproc.budget.at_reference; None for a profile
-    without a budget), note}; cpu: cpu_hours(study)."""
+    recorded), wall_s (as wall_seconds: the invocations summed), runs, budget (postproc.budget.at_reference;
+    None for a profile without a budget), note}; cpu: cpu_hours(study)."""
     limit = study.cfg["profiles"][study.profile].get("budget")
     lines = budget.read_lines(study.paths.wall_log, kept_wall_log(study))
     spans = budget.spans_of(lines)
