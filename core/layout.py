@@ -63,6 +63,13 @@ def kept_dir(cfg: Mapping[str, Any], profile: str, shape: int) -> Path | None:
     return reference_dir(cfg) / keep / f"{profile}_s{shape}" if keep else None
 
 
+def kept_wall_log(cfg: Mapping[str, Any], profile: str) -> Path | None:
+    """The wall.log of the folder the profile's sequential chain keeps its runs in (kept_dir), or None."""
+    seq = cfg["profiles"][profile].get("sequential")
+    kept = kept_dir(cfg, profile, seq["shape"]) if seq else None
+    return kept / WALL_LOG if kept else None
+
+
 def _at(*parts: str) -> property:
     """The property naming root/<parts> of a Paths."""
     return property(lambda self: self.root.joinpath(*parts))

@@ -29,8 +29,7 @@ def run(study: Study, budget: Mapping[str, Any]) -> float:
     if invocation:
         with open(wall_log, "a") as f:
             f.write(f"{invocation} {int(time.time())} {EVENT} cpu_s={cpu_s:.1f}\n")
-        seq = study.config["profiles"][study.profile].get("sequential")
-        kept = layout.kept_dir(study.config, study.profile, seq["shape"]) if seq else None
-        if kept is not None and kept.is_dir():
-            merge_logs(wall_log, kept / layout.WALL_LOG)
+        kept = layout.kept_wall_log(study.config, study.profile)
+        if kept is not None and kept.parent.is_dir():
+            merge_logs(wall_log, kept)
     return cpu_s

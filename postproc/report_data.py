@@ -100,19 +100,12 @@ def wall_seconds(*logs):
     return float(sum(budget.spans_of(lines).values())) if lines else None
 
 
-def kept_wall_log(study):
-    """wall.log of the folder the profile's sequential chain keeps its runs in (layout.kept_dir), or None."""
-    seq = study.cfg["profiles"][study.profile].get("sequential")
-    kept = layout.kept_dir(study.cfg, study.profile, seq["shape"]) if seq else None
-    return kept / layout.WALL_LOG if kept else None
-
-
 def cost(study, cpu):
     """summary.json's cost: {cpu_s (the runs the report counts, as recorded; failed attempts are not
     recorded), wall_s (as wall_seconds: the invocations summed), runs, budget (postproc.budget.at_reference;
     None for a profile without a budget), note}; cpu: cpu_hours(study)."""
     limit = study.cfg["profiles"][study.profile].get("budget")
-    lines = budget.read_lines(study.paths.wall_log, kept_wall_log(study))
+    lines = budget.read_lines(study.paths.wall_log, layout.kept_wall_log(study.cfg, study.profile))
     spans = budget.spans_of(lines)
     return {"cpu_s": 3600.0 * (cpu["doe"] + cpu["validation"]), "wall_s": float(sum(spans.values())) if lines else None,
             "runs": len(study.files["runs"]) + cpu["n_validation"],
