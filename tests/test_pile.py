@@ -5,12 +5,18 @@ checkpoint and freezing the pile's core keep the angle within the seed-to-seed s
 The replay runs use a synthetic stream the test writes (1-sphere kernels falling from a lattice at
 0.3 kg/s) so that each YADE run takes seconds; high friction (cc 0.5 / 0.1 rolling, plate 0.5 and
 restitution 0.2) makes a 0.2 kg heap of 1-sphere kernels."""
+import json
+import os
 import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import run_rig, study
+from conftest import ROOT, run_rig, study
 from test_result_schema import GOOD, RUN
 from core import config, params as P, reference
 from physics import stream
@@ -206,6 +212,34 @@ def test_a_dense_stream_waits_where_it_was_due_and_nothing_is_inserted_below_the
     r = run_rig(tmp_path / "d", "pile", f"stream_file={tmp_path / 's.npz'}", *lumpy, "pile_masses_kg=[0.3]", shape=1)
     assert r["kernels_waited"] > 100 and r["kernels_dropped"] == 0 and r["lost_kg"] == 0.0
     assert r["fit_method"] == "steady" and r["flow_ratio"] == pytest.approx(1.0, abs=0.05)
+
+
+def test_a_signal_asks_a_running_pour_for_a_checkpoint(tmp_path):
+    """kill -USR1 <pid> (e.g. before a session ends): the pour writes checkpoint.npz at its next insertion,
+    says so in its log, and goes on to its last mass."""
+    synthetic_stream(tmp_path / "s.npz", RATE)
+    out = tmp_path / "p"
+    sets = [a for s in (f"stream_file={tmp_path / 's.npz'}", *HIGH, "pile_masses_kg=[0.05, 0.3]") for a in ("--set", s)]
+    proc = subprocess.Popen([ROOT / "study", "run-one", "pile", "--profile", "smoke", "--shape", "1", "--out", out, *sets],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 600
+    while not (out / "pile_0.05.vtk").exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.1)
+    yade = [int(d.name) for d in Path("/proc").iterdir() if d.name.isdigit() and _cwd(d) == out
+            and b"pile.py" in (d / "cmdline").read_bytes()]
+    assert len(yade) == 1, "the pour ended before the signal could be sent"
+    os.kill(yade[0], signal.SIGUSR1)
+    assert proc.wait(timeout=600) == 0
+    log = (out / "log.txt").read_text()
+    assert log.count("(asked by a signal)") == 1, log[-2000:]
+    assert set(json.loads((out / "result.json").read_text())["piles"]) == {"0.05", "0.3"}
+
+
+def _cwd(proc_dir):
+    try:
+        return (proc_dir / "cwd").resolve()
+    except OSError:
+        return None
 
 
 def test_a_pile_needs_a_stream_of_its_kernels(tmp_path):

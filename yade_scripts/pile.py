@@ -22,13 +22,16 @@ stainless-steel surface", high-speed camera images of the pouring); the kernels 
 and not in flight are the pile, its angle measure.angles.pile_silhouette (the side camera's
 silhouette) beside pile_angle (the ring profile); the pour ends at the last mass (or time_cap_s).
 
-Checkpoints and frozen core: yade_scripts/pile_state.py (a killed run resumes from checkpoint.npz).
+Checkpoints and frozen core: yade_scripts/pile_state.py (a killed run resumes from checkpoint.npz). Besides
+every checkpoint_s of wall time and each measured mass, `kill -USR1 <pid>` asks for one at the next insertion
+(e.g. before a session that must end stops the run: doe.keeper then keeps it in the repository).
 Where the time goes: result.json time_split, the wall time of each YADE engine and of the rig's Python parts
 (insert, count, freeze, piles) since the start or the resume (YADE's engine timers are wall clocks).
 
 Run: ./study run-one pile --profile paper --set stream_file=DIR/stream.npz --set "pile_masses_kg=[10, 20]" --out DIR2
 """
 import hashlib
+import signal
 import time
 from pathlib import Path
 
@@ -43,6 +46,7 @@ from measure import angles, massflow
 from yade_scripts import bed, pile_state, scene
 
 MAX_WAITS = 10               # insertions a kernel may wait for room before it is dropped
+CHECKPOINT_SIGNAL = signal.SIGUSR1      # a checkpoint at the next insertion, the run going on
 FREEZE_EVERY = 5             # [insertions] between frozen-core passes
 
 
@@ -136,7 +140,8 @@ class Pile(scene.Rig):
         """Insert, advance FEED_S, count the landed mass, measure each pile mass, checkpoint, freeze."""
         p, s = self.p, self.s
         targets = sorted(p["pile_masses_kg"])
-        wall_mark = time.time()
+        wall_mark, asked = time.time(), []
+        signal.signal(CHECKPOINT_SIGNAL, lambda *_: asked.append(True))
         while s["t"] < p["time_cap_s"] and len(s["piles"]) < len(targets):
             self.timed("insert", self.insert, s["t"])
             self.scene.advance(max(1, int(round(FEED_S / O.dt))))
@@ -150,9 +155,10 @@ class Pile(scene.Rig):
             while len(s["piles"]) < len(targets) and s["on_plate_kg"] >= targets[len(s["piles"])]:
                 self.timed("piles", self.take_pile, targets[len(s["piles"])])   # and a checkpoint: the tick's end state
                 wall_mark = time.time()
-            if time.time() - wall_mark >= p["checkpoint_s"]:
+            if asked or time.time() - wall_mark >= p["checkpoint_s"]:
                 pile_state.write(self, self.scene.out / names.CHECKPOINT_NPZ)
-                wall_mark = time.time()
+                print(f"[pile] checkpoint at {s['t']:.3f} s{' (asked by a signal)' * bool(asked)}", flush=True)
+                wall_mark, asked[:] = time.time(), []
 
     def timed(self, part, fn, *args):
         """fn(*args), its wall time [s] added to the rig's Python time of `part` (time_split)."""
