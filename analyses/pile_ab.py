@@ -2,8 +2,11 @@
 piles of the full auger (keep_pile = "yes"), at a mass both can afford (issue 37: 3 kg, 2 seeds each, the replay's
 plate where the auger's is: --set plate_drop_mm=150):
 
-1. flow onto the plate: each run's steady rate (the replay's mass on the plate, the auger's mass past the outlet:
-   the same kernels a fall later) [kg/s]; the rigs' means, seed sd and their difference in pooled sd;
+1. the stream delivered under the outlet: each run's steady rate [kg/s] of the same quantity, the replay's mass
+   inserted at the record plane (inserted_series) and the auger's mass past the outlet (the same kernels a few mm
+   apart; the auger does not record the mass on its plate against time), both by the auger's steady rule
+   (measure.massflow); the rigs' means, seed sd and their difference in the auger's seed sd; beside, the replay's rate of
+   mass on the plate (landed kernels: it lags the stream while the pile's flanks run);
 2. the pile's height profile h(r) [mm] on RING_MM rings about each pile's own centre (measure.surface.radial_surface;
    floor: the plate, the lowest sphere's bottom), each auger pile against the replay's pile nearest its mass on the
    plate; per ring the rigs' means and |difference| / pooled sd (the seed variances pooled by their degrees of
@@ -25,7 +28,7 @@ from scipy import stats
 from analyses.common import main_of, runs as study_runs
 from core import layout, names
 from core.jsonio import read_json
-from measure import surface
+from measure import massflow, surface
 from postproc.report_data import particles
 
 AB = Path("table4") / "ab_450_t2"
@@ -56,6 +59,14 @@ def piles(cfg, pattern):
     return out
 
 
+def delivered(run, result):
+    """Steady rate [kg/s] of a replay run's mass inserted (result inserted_series), read and fitted as the run's
+    mass on the plate (its params.json sample_hz, steady_window_s, steady_tol)."""
+    p = read_json(run / names.PARAMS)["params"]
+    ts, ms = massflow.resample(*np.array(result["inserted_series"]).T, p["sample_hz"])
+    return massflow.steady_rate(ts, ms, p["steady_window_s"], p["steady_tol"])["rate_kg_s"]
+
+
 def pooled(a, b):
     """Pooled sd of two groups' values along axis 0: sum((n_i - 1) var_i) / sum(n_i - 1), a one-value group adding
     no degree of freedom (together at least 3 values)."""
@@ -69,16 +80,20 @@ def report(cfg, args):
     auger = piles(cfg, args.auger or layout.reference_dir(cfg) / AB / "auger_seed*")
     if min(len(replay), len(auger)) < 1 or len(replay) + len(auger) < 3:
         return f"not yet: {len(replay)} replay and {len(auger)} auger runs finished (2 of one and 1 of the other needed)"
-    lines = ["1. flow onto the plate [kg/s]:"]
-    flows = {}
+    lines = ["1. the stream delivered under the outlet [kg/s] (replay: mass inserted; auger: mass past the outlet):"]
+    flows = {"replay": np.array([delivered(d, r) for d, r, _ in replay]),
+             "auger": np.array([r["mass_flow_kg_s"] for _, r, _ in auger])}
     for rig, runs in (("replay", replay), ("auger", auger)):
-        flows[rig] = np.array([r["mass_flow_kg_s"] for _, r, _ in runs])
         lines.append(f"  {rig}: " + ", ".join(f"{d.name} {f:.3f}" for (d, _, _), f in zip(runs, flows[rig]))
                      + f"; mean {flows[rig].mean():.3f}, "
                      + (f"sd {flows[rig].std(ddof=1):.3f}" if len(runs) > 1 else "one run, no sd"))
-    sd = pooled(flows["replay"], flows["auger"])
-    lines.append(f"  difference {flows['replay'].mean() - flows['auger'].mean():+.3f} kg/s = "
-                 f"{(flows['replay'].mean() - flows['auger'].mean()) / sd:+.1f} pooled sd")
+    diff = flows["replay"].mean() - flows["auger"].mean()
+    lines.append(f"  difference {diff:+.3f} kg/s ({diff / flows['auger'].mean():+.1%}) = " + (
+        f"{diff / flows['auger'].std(ddof=1):+.1f} auger seed sd" if len(auger) > 1 else
+        "? auger seed sd (one auger run)") + ": the replays deliver the one record, so their seeds differ by "
+        "its turns and jitter only; the seed noise is the auger's")
+    lines.append("  beside: the replay's mass on the plate, " + ", ".join(
+        f"{d.name} {r['mass_flow_kg_s']:.3f}" for d, r, _ in replay) + " kg/s")
     target = np.mean([p["mass_kg"] for _, _, pl in auger for p in pl.values()])     # the auger runs' pile mass
     chosen = {rig: [(d, pl[min(pl, key=lambda k: abs(pl[k]["mass_kg"] - target))]) for d, _, pl in runs]
               for rig, runs in (("auger", auger), ("replay", replay))}

@@ -298,7 +298,10 @@ def test_replay_and_auger_piles_compared_ring_by_ring(tmp_path):
         c = c[c[:, 2] + 0.004 <= (0.15 - np.hypot(c[:, 0], c[:, 1])) * np.tan(np.radians(angle))]
         np.savez(tmp_path / name / "pile_3.npz", centres=c, radii=np.full(len(c), 0.004))
         write_json(tmp_path / name / "result.json", {"mass_flow_kg_s": flow, "piles": {
-            "3": {"file": "pile_3.vtk", "mass_kg": 3.0, "base_radius_m": 0.15}}})
+            "3": {"file": "pile_3.vtk", "mass_kg": 3.0, "base_radius_m": 0.15}},
+            "inserted_series": [[t, flow * t] for t in np.linspace(0.0, 2.0, 201)]})     # the replay's stream
+        write_json(tmp_path / name / "params.json", {"params": {"sample_hz": 4.0, "steady_window_s": 0.5,
+                                                                "steady_tol": 0.05}})
         record(tmp_path / name, material_hash(CFG))
     for seed, tilt in ((1, -0.5), (2, 0.5)):
         run(f"auger_seed{seed}", 25.0 + tilt, 1.97 + tilt / 50)
@@ -306,13 +309,14 @@ def test_replay_and_auger_piles_compared_ring_by_ring(tmp_path):
         run(f"flat_seed{seed}", 18.0 + tilt, 1.96 + tilt / 50)
     args = SimpleNamespace(replay=str(tmp_path / "replay_seed*"), auger=str(tmp_path / "auger_seed*"))
     text = pile_ab.report(CFG, args)
-    assert "the replay is faithful" in text and "-0.010 kg/s = -0.7 pooled sd" in text
+    assert "the replay is faithful" in text and "-0.010 kg/s (-0.5%) = -0.7 auger seed sd" in text
     args.replay = str(tmp_path / "flat_seed*")
     assert "the replay is NOT faithful" in pile_ab.report(CFG, args)
     args.auger = str(tmp_path / "auger_seed1")           # one auger run: the sd is the replays' alone (1 dof)
     assert "the replay is NOT faithful" in pile_ab.report(CFG, args)
     args.replay = str(tmp_path / "replay_seed*")
-    assert "the replay is faithful" in pile_ab.report(CFG, args)
+    text = pile_ab.report(CFG, args)
+    assert "the replay is faithful" in text and "? auger seed sd (one auger run)" in text
     args.replay = str(tmp_path / "none*")
     assert pile_ab.report(CFG, args).startswith("not yet: 0 replay and 1 auger runs")
 
