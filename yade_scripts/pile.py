@@ -140,13 +140,13 @@ class Pile(scene.Rig):
         """Insert, advance FEED_S, count the landed mass, measure each pile mass, checkpoint, freeze."""
         p, s = self.p, self.s
         targets = sorted(p["pile_masses_kg"])
-        wall_mark, asked = time.time(), []
+        wall_mark, asked, start_kg = time.time(), [], s["on_plate_kg"]
         signal.signal(CHECKPOINT_SIGNAL, lambda *_: asked.append(True))
         while s["t"] < p["time_cap_s"] and len(s["piles"]) < len(targets):
             self.timed("insert", self.insert, s["t"])
             self.scene.advance(max(1, int(round(FEED_S / O.dt))))
             s["t"] = s["t0"] + O.time
-            self.scene.check_time("pouring")
+            self.scene.check_time(self.progress(start_kg, targets[-1]))
             self.timed("count", self.count)
             s["ticks"] += 1
             if self.core is not None and s["ticks"] % FREEZE_EVERY == 0:
@@ -159,6 +159,15 @@ class Pile(scene.Rig):
                 pile_state.write(self, self.scene.out / names.CHECKPOINT_NPZ)
                 print(f"[pile] checkpoint at {s['t']:.3f} s{' (asked by a signal)' * bool(asked)}", flush=True)
                 wall_mark, asked[:] = time.time(), []
+
+    def progress(self, start_kg, last_kg):
+        """The pour's progress for the log: mass on the plate of the last target, and the wall time to it at the
+        mass rate [kg per wall s] since this process started (it slows as the pile grows: a lower bound)."""
+        on, wall = self.s["on_plate_kg"], time.time() - self.scene.wall0
+        left = (last_kg - on) * wall / (on - start_kg) if on > start_kg else None
+        eta = "" if left is None else f", {left / 3600:.1f} h" if left >= 3600 else f", {left / 60:.0f} min"
+        eta += " of wall to it at least" * bool(eta)
+        return f"pouring, {on:.2f} of {last_kg:g} kg on the plate{eta};"
 
     def timed(self, part, fn, *args):
         """fn(*args), its wall time [s] added to the rig's Python time of `part` (time_split)."""
