@@ -4,17 +4,20 @@ pile mass, the lab angle ([lab] pile_aor_deg), the paper's DEM ([paper_dem] pile
 relative errors against the lab, and whether every run's pile was a heap (measure.angles).
 
 Runs: every folder under `folder` (default table4/ of the study's reference folder, where finished and
-checkpointed pile runs are committed) holding a params.json of rig "pile" and a sound result.json, of
-the study's material (core.reference.usable). A run's speed is
-its stream's (the auger run that recorded it); its parameter set, the corn-corn and corn-plate
-friction it was run with.
+checkpointed pile runs are committed) holding a params.json of rig "pile" and a sound result.json, or,
+unfinished, its kept checkpoint.npz (the piles it measured so far: a 40 kg pour spans several sessions),
+of the study's material (core.reference.usable). A run's speed is its stream's (the auger run that recorded
+it); its parameter set, the corn-corn and corn-plate friction it was run with. Each cell gives the CPU
+time the pour had taken when it reached that mass (the pile record's cpu_s_total, where it has one).
 """
+import json
 from pathlib import Path
 
 import numpy as np
 
 from core import layout, names, reference, result_schema
 from core.jsonio import read_json
+from physics import stream
 from postproc.html import para, table
 from postproc.report_data import Missing
 
@@ -27,12 +30,27 @@ def table4_dir(cfg):
 
 
 def pile_runs(cfg, folder=None):
-    """[(params, result)] of the finished pile runs of the study's material in the folders under `folder`
-    (default table4_dir), sorted by path."""
-    found = [p.parent for p in sorted(Path(folder or table4_dir(cfg)).glob(f"**/{names.RESULT}"))
-             if (p.parent / names.PARAMS).is_file() and read_json(p.parent / names.PARAMS).get("rig") == "pile"]
+    """[(params, result)] of the pile runs of the study's material in the folders under `folder` (default
+    table4_dir), sorted by path: finished ones with their result.json, unfinished ones with their piles so far
+    (measured_so_far)."""
+    found = sorted({p.parent for name in (names.RESULT, names.CHECKPOINT_NPZ)
+                    for p in Path(folder or table4_dir(cfg)).glob(f"**/{name}")
+                    if (p.parent / names.PARAMS).is_file() and read_json(p.parent / names.PARAMS).get("rig") == "pile"})
     return [(read_json(d / names.PARAMS)["params"], result_schema.load("pile", d / names.RESULT))
-            for d in reference.usable(cfg, found)]
+            if (d / names.RESULT).is_file() else measured_so_far(d) for d in reference.usable(cfg, found)]
+
+
+def measured_so_far(run):
+    """(params, partial result) of an unfinished pile run kept with its checkpoint: its piles so far, "unfinished",
+    and its stream's speed, read from the stream record at its stream_file or, as doe.committed.run_key matches it,
+    by that file's folder and name beside the run's folder (None if neither is there)."""
+    params = read_json(run / names.PARAMS)["params"]
+    with np.load(run / names.CHECKPOINT_NPZ) as data:
+        piles = json.loads(str(data["book"]))["piles"]
+    given = Path(params["stream_file"])
+    path = next((p for p in (given, run.parent / Path(*given.parts[-2:])) if p.is_file()), None)
+    return params, {"piles": piles, "stream_rpm": stream.load(path)["params"].get("rpm") if path else None,
+                    "unfinished": True}
 
 
 def layout_rows(cfg, runs):
@@ -49,10 +67,12 @@ def layout_rows(cfg, runs):
             for i, m in enumerate(masses):
                 piles = [r["piles"][f"{m:.6g}"] for r in group if f"{m:.6g}" in r["piles"]]
                 ours = [p["aor_deg"] for p in piles]
+                cpu = [p["cpu_s_total"] for p in piles if "cpu_s_total" in p]
                 mean = float(np.mean(ours)) if ours else None
                 rows.append({"set": label, "rpm": rpm, "mass_kg": m, "lab_deg": lab[rpm][i], "paper_dem_deg": paper[rpm][i],
                              "ours_deg": mean, "seed_sd_deg": float(np.std(ours, ddof=1)) if len(ours) > 1 else None,
                              "n_runs": len(ours), "heap": all(p["heap"] for p in piles) if piles else None,
+                             "cpu_h": float(np.mean(cpu)) / 3600 if cpu else None,
                              "rel_err_pct": None if mean is None else 100 * (mean - lab[rpm][i]) / lab[rpm][i],
                              "paper_rel_err_pct": 100 * (paper[rpm][i] - lab[rpm][i]) / lab[rpm][i]})
     return rows
@@ -68,10 +88,13 @@ def section(study, folder=None):
     rows = layout_rows(study.cfg, runs)
     cols = ("set", "rpm", "mass_kg", "lab_deg", "paper_dem_deg", "ours_deg", "seed_sd_deg", "n_runs", "rel_err_pct",
             "paper_rel_err_pct")
-    body = [tuple(r[c] for c in cols) + ({True: "yes", False: "NO", None: "n/a"}[r["heap"]],) for r in rows]
-    return (para(f"{len(runs)} pile runs under {folder}: the recorded auger stream replayed onto the steel plate "
-                 "(yade_scripts/pile.py), each pile measured as poured at its mass; the angle is the mean of the "
-                 "four side silhouettes (measure.angles.pile_silhouette).")
+    body = [tuple(r[c] for c in cols) + ({True: "yes", False: "NO", None: "n/a"}[r["heap"]], r["cpu_h"]) for r in rows]
+    unfinished = sum(bool(r.get("unfinished")) for _, r in runs)
+    return (para(f"{len(runs)} pile runs under {folder}"
+                 + (f" ({unfinished} unfinished: their piles so far, from the kept checkpoint)" * bool(unfinished))
+                 + ": the recorded auger stream replayed onto the steel plate (yade_scripts/pile.py), each pile "
+                 "measured as poured at its mass; the angle is the mean of the four side silhouettes "
+                 "(measure.angles.pile_silhouette). CPU h: the pour's CPU time when it reached that mass (one thread).")
             + table(["Parameter set", "Auger speed (rpm)", "Pile mass (kg)", "Test", "Paper DEM", "Ours", "Seed sd",
-                     "Runs", "Our rel. error (%)", "Paper DEM rel. error (%)", "Heap"], body,
+                     "Runs", "Our rel. error (%)", "Paper DEM rel. error (%)", "Heap", "CPU h"], body,
                     "Angle of repose (deg) of corn discharged from the auger onto the steel plate, as paper Table 4"))

@@ -11,6 +11,7 @@ import shutil
 import signal
 import subprocess
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -29,12 +30,13 @@ AT = "0.2"                   # [kg] the pile compared between runs
 GOOD_PILE = {**GOOD["pile"], **RUN}
 
 
-def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0.1, speed=0.3, seed=0, twins=False):
+def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0.1, speed=0.3, seed=0, twins=False,
+                     rpm=None):
     """Write a stream record of kernels of `shape` leaving a square lattice `height` [m] above the plate
     (z = 0: the record's auger had its plate where the pile rig puts it) downwards at `speed` [m/s], one layer
     per `tick` [s], at `rate_kg_s`; returns its rate. With
     `twins`, a layer every second tick, each kernel beside a twin that overlaps it by 3/4 of its largest
-    radius (a dense stream: every twin must wait a tick for room)."""
+    radius (a dense stream: every twin must wait a tick for room). `rpm`: the speed of the auger it stands for."""
     p = P.resolve(CFG, "pile", {"profile": "smoke", "shape": shape, "stream_file": str(path)})
     tpl = np.array(CFG["clumps"][str(shape)]["spheres_mm"]) * 1e-3
     mass = (4 / 3 * np.pi * tpl[:, 3] ** 3).sum() * p["density_kg_m3"]
@@ -52,7 +54,8 @@ def synthetic_stream(path, rate_kg_s, shape=1, duration=0.2, tick=0.02, height=0
     n = len(t)
     stream.save(path, t, members, np.tile([0.0, 0.0, -speed], (n, 1)), np.zeros((n, 3)), np.tile([1.0, 0, 0, 0], (n, 1)),
                 tpl, shape, mass, duration, 0.0, rate_kg_s,
-                {"density_kg_m3": p["density_kg_m3"], "length_mm": 0.0, "plate_drop_mm": p["plate_drop_mm"]})
+                {"density_kg_m3": p["density_kg_m3"], "length_mm": 0.0, "plate_drop_mm": p["plate_drop_mm"],
+                 **({} if rpm is None else {"rpm": rpm})})
     return n * mass / duration
 
 
@@ -128,32 +131,43 @@ def test_auger_records_its_steady_outlet_stream(tmp_path):
     assert np.linalg.norm(rec["ori"], axis=1) == pytest.approx(1.0)
 
 
+SEEDS = range(1, 7)          # six seeds per arm: a mean of six differs from another's by more than one seed sd by
+                             # chance alone in 8 % of machines' realisations (z = sqrt(6 / 2)); three gave 22 %
+
+
 @pytest.fixture(scope="module")
 def pours(tmp_path_factory):
-    """The replay runs: seeds 1-3 at high friction (seed 1 poured on to 0.3 kg), low corn-corn friction,
-    seed 1 resumed from its 0.1 kg checkpoint, seed 1 with the frozen core."""
+    """The replay runs, two at a time: seeds 1-6 at high friction (seed 1 poured on to 0.3 kg), low corn-corn
+    friction, seeds 1-6 with the frozen core, then seeds 1-6 resumed from their 0.1 kg checkpoints."""
     base = tmp_path_factory.mktemp("pile")
     path = base / "stream.npz"
     synthetic_stream(path, RATE)
     common = (f"stream_file={path}", *HIGH)
-    runs = {"s1": run_rig(base / "s1", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", shape=1)}
-    for seed in (2, 3):
-        runs[f"s{seed}"] = run_rig(base / f"s{seed}", "pile", *common, f"seed={seed}", "pile_masses_kg=[0.1, 0.2]", shape=1)
-    runs["low"] = run_rig(base / "low", "pile", *common, "cc_stat=0.1", "pile_masses_kg=[0.1, 0.2]", shape=1)
-    shutil.copytree(base / "s1", base / "resumed")                 # a run folder killed after its 0.1 kg checkpoint
-    shutil.copyfile(base / "s1" / runs["s1"]["piles"]["0.1"]["checkpoint"], base / "resumed" / "checkpoint.npz")
-    (base / "resumed" / "result.json").unlink()
-    runs["resumed"] = run_rig(base / "resumed", "pile", *common, "pile_masses_kg=[0.1, 0.2, 0.3]", shape=1)
+    masses = lambda seed: "pile_masses_kg=[0.1, 0.2, 0.3]" if seed == 1 else "pile_masses_kg=[0.1, 0.2]"
     freeze = ("freeze=1", "freeze_depth_kernels=3")
-    runs["frozen"] = run_rig(base / "frozen", "pile", *common, *freeze, "pile_masses_kg=[0.1, 0.2, 0.3]", shape=1)
-    for seed in (2, 3):
-        runs[f"frozen{seed}"] = run_rig(base / f"frozen{seed}", "pile", *common, *freeze, f"seed={seed}",
-                                        "pile_masses_kg=[0.1, 0.2]", shape=1)
-    runs["seed_sd_deg"] = float(np.std([runs[f"s{k}"]["piles"][AT]["aor_deg"] for k in (1, 2, 3)], ddof=1))
+    first = {**{f"s{k}": (f"seed={k}", masses(k)) for k in SEEDS},
+             "low": ("cc_stat=0.1", masses(2)),
+             **{f"frozen{k}": (*freeze, f"seed={k}", masses(k)) for k in SEEDS}}
+    with ThreadPoolExecutor(2) as pool:
+        runs = dict(zip(first, pool.map(lambda n: run_rig(base / n, "pile", *common, *first[n], shape=1), first)))
+        for k in SEEDS:                                           # a run folder killed after its 0.1 kg checkpoint
+            src, dst = base / f"s{k}", base / f"resumed{k}"
+            shutil.copytree(src, dst)
+            shutil.copyfile(src / runs[f"s{k}"]["piles"]["0.1"]["checkpoint"], dst / "checkpoint.npz")
+            (dst / "result.json").unlink()
+        resumed = [f"resumed{k}" for k in SEEDS]
+        runs.update(zip(resumed, pool.map(lambda k: run_rig(base / f"resumed{k}", "pile", *common, *first[f"s{k}"],
+                                                            shape=1), SEEDS)))
+    runs["seed_sd_deg"] = float(np.std([runs[f"s{k}"]["piles"][AT]["aor_deg"] for k in SEEDS], ddof=1))
     runs["base"] = base
     print({k: (v["piles"][AT]["aor_deg"], v["cpu_s"]) for k, v in runs.items() if isinstance(v, dict)},
           "seed sd", runs["seed_sd_deg"])
     return runs
+
+
+def mean_angle(pours, arm):
+    """Mean silhouette angle at AT [deg] of an arm's seeds ("s", "resumed", "frozen")."""
+    return float(np.mean([pours[f"{arm}{k}"]["piles"][AT]["aor_deg"] for k in SEEDS]))
 
 
 def test_replay_pours_at_the_recorded_mass_flow(pours):
@@ -164,17 +178,19 @@ def test_replay_pours_at_the_recorded_mass_flow(pours):
     assert np.all(np.diff(m) >= -1e-12) and r["on_plate_kg"] <= r["inserted_kg"]
     assert r["pile_masses_not_reached_kg"] == [] and r["measured"] == "as poured"
     assert set(r["piles"]) == {"0.1", "0.2", "0.3"}                                     # one pour, every mass
+    cpu = [r["piles"][m]["cpu_s_total"] for m in ("0.1", "0.2", "0.3")]                 # what each mass cost
+    assert 0 < cpu[0] < cpu[1] < cpu[2] <= r["cpu_s_total"]
     split = r["time_split"]                                    # where the time went: YADE's engines, the rig's Python
     parts = sum(split["engines_wall_s"].values()) + sum(split["python_wall_s"].values())
     assert {"collider", "contacts", "newton"} <= set(split["engines_wall_s"])
     assert split["engines_wall_s"]["contacts"] > 0
     assert set(split["python_wall_s"]) == {"insert", "count", "freeze", "piles"}
     assert 0.5 * split["wall_s"] < parts <= split["wall_s"] <= r["wall_s"]
-    assert pours["frozen"]["time_split"]["python_wall_s"]["freeze"] > 0 == split["python_wall_s"]["freeze"]
+    assert pours["frozen1"]["time_split"]["python_wall_s"]["freeze"] > 0 == split["python_wall_s"]["freeze"]
 
 
 def test_a_heap_forms_and_its_angle_rises_with_corn_corn_friction(pours):
-    high = [pours[f"s{k}"]["piles"][AT] for k in (1, 2, 3)]
+    high = [pours[f"s{k}"]["piles"][AT] for k in SEEDS]
     low = pours["low"]["piles"][AT]
     assert all(p["heap"] for p in high) and all(p["mass_kg"] > 0.15 for p in high)
     mean_high = np.mean([p["aor_deg"] for p in high])
@@ -183,10 +199,12 @@ def test_a_heap_forms_and_its_angle_rises_with_corn_corn_friction(pours):
 
 
 def test_a_run_resumed_from_its_checkpoint_keeps_the_angle(pours):
-    a, b = pours["s1"], pours["resumed"]
+    """A resume restarts every contact's tangential spring, which changes the run's chaotic history from there
+    on as another seed would: the seeds' means are compared, within one seed sd (as for the frozen core)."""
+    a, b = pours["s1"], pours["resumed1"]
     assert b["resumed_from_s"] == pytest.approx(a["piles"]["0.1"]["t_s"])
     assert "0.1" in b["piles"] and b["piles"]["0.1"] == a["piles"]["0.1"]             # carried, not re-measured
-    assert abs(b["piles"][AT]["aor_deg"] - a["piles"][AT]["aor_deg"]) <= pours["seed_sd_deg"]
+    assert abs(mean_angle(pours, "resumed") - mean_angle(pours, "s")) <= pours["seed_sd_deg"]
     assert b["inserted_kg"] == pytest.approx(a["inserted_kg"], rel=0.02)
     size = (pours["base"] / "s1" / "checkpoint.npz").stat().st_size
     assert size < 200 * b["n_clumps"] + 10_000                                        # compact: < 200 bytes a kernel
@@ -195,11 +213,11 @@ def test_a_run_resumed_from_its_checkpoint_keeps_the_angle(pours):
 def test_a_frozen_core_keeps_the_angle(pours):
     """Freezing changes each run's chaotic history as another seed would (two single runs differ by sqrt(2)
     seed sd on average), so the seeds' means are compared: within one seed sd."""
-    frozen = [pours[k] for k in ("frozen", "frozen2", "frozen3")]
+    frozen = [pours[f"frozen{k}"] for k in SEEDS]
     assert all(f["n_frozen_max"] > 0 for f in frozen) and frozen[0]["piles"]["0.3"]["n_frozen"] > 0
-    assert frozen[0]["piles"]["0.1"] == pours["s1"]["piles"]["0.1"]                  # nothing frozen yet: the same run
-    mean = lambda runs: np.mean([r["piles"][AT]["aor_deg"] for r in runs])
-    assert abs(mean(frozen) - mean([pours[f"s{k}"] for k in (1, 2, 3)])) <= pours["seed_sd_deg"]
+    same = lambda pile: {k: v for k, v in pile.items() if k != "cpu_s_total"}          # a process's CPU time aside
+    assert same(frozen[0]["piles"]["0.1"]) == same(pours["s1"]["piles"]["0.1"])     # nothing frozen yet: the same run
+    assert abs(mean_angle(pours, "frozen") - mean_angle(pours, "s")) <= pours["seed_sd_deg"]
 
 
 def test_a_dense_stream_waits_where_it_was_due_and_nothing_is_inserted_below_the_plate(tmp_path):
@@ -259,7 +277,9 @@ def test_a_pile_needs_a_stream_of_its_kernels(tmp_path):
 
 
 def test_table4_layout_of_pile_runs(tmp_path):
-    """Runs under a folder laid out as Table 4: ours = the mean over seeds, its sd, errors against the lab."""
+    """Runs under a folder laid out as Table 4: ours = the mean over seeds, its sd, errors against the lab; an
+    unfinished run kept with its checkpoint counts with the piles it measured so far, its stream found beside it
+    by folder and name (made on another machine), and each cell gives the CPU time to its mass."""
     from core.jsonio import write_json
     from postproc import table4
     lab, paper = CFG["lab"]["pile_aor_deg"]["250"], CFG["paper_dem"]["pile_aor_deg"]["250"]
@@ -275,6 +295,21 @@ def test_table4_layout_of_pile_runs(tmp_path):
     ten, twenty = rows[0], rows[1]
     assert (ten["rpm"], ten["mass_kg"], ten["lab_deg"], ten["paper_dem_deg"]) == ("250", 10.0, lab[0], paper[0])
     assert ten["ours_deg"] == 23.0 and ten["seed_sd_deg"] == pytest.approx(np.sqrt(2)) and ten["n_runs"] == 2
+    assert ten["cpu_h"] is None                                               # records made before cpu_s_total
+    (tmp_path / "stream_250_t2").mkdir()
+    synthetic_stream(tmp_path / "stream_250_t2" / "stream.npz", RATE, rpm=250.0)
+    run = tmp_path / "r3"                                                     # unfinished: 10 kg measured so far
+    params = P.resolve(CFG, "pile", {"profile": "paper", "seed": 3, "stream_file": "/elsewhere/stream_250_t2/stream.npz"})
+    run.mkdir()
+    write_json(run / "params.json", {"rig": "pile", "params": params})
+    book = {"piles": {"10": {**GOOD_PILE["piles"]["0.1"], "aor_deg": 26.0, "heap": True, "cpu_s_total": 7200.0}}}
+    np.savez_compressed(run / "checkpoint.npz", book=json.dumps(book))
+    reference.record(run, P.material_hash(CFG))
+    runs = table4.pile_runs(CFG, tmp_path)
+    assert [r.get("unfinished", False) for _, r in runs] == [False, False, True]
+    ten3, twenty3 = table4.layout_rows(CFG, runs)[:2]
+    assert ten3["ours_deg"] == 24.0 and ten3["n_runs"] == 3 and ten3["cpu_h"] == pytest.approx(2.0)
+    assert twenty3 == twenty
     assert ten["rel_err_pct"] == pytest.approx(100 * (23.0 - lab[0]) / lab[0]) and ten["heap"]
     assert twenty["ours_deg"] == 24.0 and not twenty["heap"]
     assert rows[2]["ours_deg"] is None and rows[2]["n_runs"] == 0                       # 30 kg: not poured yet

@@ -169,6 +169,10 @@ class Pile(scene.Rig):
         eta += " of wall to it at least" * bool(eta)
         return f"pouring, {on:.2f} of {last_kg:g} kg on the plate{eta};"
 
+    def cpu_s_total(self):
+        """CPU time of the pour so far [s], the processes before a resume included."""
+        return self.s["cpu_before_s"] + time.process_time() - self.scene.cpu0
+
     def timed(self, part, fn, *args):
         """fn(*args), its wall time [s] added to the rig's Python time of `part` (time_split)."""
         t0 = time.perf_counter()
@@ -217,7 +221,7 @@ class Pile(scene.Rig):
                             "ring_aor_deg": ring["angle_deg"], "base_radius_m": ring["base_radius_m"],
                             "n_kernels": len(pile), "mass_kg": float(sum(O.bodies[i].state.mass for i in pile)),
                             "on_plate_kg": s["on_plate_kg"], "inserted_kg": s["inserted_kg"],
-                            "n_frozen": len(s["frozen"]), "file": f"pile_{name}.vtk",
+                            "n_frozen": len(s["frozen"]), "cpu_s_total": self.cpu_s_total(), "file": f"pile_{name}.vtk",
                             "checkpoint": f"checkpoint_{name}kg.npz"}
         pile_state.write(self, self.scene.out / names.CHECKPOINT_NPZ, copy=self.scene.out / f"checkpoint_{name}kg.npz")
 
@@ -241,7 +245,7 @@ class Pile(scene.Rig):
                 "passes": s["pass_k"] + 1, "kernels_waited": s["waited"], "kernels_dropped": s["dropped"],
                 "inserted_kg": s["inserted_kg"], "on_plate_kg": s["on_plate_kg"], "lost_kg": s["lost_kg"],
                 "pour_time_s": s["t"], "n_clumps": len(self.kernels), "n_frozen_max": s["frozen_max"],
-                "resumed_from_s": self.resumed_from, "cpu_s_total": s["cpu_before_s"] + time.process_time() - self.scene.cpu0,
+                "resumed_from_s": self.resumed_from, "cpu_s_total": self.cpu_s_total(),
                 "time_split": self.time_split(),
                 "stream_fingerprint": self.fingerprint}
 

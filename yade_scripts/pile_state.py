@@ -25,7 +25,6 @@ deeper.
 """
 import json
 import shutil
-import time
 
 import numpy as np
 from yade import InsertionSortCollider, O, Vector3
@@ -53,7 +52,7 @@ def write(rig, path, copy=None):
         ("pos", 3), ("ori", 4), ("vel", 3), ("angvel", 3))}}
     w = s["waiting"]
     book = {key: s[key] for key in SCALARS}
-    book["cpu_before_s"] = s["cpu_before_s"] + time.process_time() - rig.scene.cpu0
+    book["cpu_before_s"] = rig.cpu_s_total()
     tmp = path.with_name(path.stem + ".tmp.npz")
     offsets = (st["members"] - st["pos"][:, None, :]).astype(np.float32)
     np.savez_compressed(tmp, pos=st["pos"], offsets=offsets, ori=st["ori"].astype(np.float32),
