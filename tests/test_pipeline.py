@@ -51,8 +51,9 @@ def test_run_all_smoke_calibrates_sequentially_and_checks_its_set(tmp_path, conf
         assert summary["validation_point"]["point"] == {f: float(v) for f, v in cal["best"].items()}
     auger = json.loads((root / "validation" / "auger_450" / "result.json").read_text())
     assert summary["validation"]["mass_flow_kg_s"]["450"] == auger["mass_flow_kg_s"]
-    cpu = runs["cpu_h"].sum() * 3600 + sum(json.loads((root / "validation" / f"auger_{r}" / "result.json").read_text())
-                                           ["cpu_s"] for r in ("250", "450"))
+    own = ["auger_250", "auger_450"] + ([] if check["checked"] else ["verify_bucket", "verify_anchor"])  # not in runs.csv
+    cpu = runs["cpu_h"].sum() * 3600 + sum(json.loads((root / "validation" / d / "result.json").read_text())["cpu_s"]
+                                           for d in own)
     assert abs(summary["cost"]["cpu_s"] - cpu) < 1e-6 * cpu and summary["cost"]["wall_s"] > 0
     assert summary["paper_method"]["in_calibrated_set"] in (True, False)         # the paper's method, beside
     assert "Cost of this run" in html and "method on the same runs" in html
