@@ -57,7 +57,7 @@ def test_run_all_smoke_calibrates_sequentially_and_checks_its_set(tmp_path, conf
     assert abs(summary["cost"]["cpu_s"] - cpu) < 1e-6 * cpu and summary["cost"]["wall_s"] > 0
     assert summary["paper_method"]["in_calibrated_set"] in (True, False)         # the paper's method, beside
     assert "Cost of this run" in html and "method on the same runs" in html
-    made = {d.name for d in (root / "calibrate" / "runs").iterdir()} | {"auger_250", "auger_450"}
+    made = {d.name for d in (root / "calibrate" / "runs").iterdir()} | set(own)
     assert {d.name for d in kept.glob("smoke_s2/*") if d.is_dir()} == made                    # every run kept
     for d in kept.glob("smoke_s2/*_s2_*"):
         assert {"params.json", "result.json", "material.json", "command.txt", "particles.npz"} <= {f.name for f in d.iterdir()}
