@@ -63,8 +63,7 @@ def delivered(run, result):
     """Steady rate [kg/s] of a replay run's mass inserted (result inserted_series), read and fitted as the run's
     mass on the plate (its params.json sample_hz, steady_window_s, steady_tol)."""
     p = read_json(run / names.PARAMS)["params"]
-    ts, ms = massflow.resample(*np.array(result["inserted_series"]).T, p["sample_hz"])
-    return massflow.steady_rate(ts, ms, p["steady_window_s"], p["steady_tol"])["rate_kg_s"]
+    return massflow.scale_fit(*np.array(result["inserted_series"]).T, p)[2]["rate_kg_s"]
 
 
 def pooled(a, b):

@@ -83,13 +83,19 @@ def capacity(flight_d, shaft_d, pitch, rpm, bulk_density):
     return np.pi / 4 * (flight_d ** 2 - shaft_d ** 2) * pitch * rpm / 60.0 * bulk_density
 
 
+def scale_fit(t, m, p):
+    """The series (t [s], m [kg]) read at p["sample_hz"] like the lab scale (resample) and its steady fit
+    (steady_rate under p["steady_window_s"] and p["steady_tol"]): (ticks, masses, fit); p: a run's parameters."""
+    ticks, masses = resample(t, m, p["sample_hz"])
+    return ticks, masses, steady_rate(ticks, masses, p["steady_window_s"], p["steady_tol"])
+
+
 def flow_result(t, m, p, bulk_density):
     """The auger result's mass-flow part (both codes report it alike): the series (t [s], m [kg]
     cumulative discharged mass) read at p["sample_hz"], its steady rate under the rule of
     p["steady_window_s"] and p["steady_tol"], and the analytic capacity at `bulk_density` [kg/m3];
     p: the auger's run parameters (params.json)."""
-    t_scale, m_scale = resample(t, m, p["sample_hz"])
-    flow = steady_rate(t_scale, m_scale, p["steady_window_s"], p["steady_tol"])
+    t_scale, m_scale, flow = scale_fit(t, m, p)
     cap = capacity(p["flight_diameter_mm"] * 1e-3, p["shaft_diameter_mm"] * 1e-3, p["pitch_mm"] * 1e-3, p["rpm"],
                    bulk_density)
     return {"rpm": p["rpm"], "mass_flow_kg_s": flow["rate_kg_s"], "mass_flow_r2": flow["r2"],

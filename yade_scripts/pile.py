@@ -229,8 +229,7 @@ class Pile(scene.Rig):
         """Mass on the plate against time and its steady rate beside the record's; the piles."""
         p, s, rec = self.p, self.s, self.rec
         t, inserted, on_plate = (np.array(col) for col in zip(*s["series"]))
-        ts, ms = massflow.resample(t, on_plate, p["sample_hz"])
-        fit = massflow.steady_rate(ts, ms, p["steady_window_s"], p["steady_tol"])
+        ts, ms, fit = massflow.scale_fit(t, on_plate, p)
         target = stream.rate(rec)
         targets = sorted(p["pile_masses_kg"])
         return {"mass_flow_kg_s": fit["rate_kg_s"], "mass_flow_r2": fit["r2"], "fit_window_s": fit["window_s"],
