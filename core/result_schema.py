@@ -147,7 +147,7 @@ _RIGS = {
              "pile_masses_not_reached_kg": NUMLIST, "measured": STR, "replay_rule": STR, "passes": INT,
              "kernels_waited": INT, "kernels_dropped": INT, "inserted_kg": NUM, "on_plate_kg": NUM, "lost_kg": NUM,
              "pour_time_s": NUM, "n_clumps": INT, "n_frozen_max": INT, "resumed_from_s": OPTIONAL(NUM),
-             "cpu_s_total": NUM, "stream_fingerprint": STR},      # time_split: since 2026-12-21, not in the older kept runs
+             "cpu_s_total": NUM, "stream_fingerprint": STR},      # time_split, time_split_total_s: since 2026-12-21, not in older kept runs
     "fill": {**FILL, "fill_file": STR},
     "density": {**FILL, "particle_density_kg_m3": NUM},
 }

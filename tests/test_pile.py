@@ -187,6 +187,7 @@ def test_replay_pours_at_the_recorded_mass_flow(pours):
     assert set(split["python_wall_s"]) == {"insert", "count", "freeze", "piles"}
     assert 0.5 * split["wall_s"] < parts <= split["wall_s"] <= r["wall_s"]
     assert pours["frozen1"]["time_split"]["python_wall_s"]["freeze"] > 0 == split["python_wall_s"]["freeze"]
+    assert r["time_split_total_s"]["contacts"] == pytest.approx(split["engines_wall_s"]["contacts"])   # one process
 
 
 def test_a_heap_forms_and_its_angle_rises_with_corn_corn_friction(pours):
@@ -206,6 +207,8 @@ def test_a_run_resumed_from_its_checkpoint_keeps_the_angle(pours):
     assert "0.1" in b["piles"] and b["piles"]["0.1"] == a["piles"]["0.1"]             # carried, not re-measured
     assert abs(mean_angle(pours, "resumed") - mean_angle(pours, "s")) <= pours["seed_sd_deg"]
     assert b["inserted_kg"] == pytest.approx(a["inserted_kg"], rel=0.02)
+    total, own = b["time_split_total_s"], b["time_split"]["engines_wall_s"]          # the pour's split, resumes in
+    assert total["contacts"] > own["contacts"] > 0 and total["python insert"] > b["time_split"]["python_wall_s"]["insert"]
     size = (pours["base"] / "s1" / "checkpoint.npz").stat().st_size
     assert size < 200 * b["n_clumps"] + 10_000                                        # compact: < 200 bytes a kernel
 
@@ -374,3 +377,34 @@ def test_stream_overlap_scores_a_record_that_runs_into_itself(tmp_path):
     slow, depth = stream_overlap.overlaps(stream.load(tmp_path / "slow.npz"))
     assert slow == pytest.approx(0.9) and depth > 0.5                  # every layer but the first
     assert stream_overlap.overlaps(stream.load(tmp_path / "free.npz")) == (0.0, 0.0)
+
+
+def test_pile_cost_reads_the_cost_law_and_what_a_frozen_core_could_take(tmp_path):
+    """analyses.pile_cost on two kept checkpoints of the same cone of kernels: at rest, every kernel deep enough
+    may be frozen; spreading outward at 50 mm/s, none; a = CPU / m ** 2 and the whole pour's split read back."""
+    from types import SimpleNamespace
+    from core.jsonio import write_json
+    from analyses import pile_cost
+    p = P.resolve(CFG, "pile", {"profile": "paper", "shape": 2, "stream_file": "stream.npz"})
+    grid = np.arange(-0.2, 0.2, 0.006)
+    x, y, z = (a.ravel() for a in np.meshgrid(grid, grid, np.arange(0.0, 0.1, 0.006)))
+    keep = z <= 0.1 * (1 - np.hypot(x, y) / 0.2)                             # a cone, 0.2 m base radius, 0.1 m high
+    pos = np.stack([x[keep], y[keep], z[keep]], 1)
+    outward = np.c_[pos[:, :2], np.zeros(len(pos))]
+    outward *= 0.05 / np.maximum(np.linalg.norm(outward, axis=1), 1e-9)[:, None]
+    for name, vel in (("pile_rest", np.zeros_like(pos)), ("pile_spreading", outward)):
+        run = tmp_path / name
+        run.mkdir()
+        write_json(run / "params.json", {"params": p})
+        book = {"on_plate_kg": 2.0, "cpu_before_s": 800.0, "split_before_s": {"contacts": 90.0, "newton": 10.0}}
+        np.savez(run / "checkpoint.npz", pos=pos, vel=vel.astype(np.float32), landed=np.ones(len(pos), bool),
+                 book=json.dumps(book))
+    text = pile_cost.report(CFG, SimpleNamespace(runs=str(tmp_path / "pile_*")))
+    assert "pile_rest: 2.00 kg, 800 CPU s" in text and "a = 200" in text
+    assert "10 kg 5.6 core-h" in text and "40 kg 88.9 core-h" in text              # 200 * m ** 2 / 3600
+    assert "contacts 90.0%, newton 10.0%" in text
+    share = lambda run, what: float(text.split(f"{run}: ")[-1].split(f"{what}: ")[1].split("%")[0])
+    deep = share("pile_rest", "kernel lengths")
+    assert 10 < deep < 90 and share("pile_rest", "mm/s too") == deep                # at rest: all the deep ones
+    assert share("pile_spreading", "kernel lengths") == deep and share("pile_spreading", "mm/s too") == 0.0
+    assert "outward +50.0 mm/s" in text

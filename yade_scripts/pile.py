@@ -26,7 +26,8 @@ Checkpoints and frozen core: yade_scripts/pile_state.py (a killed run resumes fr
 every checkpoint_s of wall time and each measured mass, `kill -USR1 <pid>` asks for one at the next insertion
 (e.g. before a session that must end stops the run: doe.keeper then keeps it in the repository).
 Where the time goes: result.json time_split, the wall time of each YADE engine and of the rig's Python parts
-(insert, count, freeze, piles) since the start or the resume (YADE's engine timers are wall clocks).
+(insert, count, freeze, piles) since the start or the resume (YADE's engine timers are wall clocks), and
+time_split_total_s, the same over the whole pour (kept in each checkpoint, printed with it in the log).
 
 Run: ./study run-one pile --profile paper --set stream_file=DIR/stream.npz --set "pile_masses_kg=[10, 20]" --out DIR2
 """
@@ -157,16 +158,19 @@ class Pile(scene.Rig):
                 wall_mark = time.time()
             if asked or time.time() - wall_mark >= p["checkpoint_s"]:
                 pile_state.write(self, self.scene.out / names.CHECKPOINT_NPZ)
-                print(f"[pile] checkpoint at {s['t']:.3f} s{' (asked by a signal)' * bool(asked)}", flush=True)
+                print(f"[pile] checkpoint at {s['t']:.3f} s{' (asked by a signal)' * bool(asked)}; the pour's wall "
+                      f"time so far: {self.split_text()}", flush=True)
                 wall_mark, asked[:] = time.time(), []
 
     def progress(self, start_kg, last_kg):
-        """The pour's progress for the log: mass on the plate of the last target, and the wall time to it at the
-        mass rate [kg per wall s] since this process started (it slows as the pile grows: a lower bound)."""
+        """The pour's progress for the log: mass on the plate of the last target, and the wall time to it by this
+        process's wall time since it started: a step costs in proportion to the kernels on the plate, which grow
+        with the mass m poured at a steady rate, so the cost to m grows as m ** 2 (measured at full size:
+        CPU ~ 205 m ** 2 CPU s per kg ** 2 from 3.0 to 4.4 kg, docs/validation.md)."""
         on, wall = self.s["on_plate_kg"], time.time() - self.scene.wall0
-        left = (last_kg - on) * wall / (on - start_kg) if on > start_kg else None
+        left = (last_kg ** 2 - on ** 2) * wall / (on ** 2 - start_kg ** 2) if on > start_kg else None
         eta = "" if left is None else f", {left / 3600:.1f} h" if left >= 3600 else f", {left / 60:.0f} min"
-        eta += " of wall to it at least" * bool(eta)
+        eta += " of wall to it (the cost grows as the mass squared)" * bool(eta)
         return f"pouring, {on:.2f} of {last_kg:g} kg on the plate{eta};"
 
     def cpu_s_total(self):
@@ -189,6 +193,20 @@ class Pile(scene.Rig):
             engines[key] = engines.get(key, 0.0) + e.execTime * 1e-9
         return {"engines_wall_s": engines, "python_wall_s": dict(self.python_s),
                 "wall_s": time.time() - self.scene.wall0}
+
+    def split_total_s(self):
+        """Where the pour's wall time went so far [s], the processes before a resume included: time_split's
+        parts in one dict (the Python ones as "python <part>")."""
+        split = self.time_split()
+        now = {**split["engines_wall_s"], **{f"python {k}": v for k, v in split["python_wall_s"].items()}}
+        before = self.s["split_before_s"]
+        return {k: before.get(k, 0.0) + now.get(k, 0.0) for k in {*before, *now}}
+
+    def split_text(self):
+        """split_total_s as shares for the log, largest first."""
+        split = self.split_total_s()
+        total = sum(split.values()) or 1.0
+        return ", ".join(f"{k} {v / total:.0%}" for k, v in sorted(split.items(), key=lambda kv: -kv[1]) if v > 0)
 
     def count(self):
         """Land the kernels in flight that came to rest on something; drop those off the plate."""
@@ -245,7 +263,7 @@ class Pile(scene.Rig):
                 "inserted_kg": s["inserted_kg"], "on_plate_kg": s["on_plate_kg"], "lost_kg": s["lost_kg"],
                 "pour_time_s": s["t"], "n_clumps": len(self.kernels), "n_frozen_max": s["frozen_max"],
                 "resumed_from_s": self.resumed_from, "cpu_s_total": self.cpu_s_total(),
-                "time_split": self.time_split(),
+                "time_split": self.time_split(), "time_split_total_s": self.split_total_s(),
                 "stream_fingerprint": self.fingerprint}
 
     def save(self, result):

@@ -3,7 +3,8 @@
 Checkpoint (checkpoint.npz, atomic; a copy checkpoint_<mass>kg.npz at each measured mass): per kernel
 its centre of mass (float64), its member sphere centres relative to it, orientation, velocity and
 angular velocity (float32), landed / in flight / frozen flags; the kernels waiting for room; the
-replay's position (pass, cursor) and the bookkeeping (time, masses, series, piles); the run's
+replay's position (pass, cursor) and the bookkeeping (time, masses, series, piles, the CPU time and
+where the wall time went so far, the processes before a resume included); the run's
 parameters and the stream's fingerprint. About 90 bytes per 2-sphere kernel: ~8 MB at 40 kg, before
 compression (measured at smoke scale: 90 bytes per 1-sphere kernel after it). No contact is stored: a resumed run rebuilds its contacts from the overlaps, so each
 contact's tangential (Mindlin) spring and rolling moment restart from zero. Kernels held by static
@@ -41,7 +42,8 @@ def fresh():
     """The bookkeeping of a pour that starts now."""
     return {"t": 0.0, "t0": 0.0, "pass_k": 0, "cursor": 0, "waiting": [], "waited": 0, "dropped": 0,
             "flying": set(), "landed": set(), "frozen": set(), "inserted_kg": 0.0, "on_plate_kg": 0.0,
-            "lost_kg": 0.0, "series": [], "piles": {}, "ticks": 0, "frozen_max": 0, "cpu_before_s": 0.0}
+            "lost_kg": 0.0, "series": [], "piles": {}, "ticks": 0, "frozen_max": 0, "cpu_before_s": 0.0,
+            "split_before_s": {}}
 
 
 def write(rig, path, copy=None):
@@ -52,7 +54,7 @@ def write(rig, path, copy=None):
         ("pos", 3), ("ori", 4), ("vel", 3), ("angvel", 3))}}
     w = s["waiting"]
     book = {key: s[key] for key in SCALARS}
-    book["cpu_before_s"] = rig.cpu_s_total()
+    book["cpu_before_s"], book["split_before_s"] = rig.cpu_s_total(), rig.split_total_s()
     tmp = path.with_name(path.stem + ".tmp.npz")
     offsets = (st["members"] - st["pos"][:, None, :]).astype(np.float32)
     np.savez_compressed(tmp, pos=st["pos"], offsets=offsets, ori=st["ori"].astype(np.float32),
