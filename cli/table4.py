@@ -3,7 +3,7 @@ replayed from them (doe.table4), kept in the repository as they finish and check
 import os
 from pathlib import Path
 
-from core import jsonio, layout, names, reference
+from core import jsonio, layout, reference
 from core.schema import ConfigError
 
 
@@ -40,16 +40,14 @@ def cmd_table4(study, args):
     jobs = args.jobs or os.cpu_count() or 1
     streams = table4.stream_specs(cfg, args.profile, args.shape, args.at, point, density)
     piles = table4.pile_specs(cfg, args.profile, args.shape, args.at, point, density, args.seeds, campaign)
-    kept = {str(Path(campaign) / n / names.STREAM_NPZ) for n in table4.kept_streams(cfg, streams, campaign)}
-    ready = {n: s for n, s in piles.items() if s[1]["stream_file"] in kept}          # their stream is kept
-    stages = ({**streams, **ready}, {n: s for n, s in piles.items() if n not in ready})
+    kept = table4.kept_streams(cfg, streams, campaign)
+    after = {n: Path(s[1]["stream_file"]).parent.name for n, s in piles.items()}      # a pile needs its stream kept
+    after = {n: stream for n, stream in after.items() if stream not in kept}
     log(f"[table4] at {args.at}: {', '.join(streams)}, then {', '.join(piles)}; kept in {campaign}")
     with owned(root, "./study table4"):
-        for specs in (stage for stage in stages if stage):
-            log(f"[table4] {', '.join(specs)}")
-            codes = validate.run_all(cfg, root, specs, jobs, log, keep=keep)
-            if failed_runs("table4", codes, root / layout.VALIDATION):
-                return 1
+        codes = validate.run_all(cfg, root, {**streams, **piles}, jobs, log, keep=keep, after=after)
+        if failed_runs("table4", codes, root / layout.VALIDATION):
+            return 1
     rows = [r for r in layout4.layout_rows(cfg, layout4.pile_runs(cfg, campaign)) if r["n_runs"]]
     for r in rows:
         print(f"[table4] {r['set']}, {r['rpm']} rpm, {r['mass_kg']:g} kg: ours {r['ours_deg']:.2f} deg "

@@ -170,6 +170,13 @@ def lab_context(cfg: Config, rig: str, params: Mapping[str, Any]) -> dict[str, A
     return {}
 
 
+def wall_limit(cfg: Config, rig: str) -> float | None:
+    """A run's wall-time limit [s]: runner.run_timeout_s, but none for a pile run (yade_scripts/pile.py), whose
+    pour is bounded by its time_cap_s and whose progress is kept in hourly checkpoints: a 40 kg pour takes days,
+    and only a stalled heartbeat (runner.stall_timeout_s) ends it early."""
+    return None if rig == "pile" else cfg["runner"]["run_timeout_s"]
+
+
 def child_input(cfg: Config, rig: str, explicit: Mapping[str, Any], run_id: str,
                 script: str | None = None) -> dict[str, Any]:
     """params.json content of run `run_id` of `rig` (run by yade_scripts/<script>.py, default the
@@ -178,7 +185,7 @@ def child_input(cfg: Config, rig: str, explicit: Mapping[str, Any], run_id: str,
     physics = setup(cfg, rig, params)
     return {"rig": rig, "script": script or rig, "run_id": run_id, "params": params,
             "explicit": {k: v for k, v in explicit.items() if k not in NOT_COMPARED},
-            "setup": physics, "lab": lab_context(cfg, rig, params), "timeout_s": cfg["runner"]["run_timeout_s"],
+            "setup": physics, "lab": lab_context(cfg, rig, params), "timeout_s": wall_limit(cfg, rig),
             "scale": scale_notes(cfg, rig, params["profile"]) if rig in SCALED_RIGS else {},
             "config_hash": cfg["_hash"], "physics_hash": physics_hash(params, physics)}
 

@@ -95,8 +95,10 @@ class Keeper:
 
     @contextlib.contextmanager
     def keeping(self, runs: Sequence[Run]) -> Iterator[int]:
-        """Reuse the committed runs (yields how many), then commit `runs` as they finish until the block ends."""
+        """Reuse the committed runs (yields how many), commit those finished but not kept yet (an invocation
+        killed before it kept them), then commit `runs` as they finish until the block ends."""
         reused = committed.reuse(self.cfg, runs, self.dest, self.log)
+        self.commit(runs)
         stop = threading.Event()
 
         def watch() -> None:

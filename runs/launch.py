@@ -4,7 +4,8 @@ process group, owned by this process (runs.procs)."""
 import os
 import shlex
 import time
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
@@ -17,6 +18,7 @@ from runs.tables import write_table
 
 SCRIPTS = ROOT / "yade_scripts"
 POLL_S = 2.0                  # [s] between progress calls while a child runs
+NOT_STARTED = 126             # run_many's code for a run whose prerequisite failed
 Watch = Callable[[Any], tuple[int, str] | None]   # watch(proc): (exit code, reason) to end the child, else None
 
 
@@ -93,33 +95,57 @@ def run_yade(script: str, table: str | Path, line: int, cwd: str | Path, run_dir
 def run_one(doc: Mapping[str, Any], out: str | Path, limits: Limits | None = None,
             root: str | Path | None = None, threads: int = 1) -> int:
     """Write `out`/params.json of the resolved run `doc` (core.params.child_input), then run its
-    script there under runs.watch.Limits `limits`; returns the exit code. Old results in `out` are
+    script there under runs.watch.Limits `limits` (no run_s for a doc without a wall limit,
+    core.params.wall_limit); returns the exit code. Old results in `out` are
     removed before YADE starts; `root`: the results folder whose registry lists the child (default
     `out`). The table names the folder as "." (YADE runs in it), so any path fits a table cell. `threads`:
     YADE's OpenMP threads for this one run (lower wall time, not CPU: docs/performance.md)."""
     out = Path(out).resolve()
+    if limits is not None and doc.get("timeout_s", limits.run_s) is None:       # a run without a wall limit
+        limits = replace(limits, run_s=None)
     folder.prepare(out, doc)
     table = write_table(out / "run.table", [{"description": "run", "out": "."}])
     return run_yade(doc["script"], table, 2, out, out, root or out, limits, threads)
 
 
 def run_many(docs: Mapping[str, Mapping[str, Any]], base: str | Path, limits: Limits | None, root: str | Path | None,
-             jobs: int = 1, label: str = "run", log: Callable[[str], Any] = print) -> dict[str, int]:
+             jobs: int = 1, label: str = "run", log: Callable[[str], Any] = print,
+             after: Mapping[str, str] | None = None, ended: Callable[[str, int], Any] | None = None) -> dict[str, int]:
     """Run the resolved runs `docs` ({name: child_input doc}) into `base`/<name>, `jobs` at a
     time in the given order (each under runs.watch.Limits `limits`), skipping those finished with
-    the same physics; returns {name: exit code}. Progress: runs done / total, elapsed and ETA."""
+    the same physics; returns {name: exit code}. Progress: runs done / total, elapsed and ETA.
+    `after` ({run: the run it needs}): a run whose prerequisite is to run starts on the first free
+    worker once that one has ended with exit 0 (and `ended` has been called for it), never before;
+    if the prerequisite failed it is not started (exit NOT_STARTED). `ended(name, code)` is called as
+    each run ends (e.g. doe.keeper.Keeper.commit of it, so that what it made is kept before a run
+    that reads it starts)."""
     base, t0 = Path(base), time.monotonic()
     todo = [n for n, doc in docs.items() if not folder.current(base / n, doc["physics_hash"])]
     codes = {n: 0 for n in docs if n not in todo}
-    log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} worker{'s' * (jobs != 1)}")
-    pool = ThreadPoolExecutor(max_workers=jobs)
+    needs = {n: p for n, p in (after or {}).items() if n in todo and p in todo}
+    log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} worker{'s' * (jobs != 1)}"
+        + "".join(f"; {n} after {p}" for n, p in needs.items()))
+    pool, running = ThreadPoolExecutor(max_workers=jobs), {}
+    start_run = lambda n: running.update({pool.submit(run_one, docs[n], base / n, limits, root): n})
     try:
-        running = {pool.submit(run_one, docs[n], base / n, limits, root): n for n in todo}
-        for k, future in enumerate(as_completed(running), 1):
-            name, elapsed = running[future], time.monotonic() - t0
-            codes[name] = future.result()
-            log(f"[{label}] {len(codes)}/{len(docs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}"
-                f"; {eta_text(elapsed, k, len(todo), jobs)}")
+        for n in todo:
+            if n not in needs:
+                start_run(n)
+        while running:
+            for future in wait(running, return_when=FIRST_COMPLETED)[0]:
+                name = running.pop(future)
+                codes[name] = future.result()
+                if ended is not None:
+                    ended(name, codes[name])
+                log(f"[{label}] {len(codes)}/{len(docs)} {name}: {'ok' if codes[name] == 0 else f'FAILED (exit {codes[name]})'}"
+                    f"; {eta_text(time.monotonic() - t0, len(codes) - len(docs) + len(todo), len(todo), jobs)}")
+                for n in [n for n, p in needs.items() if p == name]:
+                    del needs[n]
+                    if codes[name] == 0:
+                        start_run(n)
+                    else:
+                        codes[n] = NOT_STARTED
+                        log(f"[{label}] {len(codes)}/{len(docs)} {n}: not started, {name} failed")
     except BaseException:      # interrupted (a signal's KeyboardInterrupt or SystemExit): queued runs never start
         pool.shutdown(wait=True, cancel_futures=True)
         raise

@@ -3,6 +3,7 @@ import json
 import os
 import signal
 import subprocess
+import threading
 import time
 
 import numpy as np
@@ -154,3 +155,29 @@ def test_run_one_on_yade_threads(tmp_path):
     bad = study("run-one", "drop", "--profile", "smoke", "--threads", "0", "--out", tmp_path / "bad")
     assert bad.returncode == 2 and "--threads" in bad.stderr and "[1, " in bad.stderr
     assert not (tmp_path / "bad" / "params.json").exists()
+
+
+def test_run_many_starts_a_run_on_the_first_free_worker_once_the_run_it_needs_has_ended(tmp_path, monkeypatch):
+    """./study table4's order: a pile starts as soon as its stream has ended and been kept (`ended`), while a
+    long run still holds the other worker; a run whose prerequisite failed never starts."""
+    from runs import launch
+    events, lock = [], threading.Lock()
+
+    def fake_run_one(doc, out, limits=None, root=None):
+        with lock:
+            events.append(("start", doc["n"]))
+        time.sleep(doc["s"])
+        with lock:
+            events.append(("end", doc["n"]))
+        return doc["code"]
+    monkeypatch.setattr(launch, "run_one", fake_run_one)
+    spec = lambda n, s, code=0: {"n": n, "s": s, "code": code, "physics_hash": "h"}
+    docs = {n: spec(n, *v) for n, v in {"long": (1.5,), "stream": (0.2,), "pile": (0.1,), "bad": (0.1, 3),
+                                         "orphan": (0.1,)}.items()}
+    kept = lambda n, code: events.append(("kept", n))
+    codes = launch.run_many(docs, tmp_path, None, None, jobs=2, log=lambda m: None,
+                            after={"pile": "stream", "orphan": "bad"}, ended=kept)
+    assert codes == {"long": 0, "stream": 0, "pile": 0, "bad": 3, "orphan": launch.NOT_STARTED}
+    at = {e: k for k, e in enumerate(events)}
+    assert at[("end", "stream")] < at[("kept", "stream")] < at[("start", "pile")] < at[("end", "long")]
+    assert ("start", "orphan") not in at

@@ -39,6 +39,21 @@ def test_the_table2_campaign_reuses_the_committed_stream_and_names_its_runs():
     assert p["cc_stat"] == 0.3 and p["cp_stat"] == steel_from_acrylic(CFG, 0.4, 0.05)["cp_stat"]
 
 
+def test_a_pile_run_has_no_wall_limit_but_its_heartbeat(tmp_path, monkeypatch):
+    """A 40 kg pour takes days in hourly checkpoints: runner.run_timeout_s would end it (and count it as
+    failed) every 8 h; the heartbeat's stall limit still holds. Other rigs keep the wall limit."""
+    from runs import launch
+    from runs.watch import Limits
+    pile = child_input(CFG, "pile", {"profile": "smoke", "stream_file": "/a/stream_450_t2/stream.npz"}, "p")
+    assert pile["timeout_s"] is None and child_input(CFG, "bucket", {"profile": "smoke"}, "b")["timeout_s"] \
+        == CFG["runner"]["run_timeout_s"]
+    seen = []
+    monkeypatch.setattr(launch, "run_yade", lambda *a: seen.append(a[6]) or 0)
+    launch.run_one(pile, tmp_path / "p", Limits.of(CFG))
+    launch.run_one(child_input(CFG, "bucket", {"profile": "smoke"}, "b"), tmp_path / "b", Limits.of(CFG))
+    assert seen == [Limits(None, CFG["runner"]["stall_timeout_s"]), Limits.of(CFG)]
+
+
 def test_an_input_file_is_matched_by_its_folder_and_name():
     """A run committed on another machine (another absolute stream path) is the same run."""
     doc = child_input(CFG, "pile", {"profile": "smoke", "stream_file": "/a/b/stream_450_t2/stream.npz"}, "x")

@@ -169,7 +169,7 @@ class Run:
             self.beat()
 
     def check_time(self, phase=""):
-        """Abort with exit code 124 when the run exceeds runner.run_timeout_s of wall time;
+        """Abort with exit code 124 when the run exceeds its wall-time limit (core.params.wall_limit);
         print a progress line to the log at most every 30 s."""
         self.beat()
         now = time.time()
@@ -177,7 +177,7 @@ class Run:
             self._shown = now
             print(f"[{self.rig}] {phase} simulated {O.time:.3f} s, step {O.iter}, {len(O.bodies)} bodies, "
                   f"wall {now - self.wall0:.0f} s", flush=True)
-        if now - self.wall0 > self.timeout_s:
+        if self.timeout_s is not None and now - self.wall0 > self.timeout_s:
             print(f"TIMEOUT after {time.time() - self.wall0:.0f} s (runner.run_timeout_s = {self.timeout_s})")
             raise SystemExit(EXIT_TIMEOUT)
 
