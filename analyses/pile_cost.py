@@ -4,7 +4,9 @@ reference/table4/ (finished, or unfinished with their checkpoint):
 1. the cost law: a step of the pour costs in proportion to the kernels in the scene, and those grow with the mass m
    on the plate poured at a steady rate, so the CPU time to m grows as m ** 2; per run a = CPU / m ** 2 [CPU s per
    kg ** 2] (result cpu_s_total and on_plate_kg, or the checkpoint's book), and the 10-40 kg pours projected by the
-   mean a of the full-size runs on Table 4's plate (single thread, the runs' machines);
+   mean a of the full-size runs on Table 4's plate per stream (a slower stream takes more steps per kg; single
+   thread, the runs' machines). The kernels in flight add a term linear in m, so a read at a small mass
+   overestimates the projection;
 2. where the steps went over each whole pour (each YADE engine's wall time and the rig's Python parts, resumes
    included: result time_split_total_s or the checkpoint's book) for the runs that record it;
 3. the frozen core's reach on each kept checkpoint: the share of the landed kernels deeper than
@@ -96,20 +98,20 @@ def report(cfg, args):
     if not found:
         raise SystemExit(f"no pile run (result.json or checkpoint.npz) matches {' or '.join(patterns)}")
     lines = ["1. cost law, CPU = a m ** 2 (single thread; m: mass on the plate)"]
-    table4 = []
+    table4: dict[str, list[float]] = {}             # the runs on Table 4's plate at full size, by their stream
     for run in found:
         m, cpu, n, done = state(run)
         p = read_json(run / names.PARAMS)["params"]
         a = cpu / m ** 2
         drop = p.get("plate_drop_mm")                     # not recorded by the first rule's runs
         if drop == cfg["rigs"]["pile"]["plate_drop_mm"] and p["profile"] == "paper":
-            table4.append(a)
+            table4.setdefault(Path(p["stream_file"]).parent.name or "the stream", []).append(a)
         plate = f"plate {drop:g} mm under the outlet" if drop else "plate drop not recorded"
         lines.append(f"  {run.name}: {m:.2f} kg, {cpu:,.0f} CPU s, {n} kernels, {plate}, "
                      f"{'finished' if done else 'checkpoint'}: a = {a:.0f}")
-    if table4:
-        a = float(np.mean(table4))
-        lines.append(f"  full size on Table 4's plate, a = {a:.0f} (mean of {len(table4)}): "
+    for name, values in table4.items():       # a slower stream takes more steps per kg: a per stream
+        a = float(np.mean(values))
+        lines.append(f"  full size on Table 4's plate from {name}, a = {a:.0f} (mean of {len(values)}): "
                      + ", ".join(f"{m} kg {a * m ** 2 / 3600:.1f} core-h" for m in MASSES_KG))
     lines += ["2. where the steps went (share of the wall time each part accounts for)"]
     lines += [x for run in found for x in split_lines(run)] or ["  no kept run records it yet"]
