@@ -47,9 +47,8 @@ def state(run):
         return book["on_plate_kg"], book["cpu_before_s"], len(d["pos"]), False
 
 
-def core_reach(cfg, run):
-    """Report lines on the frozen core's reach in the checkpoint of `run` (module doc, 3)."""
-    p = read_json(run / names.PARAMS)["params"]
+def core_reach(cfg, run, p):
+    """Report lines on the frozen core's reach in the checkpoint of `run`, of parameters `p` (module doc, 3)."""
     length = kernel_length(cfg, p["shape"])
     with np.load(run / names.CHECKPOINT_NPZ) as d:
         c, v = d["pos"][d["landed"]], d["vel"][d["landed"]].astype(float)
@@ -98,10 +97,11 @@ def report(cfg, args):
     if not found:
         raise SystemExit(f"no pile run (result.json or checkpoint.npz) matches {' or '.join(patterns)}")
     lines = ["1. cost law, CPU = a m ** 2 (single thread; m: mass on the plate)"]
+    params = {run: read_json(run / names.PARAMS)["params"] for run in found}
     table4: dict[str, list[float]] = {}             # the runs on Table 4's plate at full size, by their stream
     for run in found:
         m, cpu, n, done = state(run)
-        p = read_json(run / names.PARAMS)["params"]
+        p = params[run]
         a = cpu / m ** 2
         drop = p.get("plate_drop_mm")                     # not recorded by the first rule's runs
         if drop == cfg["rigs"]["pile"]["plate_drop_mm"] and p["profile"] == "paper":
@@ -116,7 +116,7 @@ def report(cfg, args):
     lines += ["2. where the steps went (share of the wall time each part accounts for)"]
     lines += [x for run in found for x in split_lines(run)] or ["  no kept run records it yet"]
     lines += ["3. the frozen core's reach on the kept checkpoints"]
-    lines += [x for run in found if (run / names.CHECKPOINT_NPZ).is_file() for x in core_reach(cfg, run)]
+    lines += [x for run in found if (run / names.CHECKPOINT_NPZ).is_file() for x in core_reach(cfg, run, params[run])]
     return "\n".join(lines)
 
 
