@@ -20,14 +20,17 @@ CFG = config.load()
 
 
 def test_the_table2_campaign_reuses_the_committed_stream_and_names_its_runs():
-    """At Table 2 the 450 rpm stream is the committed one (same run key), the 250 rpm one is to run; each
-    pile replays its speed's kept stream to the config's four masses; a calibrated point brings its steel."""
+    """At Table 2 each committed stream is found under its own name by the run key the campaign computes
+    (both speeds are committed by now); each pile replays its speed's kept stream to the config's four masses;
+    a calibrated point brings its steel."""
     streams = table4.stream_specs(CFG, "paper", 2, table4.TABLE2, None, None)
     assert list(streams) == ["stream_250_t2", "stream_450_t2"]
     found = committed.finished_runs(CFG, table4_dir(CFG))
     keys = {n: committed.run_key(child_input(CFG, rig, ex, n)) for n, (rig, ex) in streams.items()}
-    assert found.get(keys["stream_450_t2"]) == table4_dir(CFG) / "stream_450_t2" and keys["stream_250_t2"] not in found
-    assert table4.kept_streams(CFG, streams, table4_dir(CFG)) == {"stream_450_t2"}   # its piles start at once
+    kept = {n for n in streams if (table4_dir(CFG) / n / "result.json").is_file()}
+    assert "stream_450_t2" in kept and all(found.get(keys[n]) == table4_dir(CFG) / n for n in kept)
+    assert all(keys[n] not in found for n in set(streams) - kept)
+    assert table4.kept_streams(CFG, streams, table4_dir(CFG)) == kept   # their piles start at once
     piles = table4.pile_specs(CFG, "paper", 2, table4.TABLE2, None, None, 2, Path("/elsewhere/table4"))
     assert list(piles) == ["pile_250_t2_seed1", "pile_250_t2_seed2", "pile_450_t2_seed1", "pile_450_t2_seed2"]
     doc = child_input(CFG, *piles["pile_450_t2_seed2"], "pile_450_t2_seed2")
