@@ -1,6 +1,7 @@
 """What the command modules share: the option helpers, the checks of their inputs, the results
 folder's lock and the runner of --backend."""
 import contextlib
+import os
 import shlex
 import sys
 from pathlib import Path
@@ -21,6 +22,17 @@ def jobs_option(s, help="parallel runs (default: cores)"):
     s.add_argument("--jobs", type=int, help=help)
 
 
+def threads_option(s, help="YADE's OpenMP threads per run (default 1): lower wall time, not CPU"):
+    s.add_argument("--threads", type=int, default=1, help=help)
+
+
+def check_threads(args):
+    """ConfigError unless --threads is in [1, this machine's cores]."""
+    cores = os.cpu_count() or 1
+    if not 1 <= args.threads <= cores:
+        raise ConfigError("--threads", args.threads, f"an integer in [1, {cores}] (this machine's cores)")
+
+
 def shape_option(s, default=2, help=None):
     s.add_argument("--shape", type=int, default=default, help=help or f"kernel shape (default {default})")
 
@@ -33,8 +45,8 @@ def sets_option(s):
     s.add_argument("--set", action="append", metavar="KEY=VALUE", help="override one parameter (repeatable)")
 
 
-def rpm_option(s):
-    s.add_argument("--rpm", type=float, action="append", help="speed [rpm] (repeatable; default: the validation's)")
+def rpm_option(s, help="speed [rpm] (repeatable; default: the validation's)"):
+    s.add_argument("--rpm", type=float, action="append", help=help)
 
 
 def failed_runs(label, codes, logs):

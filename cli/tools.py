@@ -7,7 +7,7 @@ from pathlib import Path
 from core import config, names
 from core.jsonio import read_json
 from core.schema import ConfigError
-from cli.common import owned, parse_sets, sets_option, shape_option
+from cli.common import check_threads, owned, parse_sets, sets_option, shape_option, threads_option
 
 def cmd_clumps(study, args):
     cfg = study.config
@@ -43,9 +43,7 @@ def cmd_run_one(study, args):
     from runs import folder, procs
     from runs.launch import run_one
     from runs.watch import Limits
-    cores = os.cpu_count() or 1
-    if not 1 <= args.threads <= cores:
-        raise ConfigError("--threads", args.threads, f"an integer in [1, {cores}] (this machine's cores)")
+    check_threads(args)
     out = folder.check_out(args.out, args.force)
     explicit = parse_sets(args.set)
     explicit["profile"] = args.profile
@@ -125,8 +123,7 @@ def add_commands(sub, command):
     s.add_argument("--out", required=True, help="run folder (new, empty or an earlier run folder)")
     s.add_argument("--force", action="store_true", help="write into --out even if it is a non-empty folder of "
                    "something else")
-    s.add_argument("--threads", type=int, default=1, help="YADE's OpenMP threads for this run (default 1): a long "
-                   "run's wall time falls, its CPU does not")
+    threads_option(s, "YADE's OpenMP threads for this run (default 1): a long run's wall time falls, its CPU does not")
     s = command("density", "adjust the particle density so the loose fill reaches a bulk density", cmd_density,
                 interrupted="the fill in flight is stopped")
     shape_option(s, None, "one shape (default: the profile's shapes)")

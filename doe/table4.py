@@ -15,10 +15,11 @@ kept in the campaign folder (default reference/table4/) as they finish, and an u
 checkpoint as it is written (doe.keeper), so that a campaign stopped anywhere continues from the kept runs.
 """
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from core import names
 from core.config import Config
+from core.schema import ConfigError
 from core.params import child_input, steel_from_acrylic
 from core.names import FACTORS
 from doe import committed
@@ -40,22 +41,34 @@ def stream_name(rpm: str, tag: str) -> str:
     return f"stream_{float(rpm):g}_{tag}"
 
 
+def pile_speeds(cfg: Config, asked: Sequence[str] = ()) -> list[str]:
+    """The lab's pile speeds ([lab] pile_aor_deg keys, as text like "450") among `asked` (all if none);
+    ConfigError naming them for a speed the lab has no pile at."""
+    lab = speeds(cfg, "pile_aor_deg")
+    bad = sorted(set(asked) - set(lab))
+    if bad:
+        raise ConfigError("--rpm", bad[0], f"one of {lab}")
+    return [r for r in lab if not asked or r in asked]
+
+
 def stream_specs(cfg: Config, profile: str, shape: int, tag: str, point: Mapping[str, float] | None,
-                 density: float | None) -> Specs:
-    """The auger runs that record the streams, one per speed."""
+                 density: float | None, rpms: Sequence[str] | None = None) -> Specs:
+    """The auger runs that record the streams, one per speed (`rpms`, default the lab's pile speeds)."""
     base = {"profile": profile, "shape": int(shape), "keep_pile": "stream",
             **({} if density is None else {"density_kg_m3": density}), **friction(cfg, point)}
-    return {stream_name(rpm, tag): ("auger", {**base, "rpm": float(rpm)}) for rpm in speeds(cfg, "pile_aor_deg")}
+    return {stream_name(rpm, tag): ("auger", {**base, "rpm": float(rpm)})
+            for rpm in rpms or speeds(cfg, "pile_aor_deg")}
 
 
 def pile_specs(cfg: Config, profile: str, shape: int, tag: str, point: Mapping[str, float] | None,
-               density: float | None, seeds: int, campaign: str | Path) -> Specs:
-    """The pile runs: each speed's kept stream (campaign/stream_<rpm>_<tag>/stream.npz) at seeds 1..`seeds`."""
+               density: float | None, seeds: int, campaign: str | Path, rpms: Sequence[str] | None = None) -> Specs:
+    """The pile runs: each speed's kept stream (campaign/stream_<rpm>_<tag>/stream.npz) at seeds 1..`seeds`
+    (`rpms`, default the lab's pile speeds)."""
     base = {"profile": profile, "shape": int(shape), **({} if density is None else {"density_kg_m3": density}),
             **friction(cfg, point)}
     return {f"pile_{float(rpm):g}_{tag}_seed{k}": (
         "pile", {**base, "seed": k, "stream_file": str(Path(campaign) / stream_name(rpm, tag) / names.STREAM_NPZ)})
-        for rpm in speeds(cfg, "pile_aor_deg") for k in range(1, seeds + 1)}
+        for rpm in rpms or speeds(cfg, "pile_aor_deg") for k in range(1, seeds + 1)}
 
 
 def kept_streams(cfg: Config, streams: Specs, campaign: str | Path) -> set[str]:

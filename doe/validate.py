@@ -73,13 +73,15 @@ def run_specs(study: Study, optimum: Mapping[str, float], shape: int, seed: int,
 
 def run_all(cfg: Config, root: str | Path, specs: Mapping[str, tuple[str, Mapping[str, Any]]], jobs: int = 1,
             log: Callable[[str], Any] = print, keep: Keeper | None = None,
-            after: Mapping[str, str] | None = None) -> dict[str, int]:
-    """Run the validation runs not yet finished, `jobs` at a time, the augers (the longest) first (keep: a
-    doe.keeper.Keeper that keeps each in the repository as it ends; after: {run: the run it needs}, started
-    once that one is kept, runs.launch.run_many); returns {name: exit code}."""
+            after: Mapping[str, str] | None = None, threads: int = 1) -> dict[str, int]:
+    """Run the validation runs not yet finished, `jobs` at a time on `threads` of YADE's threads each, the
+    augers (the longest) first (keep: a doe.keeper.Keeper that keeps each in the repository as it ends;
+    after: {run: the run it needs}, started once that one is kept, runs.launch.run_many); returns
+    {name: exit code}."""
     docs = {name: child_input(cfg, rig, explicit, name) for name, (rig, explicit) in specs.items()}
     order = sorted(docs, key=lambda n: docs[n]["rig"] != "auger")
     base = Path(root) / layout.VALIDATION
     ended = (lambda name, code: keep.commit([(base / name, docs[name])])) if keep else None
     with keep.keeping([(base / n, docs[n]) for n in order]) if keep else contextlib.nullcontext():
-        return run_many({n: docs[n] for n in order}, base, Limits.of(cfg), root, jobs, "validate", log, after, ended)
+        return run_many({n: docs[n] for n in order}, base, Limits.of(cfg), root, jobs, "validate", log, after, ended,
+                        threads)

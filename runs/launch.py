@@ -110,9 +110,10 @@ def run_one(doc: Mapping[str, Any], out: str | Path, limits: Limits | None = Non
 
 def run_many(docs: Mapping[str, Mapping[str, Any]], base: str | Path, limits: Limits | None, root: str | Path | None,
              jobs: int = 1, label: str = "run", log: Callable[[str], Any] = print,
-             after: Mapping[str, str] | None = None, ended: Callable[[str, int], Any] | None = None) -> dict[str, int]:
+             after: Mapping[str, str] | None = None, ended: Callable[[str, int], Any] | None = None,
+             threads: int = 1) -> dict[str, int]:
     """Run the resolved runs `docs` ({name: child_input doc}) into `base`/<name>, `jobs` at a
-    time in the given order (each under runs.watch.Limits `limits`), skipping those finished with
+    time in the given order (each under runs.watch.Limits `limits`, on `threads` of YADE's threads), skipping those finished with
     the same physics; returns {name: exit code}. Progress: runs done / total, elapsed and ETA.
     `after` ({run: the run it needs}): a run whose prerequisite is to run starts on the first free
     worker once that one has ended with exit 0 (and `ended` has been called for it), never before;
@@ -126,7 +127,7 @@ def run_many(docs: Mapping[str, Mapping[str, Any]], base: str | Path, limits: Li
     log(f"[{label}] {len(docs)} runs, {len(codes)} done already, {len(todo)} to run on {jobs} worker{'s' * (jobs != 1)}"
         + "".join(f"; {n} after {p}" for n, p in needs.items()))
     pool, running = ThreadPoolExecutor(max_workers=jobs), {}
-    start_run = lambda n: running.update({pool.submit(run_one, docs[n], base / n, limits, root): n})
+    start_run = lambda n: running.update({pool.submit(run_one, docs[n], base / n, limits, root, threads): n})
     try:
         for n in todo:
             if n not in needs:

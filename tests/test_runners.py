@@ -159,13 +159,14 @@ def test_run_one_on_yade_threads(tmp_path):
 
 def test_run_many_starts_a_run_on_the_first_free_worker_once_the_run_it_needs_has_ended(tmp_path, monkeypatch):
     """./study table4's order: a pile starts as soon as its stream has ended and been kept (`ended`), while a
-    long run still holds the other worker; a run whose prerequisite failed never starts."""
+    long run still holds the other worker; a run whose prerequisite failed never starts; each run gets the
+    YADE threads asked for."""
     from runs import launch
     events, lock = [], threading.Lock()
 
-    def fake_run_one(doc, out, limits=None, root=None):
+    def fake_run_one(doc, out, limits=None, root=None, threads=1):
         with lock:
-            events.append(("start", doc["n"]))
+            events.append(("start", doc["n"], threads))
         time.sleep(doc["s"])
         with lock:
             events.append(("end", doc["n"]))
@@ -176,8 +177,9 @@ def test_run_many_starts_a_run_on_the_first_free_worker_once_the_run_it_needs_ha
                                          "orphan": (0.1,)}.items()}
     kept = lambda n, code: events.append(("kept", n))
     codes = launch.run_many(docs, tmp_path, None, None, jobs=2, log=lambda m: None,
-                            after={"pile": "stream", "orphan": "bad"}, ended=kept)
+                            after={"pile": "stream", "orphan": "bad"}, ended=kept, threads=2)
     assert codes == {"long": 0, "stream": 0, "pile": 0, "bad": 3, "orphan": launch.NOT_STARTED}
-    at = {e: k for k, e in enumerate(events)}
+    assert {e[2] for e in events if e[0] == "start"} == {2}
+    at = {e[:2]: k for k, e in enumerate(events)}
     assert at[("end", "stream")] < at[("kept", "stream")] < at[("start", "pile")] < at[("end", "long")]
     assert ("start", "orphan") not in at

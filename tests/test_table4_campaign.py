@@ -31,6 +31,7 @@ def test_the_table2_campaign_reuses_the_committed_stream_and_names_its_runs():
     assert "stream_450_t2" in kept and all(found.get(keys[n]) == table4_dir(CFG) / n for n in kept)
     assert all(keys[n] not in found for n in set(streams) - kept)
     assert table4.kept_streams(CFG, streams, table4_dir(CFG)) == kept   # their piles start at once
+    assert list(table4.stream_specs(CFG, "paper", 2, table4.TABLE2, None, None, ["450"])) == ["stream_450_t2"]
     piles = table4.pile_specs(CFG, "paper", 2, table4.TABLE2, None, None, 2, Path("/elsewhere/table4"))
     assert list(piles) == ["pile_250_t2_seed1", "pile_250_t2_seed2", "pile_450_t2_seed1", "pile_450_t2_seed2"]
     doc = child_input(CFG, *piles["pile_450_t2_seed2"], "pile_450_t2_seed2")
@@ -103,7 +104,8 @@ def test_an_unfinished_pile_run_travels_with_its_checkpoint(tmp_path):
 
 @pytest.mark.parametrize("args, field, allowed", [
     (["--at", "nowhere"], "--at", "t2 (the paper's Table 2) or a validation point of"),
-    (["--seeds", "0"], "--seeds", "an integer >= 1"), (["--shape", "7"], "--shape", "one of the clump templates")])
+    (["--seeds", "0"], "--seeds", "an integer >= 1"), (["--shape", "7"], "--shape", "one of the clump templates"),
+    (["--rpm", "300"], "--rpm", "one of ['250', '450']"), (["--threads", "0"], "--threads", "an integer in [1, ")])
 def test_bad_input_is_refused_before_anything_runs(tmp_path, args, field, allowed):
     r = study("--results", tmp_path, "table4", *args)
     assert r.returncode == 2 and f"bad input: {field} = " in r.stderr and args[1] in r.stderr and allowed in r.stderr, r.stderr
