@@ -94,7 +94,8 @@ def section(study, folder=None):
                  + (f" ({unfinished} unfinished: their piles so far, from the kept checkpoint)" * bool(unfinished))
                  + ": the recorded auger stream replayed onto the steel plate (yade_scripts/pile.py), each pile "
                  "measured as poured at its mass; the angle is the mean of the four side silhouettes "
-                 "(measure.angles.pile_silhouette). CPU h: the pour's CPU time when it reached that mass (one thread).")
+                 "(measure.angles.pile_silhouette). CPU h: the pour's CPU time when it reached that mass (summed over "
+                 "YADE's threads).")
             + table(["Parameter set", "Auger speed (rpm)", "Pile mass (kg)", "Test", "Paper DEM", "Ours", "Seed sd",
                      "Runs", "Our rel. error (%)", "Paper DEM rel. error (%)", "Heap", "CPU h"], body,
                     "Angle of repose (deg) of corn discharged from the auger onto the steel plate, as paper Table 4"))
