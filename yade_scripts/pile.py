@@ -147,7 +147,7 @@ class Pile(scene.Rig):
             self.timed("insert", self.insert, s["t"])
             self.scene.advance(max(1, int(round(FEED_S / O.dt))))
             s["t"] = s["t0"] + O.time
-            self.scene.check_time(self.progress(start_kg, targets[-1]))
+            self.scene.check_time(self.progress(start_kg, targets))
             self.timed("count", self.count)
             s["ticks"] += 1
             if self.core is not None and s["ticks"] % FREEZE_EVERY == 0:
@@ -162,16 +162,20 @@ class Pile(scene.Rig):
                       f"time so far: {self.split_text()}", flush=True)
                 wall_mark, asked[:] = time.time(), []
 
-    def progress(self, start_kg, last_kg):
-        """The pour's progress for the log: mass on the plate of the last target, and the wall time to it by this
-        process's wall time since it started: a step costs in proportion to the kernels on the plate, which grow
-        with the mass m poured at a steady rate, so the cost to m grows as m ** 2 (measured at full size:
-        CPU ~ 205 m ** 2 CPU s per kg ** 2 from 3.0 to 4.4 kg, docs/validation.md)."""
+    def progress(self, start_kg, targets):
+        """The pour's progress for the log: mass on the plate, and the wall time to the next measured mass and to
+        the last by this process's wall time since it started: a step costs in proportion to the kernels on the
+        plate, which grow with the mass m poured at a steady rate, so the cost to m grows as m ** 2 (measured at
+        full size: CPU ~ 205 m ** 2 CPU s per kg ** 2 from 3.0 to 4.4 kg, docs/validation.md)."""
         on, wall = self.s["on_plate_kg"], time.time() - self.scene.wall0
-        left = (last_kg ** 2 - on ** 2) * wall / (on ** 2 - start_kg ** 2) if on > start_kg else None
-        eta = "" if left is None else f", {left / 3600:.1f} h" if left >= 3600 else f", {left / 60:.0f} min"
-        eta += " of wall to it (the cost grows as the mass squared)" * bool(eta)
-        return f"pouring, {on:.2f} of {last_kg:g} kg on the plate{eta};"
+        head = f"pouring, {on:.2f} of {targets[-1]:g} kg on the plate"
+        if on <= start_kg:
+            return head + ";"
+        left = lambda m: (m ** 2 - on ** 2) * wall / (on ** 2 - start_kg ** 2)       # [s of wall] to m kg
+        when = lambda m: f"{left(m) / 3600:.1f} h" if left(m) >= 3600 else f"{left(m) / 60:.0f} min"
+        ahead = [m for m in targets if m > on][:1] + [targets[-1]]
+        return head + ", wall " + ", ".join(f"{when(m)} to {m:g} kg" for m in dict.fromkeys(ahead)) \
+            + " (the cost grows as the mass squared);"
 
     def cpu_s_total(self):
         """CPU time of the pour so far [s], the processes before a resume included."""
