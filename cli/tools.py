@@ -1,6 +1,5 @@
 """The tools' commands: clumps, run-one, density, bench."""
 import json
-import os
 import sys
 from pathlib import Path
 
