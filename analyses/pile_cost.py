@@ -96,7 +96,7 @@ def report(cfg, args):
              if (Path(d) / names.RESULT).is_file() or (Path(d) / names.CHECKPOINT_NPZ).is_file()]
     if not found:
         raise SystemExit(f"no pile run (result.json or checkpoint.npz) matches {' or '.join(patterns)}")
-    lines = ["1. cost law, CPU = a m ** 2 (single thread; m: mass on the plate)"]
+    lines = ["1. cost law, CPU = a m ** 2 (CPU summed over YADE's threads; m: mass on the plate)"]
     params = {run: read_json(run / names.PARAMS)["params"] for run in found}
     table4: dict[str, list[float]] = {}             # the runs on Table 4's plate at full size, by their stream
     for run in found:
