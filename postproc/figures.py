@@ -171,6 +171,34 @@ def pile_profiles(piles, path):
     return save(fig, path)
 
 
+def table4_piles(piles, path):
+    """Table 4's piles as the camera sees them: one panel per speed and mass, each pile's four side silhouettes
+    (height above the plate against distance from the apex) with their fitted flanks, and a line at the lab's
+    angle through the middle of the fitted flanks. piles: postproc.table4.silhouettes."""
+    cells = sorted({(p["rpm"], p["mass_kg"]) for p in piles}, key=lambda c: (float(c[0]), c[1]))
+    fig, axes = _panels(len(cells), width=5.0, sharey=True)
+    for ax, (rpm, mass) in zip(axes, cells):
+        group = [p for p in piles if (p["rpm"], p["mass_kg"]) == (rpm, mass)]
+        mid = []
+        for k, pile in enumerate(group):
+            for j, fit in enumerate(pile["sides"]):
+                s, used = fit["s"] * 1e3, fit["used"]
+                ax.plot(s, fit["h"] * 1e3, color=f"C{k}", lw=0.8, alpha=0.6,
+                        label=f"seed {pile['seed']}: silhouettes" if j == 0 else None)
+                ax.plot(s[used], (fit["slope"] * fit["s"][used] + fit["intercept"]) * 1e3, color=f"C{k}", lw=2,
+                        label=f"seed {pile['seed']}: flanks, {pile['aor_deg']:.1f}°" if j == 0 else None)
+                mid.append((s[used].mean(), (fit["slope"] * fit["s"][used].mean() + fit["intercept"]) * 1e3))
+        (s0, h0), lab = np.mean(mid, axis=0), group[0]["lab_deg"]
+        run = np.array([-1.0, 1.0]) * 0.9 * h0 / np.tan(np.radians(lab))         # [mm] along the plate
+        ax.plot(s0 + run, h0 - run * np.tan(np.radians(lab)), **LAB, label=f"lab {lab}°")
+        ax.set(title=f"{rpm} rpm, {mass:g} kg (the paper's DEM {group[0]['paper_dem_deg']}°)",
+               xlabel="distance from the apex (mm)", ylim=(0, None), xlim=(0, None))
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("height above the plate (mm)")
+    fig.suptitle("Table 4: our piles' side silhouettes and fitted flanks beside the lab's angle")
+    return save(fig, path)
+
+
 def calibrated_pairs(sample, bounds, optimum, path):
     """2-D projections of the calibrated set (analysis/calibrated_set.csv) over the bounds, with the
     desirability optimum marked."""

@@ -5,7 +5,7 @@ import pandas as pd
 
 from core import names
 from core.jsonio import read_json
-from postproc import figures, report_paper_scale
+from postproc import figures, report_paper_scale, table4
 from postproc.html import esc, para
 from postproc.report_data import Missing, attempt, pile_curves, run_particles, shape_scales
 
@@ -59,6 +59,12 @@ def _fig_flow_band(study, path):
         raise Missing("no committed validation across the full-size set (./study validate-set --profile paper)")
     return figures.mass_flow_band(doc, path)
 
+def _fig_table4(study, path):
+    piles = table4.silhouettes(study.cfg)
+    if not piles:
+        raise Missing(f"no Table 4 pile measured yet under {table4.table4_dir(study.cfg)} (./study table4)")
+    return figures.table4_piles(piles, path)
+
 def _fig_rounds(study, path):
     vs = study.need("calibrate").get("versus_lhs")
     bounds = {f: tuple(b) for f, b in study.cfg["doe"]["bounds"].items()}
@@ -93,6 +99,9 @@ FIGURES = (
     ("fig12_mass_flow_band.png", "Full-size auger across the two-fidelity calibrated set (./study validate-set): "
      "steady mass flow against speed, our band over the set's points beside the lab, the paper's EDEM, our run at "
      "Table 2 and the committed LIGGGHTS twins.", _fig_flow_band),
+    ("fig13_table4_piles.png", "Table 4 piles (reference/table4, ./study table4): each measured pile's four side "
+     "silhouettes and fitted flanks (the angle Table 4 gives as ours) beside a line at the lab's angle, one panel "
+     "per speed and mass.", _fig_table4),
 )
 
 def draw_figures(study, outdir):

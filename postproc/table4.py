@@ -17,9 +17,10 @@ import numpy as np
 
 from core import layout, names, reference, result_schema
 from core.jsonio import read_json
+from measure import angles
 from physics import stream
 from postproc.html import para, table
-from postproc.report_data import Missing
+from postproc.report_data import Missing, particles
 
 SET_KEYS = ("cc_stat", "cc_roll", "cp_stat", "cp_roll")     # what sets a pile apart besides its speed and seed
 
@@ -29,15 +30,50 @@ def table4_dir(cfg):
     return layout.reference_dir(cfg) / layout.TABLE4
 
 
-def pile_runs(cfg, folder=None):
-    """[(params, result)] of the pile runs of the study's material in the folders under `folder` (default
-    table4_dir), sorted by path: finished ones with their result.json, unfinished ones with their piles so far
-    (measured_so_far)."""
+def pile_run_dirs(cfg, folder=None):
+    """The folders under `folder` (default table4_dir) of pile runs of the study's material, finished (result.json)
+    or kept with their checkpoint, sorted by path."""
     found = sorted({p.parent for name in (names.RESULT, names.CHECKPOINT_NPZ)
                     for p in Path(folder or table4_dir(cfg)).glob(f"**/{name}")
                     if (p.parent / names.PARAMS).is_file() and read_json(p.parent / names.PARAMS).get("rig") == "pile"})
-    return [(read_json(d / names.PARAMS)["params"], result_schema.load("pile", d / names.RESULT))
-            if (d / names.RESULT).is_file() else measured_so_far(d) for d in reference.usable(cfg, found)]
+    return reference.usable(cfg, found)
+
+
+def pile_run(run):
+    """(params, result) of a pile run folder: its result.json, or unfinished its piles so far (measured_so_far)."""
+    if (run / names.RESULT).is_file():
+        return read_json(run / names.PARAMS)["params"], result_schema.load("pile", run / names.RESULT)
+    return measured_so_far(run)
+
+
+def pile_runs(cfg, folder=None):
+    """[(params, result)] of the pile runs under `folder` (pile_run_dirs)."""
+    return [pile_run(d) for d in pile_run_dirs(cfg, folder)]
+
+
+def silhouettes(cfg, folder=None):
+    """The measured piles of the runs under `folder` (pile_run_dirs) at the lab's masses whose snapshot is there
+    (pile_<mass>.npz or .vtk): [dict(rpm, mass_kg, seed, aor_deg, lab_deg, paper_dem_deg, sides)], sides the
+    four side silhouettes and their flank fits as measure.angles.pile_silhouette gives them (floor: the
+    lowest sphere bottom, which lies on the plate), sorted by speed, mass and seed."""
+    lab, paper = cfg["lab"]["pile_aor_deg"], cfg["paper_dem"]["pile_aor_deg"]
+    masses = [f"{m:.6g}" for m in cfg["rigs"]["auger"]["pile_masses_kg"]]
+    out = []
+    for run in pile_run_dirs(cfg, folder):
+        params, result = pile_run(run)
+        rpm = result.get("stream_rpm")
+        speed = next((s for s in lab if rpm is not None and float(s) == float(rpm)), None)
+        for mass, pile in result["piles"].items():
+            snap = next((f for f in (run / Path(pile["file"]).with_suffix(".npz").name, run / pile["file"])
+                         if f.is_file()), None)
+            if speed is None or mass not in masses or snap is None:
+                continue
+            c, r = particles(snap)
+            i = masses.index(mass)
+            out.append(dict(rpm=speed, mass_kg=float(mass), seed=params["seed"], aor_deg=pile["aor_deg"],
+                            lab_deg=lab[speed][i], paper_dem_deg=paper[speed][i],
+                            sides=angles.pile_silhouette(c, r, floor=float(np.min(c[:, 2] - r)))["fits"]))
+    return sorted(out, key=lambda p: (float(p["rpm"]), p["mass_kg"], p["seed"]))
 
 
 def measured_so_far(run):

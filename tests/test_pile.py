@@ -319,6 +319,32 @@ def test_table4_layout_of_pile_runs(tmp_path):
     assert {r["rpm"] for r in rows} == {"250", "450"} and len(rows) == 8
 
 
+def test_table4_figure_reads_each_kept_pile_as_the_camera_sees_it(tmp_path):
+    """postproc.table4.silhouettes: the piles a kept checkpoint measured at Table 4's masses, from their compact
+    snapshots: cones of spheres at 24 deg read 24 deg on each side; a mass Table 4 lacks is left out; the
+    figure draws them."""
+    from core.jsonio import write_json
+    from postproc import figures, table4
+    (tmp_path / "stream_450_t2").mkdir()
+    synthetic_stream(tmp_path / "stream_450_t2" / "stream.npz", RATE, rpm=450.0)
+    run = tmp_path / "pile_450_t2_seed1"
+    run.mkdir()
+    params = P.resolve(CFG, "pile", {"profile": "paper", "seed": 1, "stream_file": "/elsewhere/stream_450_t2/stream.npz"})
+    write_json(run / "params.json", {"rig": "pile", "params": params})
+    rng = np.random.default_rng(5)
+    for mass in ("3", "10"):
+        c = rng.uniform([-0.3, -0.3, 0.004], [0.3, 0.3, 0.14], (120000, 3))
+        c = c[c[:, 2] + 0.004 <= (0.3 - np.hypot(c[:, 0], c[:, 1])) * np.tan(np.radians(24.0))]
+        np.savez(run / f"pile_{mass}.npz", centres=c, radii=np.full(len(c), 0.004))
+    piles = {m: {**GOOD_PILE["piles"]["0.1"], "aor_deg": 24.0, "file": f"pile_{m}.vtk"} for m in ("3", "10")}
+    np.savez_compressed(run / "checkpoint.npz", book=json.dumps({"piles": piles}))
+    reference.record(run, P.material_hash(CFG))
+    [pile] = table4.silhouettes(CFG, tmp_path)
+    assert (pile["rpm"], pile["mass_kg"], pile["seed"], pile["lab_deg"]) == ("450", 10.0, 1, CFG["lab"]["pile_aor_deg"]["450"][0])
+    assert [f["angle_deg"] for f in pile["sides"]] == pytest.approx([24.0] * 4, abs=1.5)
+    assert figures.table4_piles([pile], tmp_path / "fig.png").stat().st_size > 10_000
+
+
 def test_replay_and_auger_piles_compared_ring_by_ring(tmp_path):
     """analyses.pile_ab: piles of the same cone (25 deg, each seed +- 0.5 deg) agree on every ring within 2 pooled
     sd; a replay whose cones are 7 deg flatter is said not to be faithful."""

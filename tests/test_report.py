@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 from scipy.stats import beta
 
+from postproc import table4
 from postproc.html import fmt
 from postproc.report import build_report
 from postproc.report_data import ReportInputs, pile_curves
@@ -132,7 +133,8 @@ def test_report_without_validation_builds_and_says_so(tmp_path, cfg):
     assert "<script" not in page and "tiny &lt;script&gt;" in page
     for src in re.findall(r'<img src="([^"]+)"', page):
         assert (root / "report" / src).is_file()
-    assert len(re.findall("<img ", page)) == 4 and page.count("not drawn (validation not run)") == 4
+    kept = bool(table4.silhouettes(cfg))                    # Table 4's figure, from the committed pile runs
+    assert len(re.findall("<img ", page)) == 4 + kept and page.count("not drawn (validation not run)") == 4
     assert summary["verification"] == dict.fromkeys(f"{t}_{k}" for t in ("bucket", "anchor")
                                                     for k in ("aor_deg", "rel_err_pct", "mean_deg", "sd_deg", "n"))
     masses = [str(float(m)) for m in config.rig_values(cfg, "auger", "smoke")["pile_masses_kg"]]
@@ -157,7 +159,8 @@ def test_report_with_validation_matches_validation_json(tmp_path, cfg):
         assert summary["validation"]["pile_aor_deg"][rpm] == a["pile_aor_deg"]
         assert summary["validation"]["pile_rel_err_pct"][rpm] == a["pile_rel_err_pct"]
     assert summary["total_cpu_h"] == pytest.approx(pd.read_csv(root / "runs.csv")["cpu_h"].sum() + 4 * 0.1)
-    assert len(summary["figures"]) == 8 and all((root / "report" / f).is_file() for f in summary["figures"])
+    kept = bool(table4.silhouettes(cfg))                    # Table 4's figure, from the committed pile runs
+    assert len(summary["figures"]) == 8 + kept and all((root / "report" / f).is_file() for f in summary["figures"])
     t4 = table_starting(page, "Angle of repose")
     assert t4[0][:6] == ["Pile mass (kg)", "Auger speed (rpm)", "Test", "Paper DEM", "Ours", "rel. error (%)"]
     assert len(t4) == 1 + 8
