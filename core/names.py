@@ -7,6 +7,7 @@ SCALED_RIGS = ("bucket", "anchor", "auger")                # rigs a profile may 
 CHECK_RIGS = ("drop", "roll", "slide")                     # single-kernel physics checks
 REPLAY_RIGS = ("pile",)                                    # rigs fed by a recorded auger stream (yade_scripts/pile.py)
 RIGS = CHECK_RIGS + SCALED_RIGS + REPLAY_RIGS
+PROFILE_RIGS = SCALED_RIGS + REPLAY_RIGS                   # rigs whose values a profile may override
 FILL_RIGS = TESTS                                          # rigs that pour a fill (and can save or reload it)
 PROFILES = ("smoke", "quick", "paper")
 BED_SHAPE = 1                                              # the drop test's fixed bed: 1-sphere kernels

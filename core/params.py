@@ -20,7 +20,8 @@ from typing import Any, Mapping
 
 from core.config import Config, check_rig, data_path, rig_values, scale_notes
 from core.lab import bucket_reference
-from core.names import BED_SHAPE, DEFAULT_ROLLING, DEFAULT_WALL_SPIN, FILL_RIGS, PAIRS, PROFILES, SCALED_RIGS, SUFFIX
+from core.names import BED_SHAPE, DEFAULT_ROLLING, DEFAULT_WALL_SPIN, FILL_RIGS, PAIRS, PROFILE_RIGS, PROFILES, \
+    SCALED_RIGS, SUFFIX
 from core.schema import FRACTION, POS, RIGS, YADE_SEED_MAX, ConfigError, Num, Str
 
 RIG_NAMES = tuple(RIGS)
@@ -60,7 +61,7 @@ def defaults(cfg: Config, rig: str, profile: str) -> dict[str, Any]:
     for p, pair in PAIRS.items():
         for s, field in SUFFIX.items():
             d[f"{p}_{s}"] = cfg["pairs"][pair][field]
-    d.update(rig_values(cfg, rig, profile) if rig in SCALED_RIGS
+    d.update(rig_values(cfg, rig, profile) if rig in PROFILE_RIGS
              else {k: v for k, v in cfg["rigs"][rig].items() if k != "source"})
     if rig in FILL_RIGS:
         d.update(save_fill=0, fill_file="")

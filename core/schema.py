@@ -7,7 +7,7 @@ value, so the user sees exactly which field to fix.
 import math
 from typing import Any, Callable, Collection, Iterable, Mapping, Protocol
 
-from core.names import PROFILES, ROLLING_MODELS, SCALED_RIGS, SURFACES, WALL_SPINS
+from core.names import PROFILE_RIGS, PROFILES, ROLLING_MODELS, SURFACES, WALL_SPINS
 
 
 class ConfigError(ValueError):
@@ -203,8 +203,8 @@ BUDGET = Table({"wall_h": POS, "stretch_wall_h": POS, "reference_cpu_s": POS, "r
 PROFILE = Table({"description": SRC, "shapes": Vec(Num(1, None, integer=True)),
                  "doe_points": Num(2, 1000, integer=True), "particle_density": Str(("table3", "adjusted")),
                  "calibration": Str(CALIBRATIONS), "sequential": SEQUENTIAL, "budget": BUDGET,
-                 "replicates": REPLICATES, **{rig: partial(RIGS[rig]) for rig in SCALED_RIGS}},
-                optional=(*SCALED_RIGS, "replicates", "sequential", "budget"))
+                 "replicates": REPLICATES, **{rig: partial(RIGS[rig]) for rig in PROFILE_RIGS}},
+                optional=(*PROFILE_RIGS, "replicates", "sequential", "budget"))
 
 METAMODEL = Table({"r2": Num(0.0, 1.0), "rmse": NONNEG, "terms": Vec(Str())})
 BOUNDS = Table({k: Vec(FRACTION, 2) for k in ("cc_stat", "cc_roll", "ca_stat", "ca_roll")})

@@ -176,6 +176,8 @@ def table4_piles(piles, path):
     (height above the plate against distance from the apex) with their fitted flanks, and a line at the lab's
     angle through the middle of the fitted flanks. piles: postproc.table4.silhouettes."""
     cells = sorted({(p["rpm"], p["mass_kg"]) for p in piles}, key=lambda c: (float(c[0]), c[1]))
+    sets = sorted({p["set"] for p in piles})
+    name = lambda pile: f"seed {pile['seed']}" if len(sets) == 1 else f"{pile['set']}, seed {pile['seed']}"
     fig, axes = _panels(len(cells), width=5.0, sharey=True)
     for ax, (rpm, mass) in zip(axes, cells):
         group = [p for p in piles if (p["rpm"], p["mass_kg"]) == (rpm, mass)]
@@ -184,9 +186,9 @@ def table4_piles(piles, path):
             for j, fit in enumerate(pile["sides"]):
                 s, used = fit["s"] * 1e3, fit["used"]
                 ax.plot(s, fit["h"] * 1e3, color=f"C{k}", lw=0.8, alpha=0.6,
-                        label=f"seed {pile['seed']}: silhouettes" if j == 0 else None)
+                        label=f"{name(pile)}: silhouettes" if j == 0 else None)
                 ax.plot(s[used], (fit["slope"] * fit["s"][used] + fit["intercept"]) * 1e3, color=f"C{k}", lw=2,
-                        label=f"seed {pile['seed']}: flanks, {pile['aor_deg']:.1f}°" if j == 0 else None)
+                        label=f"{name(pile)}: flanks, {pile['aor_deg']:.1f}°" if j == 0 else None)
                 mid.append((s[used].mean(), (fit["slope"] * fit["s"][used].mean() + fit["intercept"]) * 1e3))
         (s0, h0), lab = np.mean(mid, axis=0), group[0]["lab_deg"]
         run = np.array([-1.0, 1.0]) * 0.9 * h0 / np.tan(np.radians(lab))         # [mm] along the plate
@@ -195,7 +197,8 @@ def table4_piles(piles, path):
                xlabel="distance from the apex (mm)", ylim=(0, None), xlim=(0, None))
         ax.legend(fontsize=8)
     axes[0].set_ylabel("height above the plate (mm)")
-    fig.suptitle("Table 4: our piles' side silhouettes and fitted flanks beside the lab's angle")
+    fig.suptitle("Table 4: our piles' side silhouettes and fitted flanks beside the lab's angle"
+                 + (f"\nat {sets[0]}" if len(sets) == 1 else ""))
     return save(fig, path)
 
 

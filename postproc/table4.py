@@ -25,6 +25,11 @@ from postproc.report_data import Missing, particles
 SET_KEYS = ("cc_stat", "cc_roll", "cp_stat", "cp_roll")     # what sets a pile apart besides its speed and seed
 
 
+def set_label(params):
+    """The parameter set of a pile run as Table 4 labels it (SET_KEYS)."""
+    return ", ".join(f"{k} {params[k]:g}" for k in SET_KEYS)
+
+
 def table4_dir(cfg):
     """The committed pile runs' folder: table4/ of the study's reference folder."""
     return layout.reference_dir(cfg) / layout.TABLE4
@@ -53,7 +58,7 @@ def pile_runs(cfg, folder=None):
 
 def silhouettes(cfg, folder=None):
     """The measured piles of the runs under `folder` (pile_run_dirs) at the lab's masses whose snapshot is there
-    (pile_<mass>.npz or .vtk): [dict(rpm, mass_kg, seed, aor_deg, lab_deg, paper_dem_deg, sides)], sides the
+    (pile_<mass>.npz or .vtk): [dict(set, rpm, mass_kg, seed, aor_deg, lab_deg, paper_dem_deg, sides)], sides the
     four side silhouettes and their flank fits as measure.angles.pile_silhouette gives them (floor: the
     lowest sphere bottom, which lies on the plate), sorted by speed, mass and seed."""
     lab, paper = cfg["lab"]["pile_aor_deg"], cfg["paper_dem"]["pile_aor_deg"]
@@ -70,7 +75,8 @@ def silhouettes(cfg, folder=None):
                 continue
             c, r = particles(snap)
             i = masses.index(mass)
-            out.append(dict(rpm=speed, mass_kg=float(mass), seed=params["seed"], aor_deg=pile["aor_deg"],
+            out.append(dict(set=set_label(params), rpm=speed, mass_kg=float(mass), seed=params["seed"],
+                            aor_deg=pile["aor_deg"],
                             lab_deg=lab[speed][i], paper_dem_deg=paper[speed][i],
                             sides=angles.pile_silhouette(c, r, floor=float(np.min(c[:, 2] - r)))["fits"]))
     return sorted(out, key=lambda p: (float(p["rpm"]), p["mass_kg"], p["seed"]))
@@ -96,9 +102,9 @@ def layout_rows(cfg, runs):
     sets = sorted({tuple(p[k] for k in SET_KEYS) for p, _ in runs})
     rows = []
     for values in sets:
-        label = ", ".join(f"{k} {v:g}" for k, v in zip(SET_KEYS, values))
+        label = set_label(dict(zip(SET_KEYS, values)))
         for rpm in sorted(lab, key=float):
-            group = [r for p, r in runs if tuple(p[k] for k in SET_KEYS) == values
+            group = [r for p, r in runs if set_label(p) == label
                      and r.get("stream_rpm") is not None and float(r["stream_rpm"]) == float(rpm)]
             for i, m in enumerate(masses):
                 piles = [r["piles"][f"{m:.6g}"] for r in group if f"{m:.6g}" in r["piles"]]

@@ -27,6 +27,8 @@ BAD["unknown rolling model"] = (('rolling_model = "cdt"', 'rolling_model = "edem
 QUICK_BUCKET = "bucket = { length_mm = 125.0,"
 BAD["bucket not whole cells"] = ((QUICK_BUCKET, "bucket = { length_mm = 123.0,"), "profiles.quick.bucket.length_mm",
                                  "whole number of cell_mm")
+BAD["a profile's pile mass below 0"] = (("pile = { pile_masses_kg = [0.02, 0.05] }", "pile = { pile_masses_kg = [0.02, -0.05] }"),
+                                       "profiles.smoke.pile.pile_masses_kg[1]", "(0, inf]")
 BAD["bucket longer than the lab's"] = ((QUICK_BUCKET, "bucket = { length_mm = 300.0,"),
                                        "profiles.quick.bucket.length_mm", "lab profile")
 

@@ -51,6 +51,7 @@ def test_a_pile_run_has_no_wall_limit_but_its_heartbeat(tmp_path, monkeypatch):
     pile = child_input(CFG, "pile", {"profile": "smoke", "stream_file": "/a/stream_450_t2/stream.npz"}, "p")
     assert pile["timeout_s"] is None and child_input(CFG, "bucket", {"profile": "smoke"}, "b")["timeout_s"] \
         == CFG["runner"]["run_timeout_s"]
+    assert pile["params"]["pile_masses_kg"] == CFG["profiles"]["smoke"]["pile"]["pile_masses_kg"]    # minutes, not days
     seen = []
     monkeypatch.setattr(launch, "run_yade", lambda *a: seen.append(a[6]) or 0)
     launch.run_one(pile, tmp_path / "p", Limits.of(CFG))
