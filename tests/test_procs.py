@@ -121,7 +121,7 @@ sys.path.insert(0, sys.argv[1])
 from runs import launch, procs
 root = sys.argv[2]
 
-def fake_run_one(doc, out, timeout=None, root_=None):          # stands in for a YADE run: one child group
+def fake_run_one(doc, out, limits=None, root_=None, threads=1):  # stands in for a YADE run: one child group
     proc = procs.start(%r, root, root + "/child.log", root=root)
     print("started", doc["n"], proc.pid, flush=True)
     return procs.wait(proc)
