@@ -4,8 +4,8 @@ reference/table4/ (finished, or unfinished with their checkpoint):
 1. the cost law: a step of the pour costs in proportion to the kernels in the scene, and those grow with the mass m
    on the plate poured at a steady rate, so the CPU time to m grows as m ** 2; per run a = CPU / m ** 2 [CPU s per
    kg ** 2] (result cpu_s_total and on_plate_kg, or the checkpoint's book), and the 10-40 kg pours projected by the
-   mean a of the full-size runs on Table 4's plate per stream (a slower stream takes more steps per kg; single
-   thread, the runs' machines). The kernels in flight add a term linear in m, so a read at a small mass
+   mean a of the full-size runs on Table 4's plate per stream (a slower stream takes more steps per kg; CPU summed
+   over YADE's threads, on the runs' machines). The kernels in flight add a term linear in m, so a read at a small mass
    overestimates the projection;
 2. where the steps went over each whole pour (each YADE engine's wall time and the rig's Python parts, resumes
    included: result time_split_total_s or the checkpoint's book) for the runs that record it;

@@ -104,7 +104,7 @@ def layout_rows(cfg, runs):
     for values in sets:
         label = set_label(dict(zip(SET_KEYS, values)))
         for rpm in sorted(lab, key=float):
-            group = [r for p, r in runs if set_label(p) == label
+            group = [r for p, r in runs if tuple(p[k] for k in SET_KEYS) == values
                      and r.get("stream_rpm") is not None and float(r["stream_rpm"]) == float(rpm)]
             for i, m in enumerate(masses):
                 piles = [r["piles"][f"{m:.6g}"] for r in group if f"{m:.6g}" in r["piles"]]
