@@ -112,9 +112,9 @@ def run_many(docs: Mapping[str, Mapping[str, Any]], base: str | Path, limits: Li
              jobs: int = 1, label: str = "run", log: Callable[[str], Any] = print,
              after: Mapping[str, str] | None = None, ended: Callable[[str, int], Any] | None = None,
              threads: int = 1) -> dict[str, int]:
-    """Run the resolved runs `docs` ({name: child_input doc}) into `base`/<name>, `jobs` at a
-    time in the given order (each under runs.watch.Limits `limits`, on `threads` of YADE's threads), skipping those finished with
-    the same physics; returns {name: exit code}. Progress: runs done / total, elapsed and ETA.
+    """Run the resolved runs `docs` ({name: child_input doc}) into `base`/<name>, `jobs` at a time in the
+    given order (each under runs.watch.Limits `limits`, on `threads` of YADE's threads), skipping those
+    finished with the same physics; returns {name: exit code}. Progress: runs done / total, elapsed and ETA.
     `after` ({run: the run it needs}): a run whose prerequisite is to run starts on the first free
     worker once that one has ended with exit 0 (and `ended` has been called for it), never before;
     if the prerequisite failed it is not started (exit NOT_STARTED). `ended(name, code)` is called as
